@@ -1,0 +1,41 @@
+# advanrobot workspace. `make help` lists the targets.
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+RUN := tools/run
+STAMP := .venv/.setup-stamp
+BUILD_INPUTS := tools/debian-packages.txt requirements.txt tools/setup.sh \
+  $(shell find src -name package.xml -o -name CMakeLists.txt -o -name setup.py \
+          -o -name '*.msg' -o -name '*.srv' -o -name '*.action' -o -name '*.cfg' 2>/dev/null)
+PYTEST_ARGS ?=
+
+.PHONY: help setup test test-unit test-integration lint demo bench clean
+
+help: ## list the targets with one line each
+	@grep -hE '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sort | \
+	  awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
+
+$(STAMP): $(BUILD_INPUTS)
+	@bash tools/setup.sh
+	@touch $(STAMP)
+
+setup: ## install Debian packages, make .venv, install PyPI pins, build the workspace (idempotent)
+	@bash tools/setup.sh
+	@touch $(STAMP)
+
+lint: $(STAMP) ## ruff on all Python code and catkin_lint on every package
+	@$(RUN) bash tools/lint.sh
+
+test: $(STAMP) ## the whole suite: lint, unit and integration tests, with a summary
+	@$(RUN) bash tools/test.sh all $(PYTEST_ARGS)
+
+test-unit: $(STAMP) ## unit tests only (no ROS master)
+	@$(RUN) bash tools/test.sh unit $(PYTEST_ARGS)
+
+test-integration: $(STAMP) ## integration tests only (private ROS master, simulator)
+	@$(RUN) bash tools/test.sh integration $(PYTEST_ARGS)
+
+demo: $(STAMP) ## the main job: a whole simulated store inventory and location study
+	@$(RUN) bash tools/demo.sh
+
+clean: ## remove build products (build/, devel/, out/test-results); keeps .venv
+	rm -rf build devel build.log out/test-results

@@ -1,0 +1,1 @@
+"""The web human-robot interface and its server (thesis section 4.4)."""

@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>goal_dispatcher</name>
+  <version>0.1.0</version>
+  <description>Feeds inventory waypoints to move_base with timeouts, skips and passed-waypoint flags (thesis section 4.3.1).</description>
+  <maintainer email="dev@advanrobot.invalid">advanrobot developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <buildtool_depend>python3-setuptools</buildtool_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>actionlib</exec_depend>
+  <exec_depend>advanrobot_msgs</exec_depend>
+  <exec_depend>move_base_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+</package>

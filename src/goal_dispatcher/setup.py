@@ -1,0 +1,5 @@
+# Generated distutils setup for catkin: installs the goal_dispatcher Python module.
+from catkin_pkg.python_setup import generate_distutils_setup
+from setuptools import setup
+
+setup(**generate_distutils_setup(packages=["goal_dispatcher"], package_dir={"": "src"}))

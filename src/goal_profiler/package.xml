@@ -1,0 +1,18 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>goal_profiler</name>
+  <version>0.1.0</version>
+  <description>Records inventory waypoints during a recognition run (thesis section 4.3.1).</description>
+  <maintainer email="dev@advanrobot.invalid">advanrobot developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <buildtool_depend>python3-setuptools</buildtool_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>advanrobot_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+</package>

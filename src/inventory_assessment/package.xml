@@ -1,0 +1,13 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>inventory_assessment</name>
+  <version>0.1.0</version>
+  <description>Inventory accuracy baselines and figures of merit (thesis section 5.1).</description>
+  <maintainer email="dev@advanrobot.invalid">advanrobot developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <buildtool_depend>python3-setuptools</buildtool_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+</package>

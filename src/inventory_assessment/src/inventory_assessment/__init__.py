@@ -1,0 +1,1 @@
+"""Inventory accuracy baselines and figures of merit (thesis section 5.1)."""

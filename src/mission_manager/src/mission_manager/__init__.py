@@ -1,0 +1,1 @@
+"""Zones, QR zone detection, map and waypoint serving, zone skipping (thesis section 4.3.3)."""

@@ -1,0 +1,5 @@
+# Generated distutils setup for catkin: installs the rfid_reader Python module.
+from catkin_pkg.python_setup import generate_distutils_setup
+from setuptools import setup
+
+setup(**generate_distutils_setup(packages=["rfid_reader"], package_dir={"": "src"}))

@@ -1,0 +1,1 @@
+"""RFID reader drivers (LLRP through sllurp) publishing advanrobot_msgs/TagReadArray."""

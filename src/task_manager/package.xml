@@ -1,0 +1,16 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>task_manager</name>
+  <version>0.1.0</version>
+  <description>Actionlib state machine for user tasks, battery watch, history and schedule (thesis section 4.3.4).</description>
+  <maintainer email="dev@advanrobot.invalid">advanrobot developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <buildtool_depend>python3-setuptools</buildtool_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>actionlib</exec_depend>
+  <exec_depend>advanrobot_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+</package>

@@ -1,0 +1,115 @@
+"""pytest plugin of the harness (enabled in pytest.ini with `-p tests.harness.plugin`).
+
+Fixtures:
+- `ros_master`: a private master for the session; this process's environment points at it.
+- `ros_client`: rospy initialised once in this process against that master, on wall time.
+- `spawn`: start nodes or roslaunch against the master; all stopped at the end of the test.
+- `sim_time`: sets /use_sim_time and runs a /clock helper, for nodes started after it.
+
+A test that uses `ros_master` (directly or through another fixture) is marked `integration`.
+At the end of the session the master is stopped and any process still using it is killed and
+reported as a failure of the suite: a leak in a test is a bug in that test.
+"""
+import contextlib
+import os
+import signal
+import time
+
+import pytest
+
+from tests.harness.clock import ClockHelper
+from tests.harness.master import PrivateMaster, processes_using_master
+
+_MASTER_KEY = pytest.StashKey[PrivateMaster]()
+
+
+def wait_for(predicate, timeout_s, period_s=0.05, what="condition"):
+    """Poll `predicate` on wall time until it is true; raise AssertionError naming `what` otherwise."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(period_s)
+    raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if "ros_master" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.integration)
+
+
+@pytest.fixture(scope="session")
+def ros_master(request, tmp_path_factory):
+    master = PrivateMaster(str(tmp_path_factory.mktemp("ros")))
+    master.start()
+    request.config.stash[_MASTER_KEY] = master
+    saved = {k: os.environ.get(k) for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_IP", "ROS_LOG_DIR", "ROS_HOME")}
+    os.environ.update({k: v for k, v in master.env().items() if k in saved})
+    os.environ.pop("ROS_IP", None)
+    yield master
+    for k, v in saved.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v
+
+
+@pytest.fixture(scope="session")
+def ros_client(ros_master):
+    import rospy
+
+    rospy.init_node("harness_client", anonymous=True, disable_signals=True)
+    yield rospy
+    rospy.signal_shutdown("test session over")
+
+
+@pytest.fixture
+def spawn(ros_master):
+    started = []
+
+    def _spawn(argv, name=None, env_extra=None):
+        proc = ros_master.spawn(argv, name=name, env_extra=env_extra)
+        started.append(proc)
+        return proc
+
+    yield _spawn
+    for proc in reversed(started):
+        proc.stop()
+
+
+@pytest.fixture
+def sim_time(ros_client):
+    """Sim time for nodes started after this fixture; the in-process client stays on wall time."""
+    ros_client.set_param("/use_sim_time", True)
+    clock = ClockHelper(rtf=10.0).start()
+    yield clock
+    clock.stop()
+    with contextlib.suppress(KeyError):
+        ros_client.delete_param("/use_sim_time")
+
+
+def pytest_sessionfinish(session, exitstatus):
+    master = session.config.stash.get(_MASTER_KEY, None)
+    if master is None:
+        return
+    master.stop()
+    time.sleep(0.2)
+    leaked = processes_using_master(master.uri)
+    if leaked:
+        details = []
+        for pid in leaked:
+            try:
+                with open(f"/proc/{pid}/cmdline", "rb") as f:
+                    cmdline = f.read().replace(b"\0", b" ").decode(errors="replace")
+                details.append(f"{pid}: {cmdline}")
+            except OSError:
+                details.append(str(pid))
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+        text = "harness: processes left running after the suite (killed now):\n  " + "\n  ".join(details)
+        if reporter:
+            reporter.write_line(text, red=True)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED

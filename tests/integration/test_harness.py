@@ -1,0 +1,84 @@
+"""The harness works: messages go through intact, actions round trip, nothing is left running."""
+import sys
+import threading
+
+import pytest
+
+from tests.harness.master import PrivateMaster, processes_using_master
+from tests.harness.plugin import wait_for
+
+
+def _sample_reads():
+    import rospy
+
+    from advanrobot_msgs.msg import TagRead, TagReadArray
+
+    reads = [TagRead(stamp=rospy.Time(100, 250_000_000 + i), epc=f"3034257BF7194E4000001A{i:02X}",
+                     reader="reader_1", antenna=1 + i % 4, antenna_frame=f"antenna_1_{1 + i % 4}",
+                     rssi=-55.5 - i, phase=0.25 * i, frequency=865700 + 600 * (i % 4))
+             for i in range(40)]
+    msg = TagReadArray(reads=reads)
+    msg.header.stamp = rospy.Time(101, 0)
+    return msg
+
+
+def test_tag_read_array_received_intact(ros_client):
+    from advanrobot_msgs.msg import TagReadArray
+
+    got = []
+    done = threading.Event()
+
+    def on_reads(msg):
+        got.append(msg)
+        done.set()
+
+    sub = ros_client.Subscriber("/harness/reads", TagReadArray, on_reads)
+    pub = ros_client.Publisher("/harness/reads", TagReadArray, queue_size=1, latch=True)
+    sent = _sample_reads()
+    wait_for(lambda: pub.get_num_connections() > 0, 10, what="subscriber connection")
+    pub.publish(sent)
+    assert done.wait(10), "no TagReadArray received"
+    received = got[0]
+    assert received.header.stamp == sent.header.stamp
+    assert len(received.reads) == len(sent.reads)
+    for a, b in zip(sent.reads, received.reads, strict=True):
+        assert (a.stamp, a.epc, a.reader, a.antenna, a.antenna_frame, a.frequency) == \
+               (b.stamp, b.epc, b.reader, b.antenna, b.antenna_frame, b.frequency)
+        assert b.rssi == pytest.approx(a.rssi) and b.phase == pytest.approx(a.phase)
+    sub.unregister()
+    pub.unregister()
+
+
+def test_action_round_trip_through_a_spawned_node(ros_client, spawn):
+    import actionlib
+    from geometry_msgs.msg import PoseStamped
+
+    from advanrobot_msgs.msg import DispatchWaypointsAction, DispatchWaypointsGoal
+
+    server = spawn([sys.executable, "-m", "tests.harness.echo_dispatch_server"], name="echo_server")
+    client = actionlib.SimpleActionClient("goal_dispatcher", DispatchWaypointsAction)
+    assert client.wait_for_server(ros_client.Duration(20)), f"server did not come up:\n{server.log_tail()}"
+    goal = DispatchWaypointsGoal(zone="zone_a", waypoints=[PoseStamped() for _ in range(3)])
+    feedback = []
+    client.send_goal(goal, feedback_cb=feedback.append)
+    assert client.wait_for_result(ros_client.Duration(20))
+    result = client.get_result()
+    assert client.get_state() == actionlib.GoalStatus.SUCCEEDED
+    assert (result.total, result.reached, result.message) == (3, 3, "echo: zone_a")
+    # feedback and result travel on different topics: the last feedback may land after the result
+    wait_for(lambda: len(feedback) >= 3, 10, what="three feedback messages")
+    assert [f.index for f in feedback] == [0, 1, 2]
+    server.stop()
+    assert not server.running()
+
+
+def test_a_second_private_master_starts_and_stops_without_leftovers(ros_master, tmp_path):
+    other = PrivateMaster(str(tmp_path)).start()
+    try:
+        assert other.port != ros_master.port
+        assert other.alive()
+        assert processes_using_master(other.uri), "rosmaster process not found by its environment"
+    finally:
+        other.stop()
+    assert not other.alive()
+    wait_for(lambda: not processes_using_master(other.uri), 5, what="master processes to end")
