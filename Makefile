@@ -39,3 +39,6 @@ demo: $(STAMP) ## the main job: a whole simulated store inventory and location s
 
 clean: ## remove build products (build/, devel/, out/test-results); keeps .venv
 	rm -rf build devel build.log out/test-results
+
+# Package-specific targets (benchmarks, experiments) live in mk/<package>.mk.
+-include mk/*.mk
