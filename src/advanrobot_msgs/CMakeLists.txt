@@ -14,7 +14,8 @@ add_message_files(FILES
 add_service_files(FILES
   DetectZone.srv
   EditWaypoint.srv
-  InjectFault.srv)
+  InjectFault.srv
+  SetRecording.srv)
 
 add_action_files(FILES
   DispatchWaypoints.action
