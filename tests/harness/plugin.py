@@ -3,7 +3,8 @@
 Fixtures:
 - `ros_master`: a private master for the session; this process's environment points at it.
 - `ros_client`: rospy initialised once in this process against that master, on wall time.
-- `spawn`: start nodes or roslaunch against the master; all stopped at the end of the test.
+- `spawn`: start nodes or roslaunch against the master; all stopped at the end of the test, and the
+  parameters set since the session started are deleted, so tests cannot leak state into each other.
 - `sim_time`: sets /use_sim_time and runs a /clock helper, for nodes started after it.
 
 A test that uses `ros_master` (directly or through another fixture) is marked `integration`.
@@ -21,6 +22,7 @@ from tests.harness.clock import ClockHelper
 from tests.harness.master import PrivateMaster, processes_using_master
 
 _MASTER_KEY = pytest.StashKey[PrivateMaster]()
+_BASELINE_KEY = pytest.StashKey[frozenset]()
 
 
 def wait_for(predicate, timeout_s, period_s=0.05, what="condition"):
@@ -56,17 +58,30 @@ def ros_master(request, tmp_path_factory):
             os.environ[k] = v
 
 
+def _top_level_params(rospy):
+    return {"/" + name.strip("/").split("/", 1)[0] for name in rospy.get_param_names()}
+
+
 @pytest.fixture(scope="session")
-def ros_client(ros_master):
+def ros_client(request, ros_master):
     import rospy
 
     rospy.init_node("harness_client", anonymous=True, disable_signals=True)
+    request.config.stash[_BASELINE_KEY] = frozenset(_top_level_params(rospy))  # params before any test
     yield rospy
     rospy.signal_shutdown("test session over")
 
 
+def _reset_params(rospy, config):
+    """Delete parameters that tests or their nodes set (roslaunch leaves /use_sim_time and node params)."""
+    for name in _top_level_params(rospy) - config.stash[_BASELINE_KEY]:
+        with contextlib.suppress(KeyError):
+            rospy.delete_param(name)
+
+
 @pytest.fixture
-def spawn(ros_master):
+def spawn(request, ros_client, ros_master):
+    """Start nodes against the session master; at the end of the test stop them and reset the parameters."""
     started = []
 
     def _spawn(argv, name=None, env_extra=None):
@@ -77,17 +92,17 @@ def spawn(ros_master):
     yield _spawn
     for proc in reversed(started):
         proc.stop()
+    _reset_params(ros_client, request.config)
 
 
 @pytest.fixture
-def sim_time(ros_client):
+def sim_time(request, ros_client):
     """Sim time for nodes started after this fixture; the in-process client stays on wall time."""
     ros_client.set_param("/use_sim_time", True)
     clock = ClockHelper(rtf=10.0).start()
     yield clock
     clock.stop()
-    with contextlib.suppress(KeyError):
-        ros_client.delete_param("/use_sim_time")
+    _reset_params(ros_client, request.config)
 
 
 def pytest_sessionfinish(session, exitstatus):

@@ -82,3 +82,15 @@ def test_a_second_private_master_starts_and_stops_without_leftovers(ros_master, 
         other.stop()
     assert not other.alive()
     wait_for(lambda: not processes_using_master(other.uri), 5, what="master processes to end")
+
+
+def test_parameters_set_by_a_test_are_reset_afterwards(ros_client, spawn, request):
+    ros_client.set_param("/harness_leak/value", 3)
+    ros_client.set_param("/use_sim_time", False)
+    assert ros_client.get_param("/harness_leak/value") == 3
+
+
+def test_previous_test_left_no_parameters(ros_client):
+    # runs after the test above (file order): its parameters must be gone
+    assert not ros_client.has_param("/harness_leak")
+    assert not ros_client.has_param("/use_sim_time")
