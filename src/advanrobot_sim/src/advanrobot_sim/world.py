@@ -21,6 +21,8 @@ WORLDS_DIR = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", ".."
 #: RF attenuation classes an item may belong to; the reader model gives each its losses.
 MATERIALS = ("apparel", "books", "liquid", "metal_foil", "plastic", "cardboard")
 RACK_SIDES = ("front", "back")
+#: keys an item may have (compact form: its columns and defaults)
+ITEM_KEYS = ("epc", "x", "y", "z", "material", "block", "zone", "reference")
 BLOCK_WIDTH_M = 0.90  # §6.1: a block is a 0.90 m wide section of one shelf height of one rack side
 
 
@@ -401,15 +403,19 @@ def _parse_items(r, items, rack_ids, zone_names):
     """Items as a list of mappings, or compactly as `{columns: [...], rows: [[...], ...]}`."""
     if isinstance(items, dict):
         cols = r.get(items, "columns", "items", list)
+        defaults = r.get(items, "defaults", "items", dict, {})
+        unknown = (set(cols) | set(defaults)) - set(ITEM_KEYS)
+        if unknown:
+            r.fail("items.columns", f"item keys among {list(ITEM_KEYS)}", sorted(unknown))
         need = {"epc", "x", "y", "z", "material"}
-        if not need <= set(cols):
-            r.fail("items.columns", f"a list including {sorted(need)}", cols)
+        if not need <= set(cols) | set(defaults):
+            r.fail("items.columns", f"a list including {sorted(need)} (or items.defaults for them)", cols)
         rows = r.get(items, "rows", "items", list)
         items = []
         for i, row in enumerate(rows):
             if not isinstance(row, list) or len(row) != len(cols):
                 r.fail(f"items.rows[{i}]", f"a list of {len(cols)} values ({', '.join(cols)})", row)
-            items.append(dict(zip(cols, row, strict=True)))
+            items.append(dict(defaults, **dict(zip(cols, row, strict=True))))
     elif not isinstance(items, list):
         r.fail("items", "a list of items or {columns, rows}", type(items).__name__)
     out = []
@@ -438,7 +444,7 @@ def _parse_items(r, items, rack_ids, zone_names):
             r.fail(f"{p}.zone", f"one of the zones {sorted(zone_names)}", zone)
         out.append(Item(epc=epc, x=r.get(it, "x", p, float), y=r.get(it, "y", p, float), z=r.get(it, "z", p, float),
                         material=material, block=block, zone=zone,
-                        reference=bool(it.get("reference", False))))
+                        reference=r.get(it, "reference", p, bool, False)))
     return out
 
 
@@ -478,21 +484,43 @@ def dump_world(world, path):
         "name": world.name,
         "description": world.description,
         "block_width": world.block_width,
-        "start_pose": world.start_pose.as_list(),
-        "floor": {"outline": [list(p) for p in world.outline]},
-        "walls": [{"id": w.id, "from": list(w.start), "to": list(w.end), "thickness": w.thickness}
+        "start_pose": _rl(world.start_pose.as_list()),
+        "floor": {"outline": [_rl(p) for p in world.outline]},
+        "walls": [{"id": w.id, "from": _rl(w.start), "to": _rl(w.end), "thickness": w.thickness}
                   for w in world.walls],
-        "racks": [{"id": rk.id, "pose": rk.pose.as_list(), "size": [rk.length, rk.depth, rk.height],
-                   "shelf_heights": list(rk.shelf_heights), "faces": list(rk.faces)} for rk in world.racks],
-        "zones": [dict({"name": z.name, "qr_payload": z.qr_payload, "start": z.start.as_list(), "end": z.end.as_list()},
-                       **({"area": [list(p) for p in z.area]} if z.area else {}),
-                       **({"marker": z.marker.as_list()} if z.marker else {})) for z in world.zones],
-        "obstacles": [{"id": o.id, "pose": o.pose.as_list(), "size": list(o.size), "height": o.height,
+        "racks": [{"id": rk.id, "pose": _rl(rk.pose.as_list()), "size": _rl([rk.length, rk.depth, rk.height]),
+                   "shelf_heights": _rl(rk.shelf_heights), "faces": list(rk.faces)} for rk in world.racks],
+        "zones": [dict({"name": z.name, "qr_payload": z.qr_payload, "start": _rl(z.start.as_list()),
+                        "end": _rl(z.end.as_list())},
+                       **({"area": [_rl(p) for p in z.area]} if z.area else {}),
+                       **({"marker": _rl(z.marker.as_list())} if z.marker else {})) for z in world.zones],
+        "obstacles": [{"id": o.id, "pose": _rl(o.pose.as_list()), "size": _rl(o.size), "height": o.height,
                        "movable": o.movable, "enabled": o.enabled} for o in world.obstacles],
-        "items": {"columns": ["epc", "x", "y", "z", "material", "block", "zone", "reference"],
-                  "rows": [[i.epc, round(i.x, 4), round(i.y, 4), round(i.z, 4), i.material, i.block, i.zone,
-                            i.reference] for i in world.items]},
+        "items": _compact_items(world.items),
     }
     with open(path, "w") as f:
         yaml.dump(data, f, Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper), default_flow_style=None,
                   sort_keys=False, width=200)
+
+
+def _rl(values):
+    """Floats rounded to 0.1 mm / 0.1 mrad for a readable file."""
+    return [round(float(v), 4) for v in values]
+
+
+def _compact_items(items):
+    """Items in the compact form; a column whose value is the same for every item becomes a default."""
+    columns = ["epc", "x", "y", "z", "material", "block", "zone", "reference"]
+    values = {c: [getattr(i, c) for i in items] for c in columns}
+    for c in ("x", "y", "z"):
+        values[c] = [round(v, 4) for v in values[c]]
+    defaults = {}
+    for c in ("material", "block", "zone", "reference"):
+        if items and len(set(values[c])) == 1:
+            defaults[c] = values[c][0]
+    kept = [c for c in columns if c not in defaults]
+    out = {"columns": kept}
+    if defaults:
+        out["defaults"] = defaults
+    out["rows"] = [list(row) for row in zip(*(values[c] for c in kept), strict=True)] if items else []
+    return out
