@@ -1,0 +1,74 @@
+"""Message ↔ domain conversions of the goal dispatcher (the one place that knows both)."""
+import math
+
+from actionlib_msgs.msg import GoalStatus
+from geometry_msgs.msg import PoseStamped, Quaternion
+from move_base_msgs.msg import MoveBaseGoal
+
+from advanrobot_msgs.msg import DispatchWaypointsFeedback, DispatchWaypointsResult, NavControlState
+from goal_dispatcher.dispatcher import GoalOutcome, Waypoint
+
+
+def yaw_from_quaternion(q):
+    """Heading [rad] of a quaternion (normalised first); None for a zero or non-finite quaternion."""
+    norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+    if not math.isfinite(norm) or norm < 1e-9:
+        return None
+    x, y, z, w = q.x / norm, q.y / norm, q.z / norm, q.w / norm
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def quaternion_from_yaw(yaw):
+    return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
+
+
+def pose_to_waypoint(pose):
+    """geometry_msgs/Pose → (Waypoint, orientation_was_set). An unset (zero) quaternion gives yaw 0."""
+    yaw = yaw_from_quaternion(pose.orientation)
+    finite_q = all(math.isfinite(v) for v in (pose.orientation.x, pose.orientation.y,
+                                              pose.orientation.z, pose.orientation.w))
+    if yaw is None:
+        return Waypoint(pose.position.x, pose.position.y, 0.0 if finite_q else math.nan), False
+    return Waypoint(pose.position.x, pose.position.y, yaw), True
+
+
+def waypoint_to_move_base_goal(waypoint, frame_id, stamp):
+    pose = PoseStamped()
+    pose.header.frame_id = frame_id
+    pose.header.stamp = stamp
+    pose.pose.position.x = waypoint.x
+    pose.pose.position.y = waypoint.y
+    pose.pose.orientation = quaternion_from_yaw(waypoint.yaw)
+    return MoveBaseGoal(target_pose=pose)
+
+
+_OUTCOMES = {
+    GoalStatus.SUCCEEDED: GoalOutcome.SUCCEEDED,
+    GoalStatus.ABORTED: GoalOutcome.ABORTED,
+    GoalStatus.REJECTED: GoalOutcome.REJECTED,
+    GoalStatus.PREEMPTED: GoalOutcome.PREEMPTED,
+    GoalStatus.RECALLED: GoalOutcome.PREEMPTED,
+}
+
+
+def outcome_from_status(status):
+    """actionlib terminal state → GoalOutcome (anything unexpected counts as LOST)."""
+    return _OUTCOMES.get(status, GoalOutcome.LOST)
+
+
+def nav_state_pauses(msg):
+    """True when the RFID-driven control asks navigation to stop (TWIST); JOURNEY and DISABLED resume."""
+    return msg.state == NavControlState.TWIST
+
+
+def progress_to_feedback(progress):
+    return DispatchWaypointsFeedback(index=max(progress.index, 0), reached=progress.reached, passed=progress.passed,
+                                     skipped=progress.skipped, remaining=progress.remaining, eta=progress.eta_s,
+                                     paused=progress.paused)
+
+
+def summary_to_result(summary):
+    return DispatchWaypointsResult(total=summary.total, reached=summary.reached, passed=summary.passed,
+                                   skipped=summary.skipped, skipped_indices=list(summary.skipped_indices),
+                                   passed_indices=list(summary.passed_indices), duration=summary.duration_s,
+                                   paused_time=summary.paused_time_s, message=summary.message)
