@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import actionlib
 import rospy
 import tf2_ros
+from actionlib_msgs.msg import GoalID
 from geometry_msgs.msg import TransformStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseResult
 from std_msgs.msg import String
@@ -69,11 +70,18 @@ class FakeMoveBase:
         self._timer = None
         self._tf = None
         self._log_pub = None
+        self._cancel_sub = None
+        self._goal_poses = {}  # goal id → (x, y, yaw), to name what a cancel request was for
+        self._current_id = None
 
     # --- inspection ----------------------------------------------------------------------------
     @property
     def events(self):
-        """Copy of the event log: dicts with event (goal, cancel, superseded, succeeded, aborted), t, x, y."""
+        """Copy of the event log: dicts with event, t [s], x, y [m], yaw [rad].
+
+        Events: goal (received), cancel (a cancel request on the action's cancel topic), preempted
+        (the goal ended after a cancel), superseded (replaced by a newer goal), succeeded, aborted.
+        """
         with self._lock:
             return [dict(e) for e in self._events]
 
@@ -91,6 +99,7 @@ class FakeMoveBase:
         self._log_pub = rospy.Publisher(self._cfg.log_topic, String, queue_size=10, latch=True)
         self._server = actionlib.SimpleActionServer(self._cfg.action_name, MoveBaseAction,
                                                     execute_cb=self._execute, auto_start=False)
+        self._cancel_sub = rospy.Subscriber(self._cfg.action_name + "/cancel", GoalID, self._on_cancel, queue_size=10)
         self._server.start()
         self._timer = rospy.Timer(rospy.Duration(1.0 / self._cfg.rate_hz), self._step)
         self._publish_log()
@@ -101,8 +110,16 @@ class FakeMoveBase:
             self._timer.shutdown()
         if self._log_pub:
             self._log_pub.unregister()
+        if self._cancel_sub:
+            self._cancel_sub.unregister()
 
     # --- internals -----------------------------------------------------------------------------
+    def _on_cancel(self, msg):
+        with self._lock:
+            pose = self._goal_poses.get(msg.id) if msg.id else self._goal_poses.get(self._current_id)
+        x, y, yaw = pose if pose is not None else (float("nan"),) * 3
+        self._record("cancel", x, y, yaw)
+
     def _record(self, event, x, y, yaw=0.0):
         with self._lock:
             self._events.append({"event": event, "t": rospy.get_time(), "x": x, "y": y, "yaw": yaw})
@@ -144,6 +161,9 @@ class FakeMoveBase:
         p = goal.target_pose.pose
         x, y = p.position.x, p.position.y
         yaw = yaw_from_quaternion(p.orientation) or 0.0
+        with self._lock:
+            self._current_id = self._server.current_goal.get_goal_id().id
+            self._goal_poses[self._current_id] = (x, y, yaw)
         self._record("goal", x, y, yaw)
         blocked = self._matches(self._cfg.unreachable, x, y)
         aborting = self._matches(self._cfg.abort, x, y)
@@ -155,7 +175,7 @@ class FakeMoveBase:
             if self._server.is_preempt_requested():
                 with self._lock:
                     self._target = None
-                self._record("superseded" if self._server.is_new_goal_available() else "cancel", x, y, yaw)
+                self._record("superseded" if self._server.is_new_goal_available() else "preempted", x, y, yaw)
                 self._server.set_preempted()
                 return
             if aborting and rospy.get_time() - started >= self._cfg.abort_after_s:
