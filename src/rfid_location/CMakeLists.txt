@@ -4,3 +4,6 @@ project(rfid_location)
 find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
+
+catkin_install_python(PROGRAMS nodes/rfid_location
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

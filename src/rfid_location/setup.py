@@ -1,5 +1,21 @@
-# Generated distutils setup for catkin: installs the rfid_location Python module.
-from catkin_pkg.python_setup import generate_distutils_setup
+"""Two ways to install one package.
+
+Under catkin (catkin_make interrogates this file through interrogate_setup_dot_py.py, and its install step sets
+CATKIN_BINARY_DIR) the metadata comes from package.xml through catkin_pkg, as in every package of the workspace.
+Anywhere else (`pip install src/rfid_location`) pyproject.toml drives a plain setuptools build, so a researcher
+needs neither ROS nor catkin_pkg.
+"""
+import os
+import sys
+
 from setuptools import setup
 
-setup(**generate_distutils_setup(packages=["rfid_location"], package_dir={"": "src"}))
+_UNDER_CATKIN = bool(os.environ.get("CATKIN_BINARY_DIR")) or "interrogate_setup_dot_py" in os.path.basename(
+    sys.argv[0] if sys.argv else "")
+
+if _UNDER_CATKIN:
+    from catkin_pkg.python_setup import generate_distutils_setup
+
+    setup(**generate_distutils_setup(packages=["rfid_location"], package_dir={"": "src"}))
+else:
+    setup()
