@@ -1,0 +1,13 @@
+# Defaults of the mission manager (see README.md for every parameter); site_dir is given by the launch file.
+map_saver_cmd: "rosrun map_server map_saver -f"   # on a robot; the sim bringup passes the stand-in's command
+map_saver_timeout_s: 60.0
+max_offset_fraction: 0.2
+settle_s: 1.0
+cross_timeout_s: 300.0
+goto_end_after_dispatch: true
+remap_skip_fraction: 0.3
+recognition_poll_s: 0.5
+server_timeout_s: 10.0
+initial_pose_std_xy_m: 0.1
+initial_pose_std_yaw_rad: 0.1
+image_max_age_s: 2.0

@@ -1,0 +1,338 @@
+"""ROS wrapper of the mission manager: detect_zone service, recognition and mission actions.
+
+Thin on purpose: the logic lives in site.py, qr.py and mission.py; this module turns ROS messages,
+services and actions into calls on them (the `ports` the runners use).
+"""
+import datetime
+import json
+import os
+import subprocess
+import sys
+import threading
+
+import actionlib
+import rospy
+from actionlib_msgs.msg import GoalStatus
+from geometry_msgs.msg import PoseWithCovarianceStamped
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from nav_msgs.msg import Odometry, Path
+from nav_msgs.srv import LoadMap, LoadMapRequest
+from sensor_msgs.msg import Image
+from std_msgs.msg import String
+from std_srvs.srv import SetBool, SetBoolRequest, Trigger, TriggerRequest
+
+from advanrobot_msgs.msg import (
+    DispatchWaypointsAction,
+    DispatchWaypointsGoal,
+    MissionAction,
+    MissionFeedback,
+    MissionResult,
+    NavControlState,
+    RecognitionAction,
+    RecognitionFeedback,
+    RecognitionResult,
+)
+from advanrobot_msgs.srv import DetectZone, DetectZoneResponse, SetRecording, SetRecordingRequest
+from mission_manager import conversions
+from mission_manager.config import ConfigError, MissionManagerConfig
+from mission_manager.mission import (
+    ABORTED,
+    PREEMPTED,
+    SUCCEEDED,
+    DispatchOutcome,
+    MissionError,
+    MissionRunner,
+    MissionSettings,
+    RecognitionRunner,
+)
+from mission_manager.qr import Detection, DetectStatus, ZoneDetector
+from mission_manager.site import Site, SiteError
+
+_ACTION_STATE = {GoalStatus.SUCCEEDED: SUCCEEDED, GoalStatus.PREEMPTED: PREEMPTED, GoalStatus.RECALLED: PREEMPTED}
+
+
+class _RosPorts:
+    """The robot as the runners see it: every call is a ROS service, action, topic or subprocess."""
+
+    def __init__(self, node, server, feedback_type):
+        self._node = node
+        self._server = server
+        self._feedback_type = feedback_type
+        self._cfg = node.cfg
+
+    # time, odometry, preemption
+    def now(self):
+        return rospy.get_time()
+
+    def wall_time(self):
+        return datetime.datetime.now(tz=datetime.UTC)
+
+    def distance(self):
+        return self._node.odometer.distance
+
+    def preempt_requested(self):
+        return self._server.is_preempt_requested() or rospy.is_shutdown()
+
+    def sleep(self, seconds):
+        try:
+            rospy.sleep(seconds)
+        except rospy.ROSInterruptException:
+            return False
+        return not rospy.is_shutdown()
+
+    # mission
+    def publish_feedback(self, **fields):
+        if self._feedback_type is RecognitionFeedback:
+            fields.setdefault("waypoints", self._node.recorded_waypoints)
+        self._server.publish_feedback(self._feedback_type(**fields))
+
+    def _call(self, name, srv_type, request):
+        try:
+            rospy.wait_for_service(name, timeout=self._cfg.server_timeout_s)
+            return rospy.ServiceProxy(name, srv_type)(request), ""
+        except rospy.ROSException as err:
+            return None, f"service {name} not available within {self._cfg.server_timeout_s} s ({err})"
+        except rospy.ServiceException as err:
+            return None, f"service {name} failed: {err}"
+
+    def change_map(self, map_file):
+        resp, why = self._call("change_map", LoadMap, LoadMapRequest(map_url=map_file))
+        if resp is None:
+            return False, why
+        if resp.result != 0:  # nav_msgs/LoadMap RESULT_SUCCESS
+            return False, f"change_map answered result {resp.result} for {map_file}"
+        return True, ""
+
+    def set_initial_pose(self, pose):
+        pub = self._node.initial_pose_pub
+        deadline = rospy.get_time() + self._cfg.server_timeout_s
+        while pub.get_num_connections() == 0 and rospy.get_time() < deadline and not rospy.is_shutdown():
+            rospy.sleep(0.05)
+        if pub.get_num_connections() == 0:
+            rospy.logwarn("mission_manager: nobody listens on /initialpose; is amcl (or its stand-in) running?")
+        pub.publish(conversions.initial_pose(pose, rospy.Time.now(), self._cfg.initial_pose_std_xy_m,
+                                             self._cfg.initial_pose_std_yaw_rad))
+
+    def rfid_control(self, enable, reset):
+        if reset:
+            resp, why = self._call("rfid_driven_nav/reset", Trigger, TriggerRequest())
+            if resp is None or not resp.success:
+                return False, why or resp.message
+        resp, why = self._call("rfid_driven_nav/enable", SetBool, SetBoolRequest(data=enable))
+        if resp is None or not resp.success:
+            return False, why or resp.message
+        return True, ""
+
+    def inventory_size(self):
+        return self._node.inventory_size
+
+    def _run_action(self, client, name, goal, timeout_s, feedback_cb=None):
+        if not client.wait_for_server(rospy.Duration(self._cfg.server_timeout_s)):
+            return ABORTED, None, f"action server {name} not available within {self._cfg.server_timeout_s} s"
+        client.send_goal(goal, feedback_cb=feedback_cb)
+        deadline = rospy.get_time() + timeout_s if timeout_s else None
+        while not client.wait_for_result(rospy.Duration(0.1)):
+            if self.preempt_requested():
+                client.cancel_goal()
+                client.wait_for_result(rospy.Duration(self._cfg.server_timeout_s))
+                return PREEMPTED, client.get_result(), "cancelled"
+            if deadline is not None and rospy.get_time() > deadline:
+                client.cancel_goal()
+                client.wait_for_result(rospy.Duration(self._cfg.server_timeout_s))
+                return ABORTED, client.get_result(), f"{name} goal timed out after {timeout_s} s"
+        state = client.get_state()
+        return _ACTION_STATE.get(state, ABORTED), client.get_result(), client.get_goal_status_text()
+
+    def dispatch(self, zone, waypoints, on_feedback):
+        stamp = rospy.Time.now()
+        goal = DispatchWaypointsGoal(zone=zone, waypoints=[conversions.pose2d_to_pose_stamped(w, stamp)
+                                                           for w in waypoints])
+        state, result, why = self._run_action(self._node.dispatcher, "goal_dispatcher", goal, None,
+                                              lambda fb: on_feedback(fb.reached, fb.passed, fb.skipped))
+        if result is None:
+            return DispatchOutcome(state, total=len(waypoints), message=why)
+        return DispatchOutcome(state, total=result.total, reached=result.reached, passed=result.passed,
+                               skipped=result.skipped, message=result.message or why)
+
+    def drive_to(self, pose, timeout_s):
+        goal = MoveBaseGoal(target_pose=conversions.pose2d_to_pose_stamped(pose, rospy.Time.now()))
+        state, _result, why = self._run_action(self._node.move_base, "move_base", goal, timeout_s)
+        return state, why
+
+    # recognition
+    def start_recording(self, zone):
+        resp, why = self._call("goal_profiler/recording", SetRecording, SetRecordingRequest(start=True, zone=zone))
+        return (resp is not None and resp.success), (why or resp.message)
+
+    def stop_recording(self, output_file):
+        resp, why = self._call("goal_profiler/recording", SetRecording,
+                               SetRecordingRequest(start=False, output_file=output_file))
+        if resp is None:
+            return False, why, 0, 0.0
+        return resp.success, resp.message, resp.waypoints, resp.distance
+
+    def detect(self):
+        return self._node.detect_latest()
+
+    def save_map(self, basename):
+        argv = [*self._cfg.map_saver_cmd, basename]
+        try:
+            done = subprocess.run(argv, capture_output=True, text=True, timeout=self._cfg.map_saver_timeout_s,
+                                  check=False)
+        except FileNotFoundError:
+            return False, f"map saver command {argv[0]!r} not found; check ~map_saver_cmd"
+        except subprocess.TimeoutExpired:
+            return False, (f"{' '.join(argv)} did not finish within {self._cfg.map_saver_timeout_s} s; "
+                           "is /map published?")
+        if done.returncode != 0 or not os.path.isfile(basename + ".yaml"):
+            tail = (done.stderr or done.stdout).strip().splitlines()[-3:]
+            return False, f"{' '.join(argv)} exited {done.returncode} without writing {basename}.yaml: {tail}"
+        return True, ""
+
+
+class MissionManagerNode:
+    def __init__(self, cfg):
+        self.cfg = cfg
+        self.site = None
+        self.detector = None
+        self.odometer = conversions.Odometer()
+        self.inventory_size = 0
+        self.recorded_waypoints = 0
+        self._latest_image = None
+        self._busy = threading.Lock()
+
+    def setup(self, timeout_s):
+        """Loads the site and starts the interfaces; returns False (after logging why) on failure."""
+        try:
+            self.site = Site.load(self.cfg.site_dir)
+        except SiteError as err:
+            rospy.logfatal(f"mission_manager: {err}")
+            return False
+        self.detector = ZoneDetector(self.site.zone_for_payload, self.cfg.max_offset_fraction)
+        self.initial_pose_pub = rospy.Publisher("/initialpose", PoseWithCovarianceStamped, queue_size=1)
+        self.site_pub = rospy.Publisher("mission_manager/site", String, queue_size=1, latch=True)
+        rospy.Subscriber("/camera/color/image_raw", Image, self._on_image, queue_size=1, buff_size=2 ** 24)
+        rospy.Subscriber("/odom", Odometry, self._on_odom, queue_size=20)
+        rospy.Subscriber("/rfid_nav/state", NavControlState, self._on_nav_state, queue_size=5)
+        rospy.Subscriber("goal_profiler/waypoints", Path, self._on_path, queue_size=1)
+        self.dispatcher = actionlib.SimpleActionClient("goal_dispatcher", DispatchWaypointsAction)
+        self.move_base = actionlib.SimpleActionClient("move_base", MoveBaseAction)
+        rospy.Service("detect_zone", DetectZone, self._on_detect)
+        self.mission_server = actionlib.SimpleActionServer("mission", MissionAction, self._execute_mission,
+                                                           auto_start=False)
+        self.recognition_server = actionlib.SimpleActionServer("recognition", RecognitionAction,
+                                                               self._execute_recognition, auto_start=False)
+        self.mission_server.start()
+        self.recognition_server.start()
+        self.publish_site()
+        rospy.loginfo(f"mission_manager: site {self.site.name} with zones {self.site.zone_names()} "
+                      f"({sum(z.mapped for z in self.site.zones)} mapped)")
+        return True
+
+    # ---- topics
+    def _on_image(self, msg):
+        self._latest_image = (rospy.get_time(), msg)
+
+    def _on_odom(self, msg):
+        self.odometer.update(msg.pose.pose.position.x, msg.pose.pose.position.y)
+
+    def _on_nav_state(self, msg):
+        self.inventory_size = msg.inventory_size
+
+    def _on_path(self, msg):
+        self.recorded_waypoints = len(msg.poses)
+
+    def publish_site(self):
+        self.site_pub.publish(String(data=json.dumps(self.site.summary())))
+
+    # ---- detection
+    def _detect_image(self, msg):
+        try:
+            return self.detector.detect(conversions.image_to_array(msg))
+        except conversions.ImageError as err:
+            return Detection(DetectStatus.NO_IMAGE, f"cannot read the camera image: {err}")
+
+    def detect_latest(self):
+        latest = self._latest_image
+        if latest is None:
+            return Detection(DetectStatus.NO_IMAGE, "no image on /camera/color/image_raw yet; check the camera")
+        received, msg = latest
+        if rospy.get_time() - received > self.cfg.image_max_age_s:
+            return Detection(DetectStatus.NO_IMAGE, f"the last camera image is older than {self.cfg.image_max_age_s} "
+                                                    "s; check the camera")
+        return self._detect_image(msg)
+
+    def _on_detect(self, req):
+        detection = self.detect_latest() if req.image.width == 0 else self._detect_image(req.image)
+        resp = DetectZoneResponse(status=int(detection.status), message=detection.message, payload=detection.payload)
+        if detection.zone is not None:
+            resp.zone = conversions.zone_to_msg(detection.zone)
+        if detection.status == DetectStatus.OK:
+            resp.pose = conversions.initial_pose(detection.zone.start, rospy.Time.now(),
+                                                 self.cfg.initial_pose_std_xy_m, self.cfg.initial_pose_std_yaw_rad)
+        return resp
+
+    # ---- actions
+    def _execute_mission(self, goal):
+        if not self._busy.acquire(blocking=False):
+            self.mission_server.set_aborted(MissionResult(message="busy with another mission or recognition"))
+            return
+        try:
+            settings = MissionSettings(settle_s=self.cfg.settle_s, cross_timeout_s=self.cfg.cross_timeout_s,
+                                       goto_end_after_dispatch=self.cfg.goto_end_after_dispatch,
+                                       remap_skip_fraction=self.cfg.remap_skip_fraction)
+            runner = MissionRunner(self.site, settings, _RosPorts(self, self.mission_server, MissionFeedback))
+            try:
+                outcome = runner.run(goal.start_zone, list(goal.zones))
+            except MissionError as err:
+                rospy.logwarn(f"mission_manager: mission refused: {err}")
+                self.mission_server.set_aborted(MissionResult(message=str(err)))
+                return
+            result = MissionResult(zones=[conversions.summary_to_msg(s) for s in outcome.zones], items=outcome.items,
+                                   duration=outcome.duration, distance=outcome.distance, message=outcome.message)
+            self.publish_site()
+            rospy.loginfo(f"mission_manager: mission {outcome.status}: {outcome.message}")
+            {SUCCEEDED: self.mission_server.set_succeeded, PREEMPTED: self.mission_server.set_preempted}.get(
+                outcome.status, self.mission_server.set_aborted)(result, outcome.message)
+        finally:
+            self._busy.release()
+
+    def _execute_recognition(self, goal):
+        if not self._busy.acquire(blocking=False):
+            self.recognition_server.set_aborted(RecognitionResult(message="busy with a mission or recognition"))
+            return
+        try:
+            try:
+                self.site.zone(goal.zone)
+            except KeyError as err:
+                self.recognition_server.set_aborted(RecognitionResult(message=err.args[0]))
+                return
+            runner = RecognitionRunner(self.site, _RosPorts(self, self.recognition_server, RecognitionFeedback),
+                                       poll_s=self.cfg.recognition_poll_s)
+            outcome = runner.run(goal.zone)
+            self.publish_site()
+            result = RecognitionResult(success=outcome.success, map_file=outcome.map_file,
+                                       waypoints_file=outcome.waypoints_file, waypoints=outcome.waypoints,
+                                       distance=outcome.distance, duration=outcome.duration, message=outcome.message)
+            rospy.loginfo(f"mission_manager: recognition {outcome.status}: {outcome.message}")
+            if outcome.status == PREEMPTED:
+                self.recognition_server.set_preempted(result, outcome.message)
+            elif outcome.success:
+                self.recognition_server.set_succeeded(result, outcome.message)
+            else:
+                self.recognition_server.set_aborted(result, outcome.message)
+        finally:
+            self._busy.release()
+
+
+def main():
+    rospy.init_node("mission_manager")
+    try:
+        cfg = MissionManagerConfig.from_params(lambda name, default: rospy.get_param("~" + name, default))
+    except ConfigError as err:
+        rospy.logfatal(f"mission_manager: {err}")
+        sys.exit(2)
+    node = MissionManagerNode(cfg)
+    if not node.setup(timeout_s=cfg.server_timeout_s):
+        sys.exit(1)
+    rospy.spin()

@@ -1,0 +1,129 @@
+"""Zone detection from the QR code in front of the robot (thesis sections 4.3.3 and 4.4.1).
+
+A QR code hangs at the start of each zone. The operator places the robot in front of it ("adjust the
+robot's position for the QR to be inside the red mark", §4.4.1 step 3) and the robot learns which zone it
+is in and where it stands. Decoding uses OpenCV's QRCodeDetector; when the first pass fails (blur, a
+slanted view) a second pass tries again on sharpened, contrast-stretched and enlarged copies.
+"""
+import dataclasses
+import enum
+
+import cv2
+import numpy as np
+
+
+class DetectStatus(enum.IntEnum):
+    """Same codes as advanrobot_msgs/DetectZone."""
+
+    OK = 0
+    NO_CODE = 1
+    UNKNOWN_PAYLOAD = 2
+    OFF_CENTRE = 3
+    NO_IMAGE = 4
+
+
+@dataclasses.dataclass(frozen=True)
+class QrReading:
+    """A decoded code: payload and its corner points in image pixels (4 x 2, x right, y down)."""
+
+    payload: str
+    corners: np.ndarray
+
+    @property
+    def centre(self):
+        return self.corners.mean(axis=0)
+
+
+@dataclasses.dataclass(frozen=True)
+class Detection:
+    status: DetectStatus
+    message: str
+    zone: object = None            # site.Zone when status is OK or OFF_CENTRE
+    payload: str = ""
+    offset: tuple = (0.0, 0.0)     # code centre minus image centre, as fractions of width and height
+
+
+class QrDecoder:
+    """Finds and decodes one QR code in an image (grey or BGR uint8 array)."""
+
+    def __init__(self):
+        self._detector = cv2.QRCodeDetector()
+
+    def _try(self, image):
+        try:
+            payload, points, _ = self._detector.detectAndDecode(image)
+        except cv2.error:
+            return None, False
+        found = points is not None and len(points) > 0
+        if payload:
+            return payload, np.asarray(points, dtype=float).reshape(-1, 2)[:4], found
+        return None, found
+
+    def decode(self, image):
+        """Returns (QrReading or None, seen) where `seen` tells a code-like pattern was located."""
+        grey = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+        seen = False
+        for scale, variant in self._variants(grey):
+            result = self._try(variant)
+            if result[0] is not None:
+                payload, corners, _ = result
+                return QrReading(payload, corners / scale), True
+            seen = seen or result[1]
+        return None, seen
+
+    @staticmethod
+    def _variants(grey):
+        """First pass the image as is; second pass: sharpened, Otsu-binarised and enlarged copies."""
+        yield 1.0, grey
+        blurred = cv2.GaussianBlur(grey, (0, 0), 3)
+        sharp = cv2.addWeighted(grey, 2.0, blurred, -1.0, 0)      # unsharp mask against blur
+        yield 1.0, sharp
+        _, otsu = cv2.threshold(sharp, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+        yield 1.0, otsu
+        equalised = cv2.equalizeHist(grey)
+        yield 1.0, equalised
+        if max(grey.shape) < 1600:
+            big = cv2.resize(sharp, None, fx=2.0, fy=2.0, interpolation=cv2.INTER_CUBIC)
+            yield 2.0, big
+        # a slight median filter removes sensor noise that breaks the finder patterns
+        yield 1.0, cv2.medianBlur(grey, 3)
+
+
+class ZoneDetector:
+    """Maps the code in an image to a zone of the site, and checks it is centred."""
+
+    def __init__(self, zone_for_payload, max_offset_fraction):
+        """zone_for_payload: callable payload -> zone or None; max_offset_fraction: allowed distance of the code
+        centre from the image centre, as a fraction of the image width (x) and height (y)."""
+        if not 0.0 < max_offset_fraction <= 0.5:
+            raise ValueError(f"max_offset_fraction must be in (0, 0.5], got {max_offset_fraction}")
+        self._zone_for_payload = zone_for_payload
+        self._max_offset = max_offset_fraction
+        self._decoder = QrDecoder()
+
+    def detect(self, image):
+        if image is None or image.size == 0:
+            return Detection(DetectStatus.NO_IMAGE, "no camera image available; check the camera topic")
+        reading, seen = self._decoder.decode(image)
+        if reading is None:
+            if seen:
+                return Detection(DetectStatus.NO_CODE, "a code-like pattern is in view but could not be decoded; "
+                                                       "bring the robot closer and hold it still")
+            return Detection(DetectStatus.NO_CODE, "no QR code in view; place the robot in front of a zone's QR code")
+        zone = self._zone_for_payload(reading.payload)
+        if zone is None:
+            return Detection(DetectStatus.UNKNOWN_PAYLOAD,
+                             f"QR code '{reading.payload}' names no zone of this site; check the code or the site",
+                             payload=reading.payload)
+        height, width = image.shape[:2]
+        cx, cy = reading.centre
+        offset = ((cx - width / 2.0) / width, (cy - height / 2.0) / height)
+        if max(abs(offset[0]), abs(offset[1])) > self._max_offset:
+            side = ("left" if offset[0] < 0 else "right") if abs(offset[0]) >= abs(offset[1]) else \
+                ("up" if offset[1] < 0 else "down")
+            return Detection(DetectStatus.OFF_CENTRE,
+                             f"zone {zone.name} seen but its code is off-centre ({side}); "
+                             "adjust the robot's position so the code is in the middle of the view",
+                             zone=zone, payload=reading.payload, offset=offset)
+        return Detection(DetectStatus.OK, f"zone {zone.name} detected", zone=zone, payload=reading.payload,
+                         offset=offset)

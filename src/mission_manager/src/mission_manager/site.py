@@ -1,0 +1,264 @@
+"""Site model: the ordered, linked zones of a site and the files of each zone (thesis section 4.3.3).
+
+A site is a folder: `site.yaml` (zone order, QR payloads, start/end poses; format in
+docs/ARCHITECTURE.md "File formats"), `zones/<zone>/map.yaml|pgm` and `zones/<zone>/waypoints.yaml`.
+What the recognition and the missions learn about a zone (mapped date, remapping suggestion) is kept in
+`<site>/site_state.yaml`, written by this package only.
+"""
+import dataclasses
+import datetime
+import math
+import os
+import tempfile
+
+import yaml
+
+STATE_FILE = "site_state.yaml"
+
+
+class SiteError(ValueError):
+    """A site file is missing or malformed; the message names the file, the key and what was expected."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Pose2D:
+    """A planar pose in the zone's map frame: x, y [m], yaw [rad]."""
+
+    x: float
+    y: float
+    yaw: float
+
+
+@dataclasses.dataclass
+class ZoneState:
+    """What is known about a zone beyond site.yaml."""
+
+    mapped_at: datetime.datetime | None = None     # UTC date of the last recognition
+    remap_suggested: bool = False                  # "re-run recognition" flag (Reports -> Maps information, 4.4.2)
+    remap_reason: str = ""
+    last_mission: dict = dataclasses.field(default_factory=dict)  # waypoint counts of the last mission
+
+
+@dataclasses.dataclass
+class Zone:
+    """One zone: its QR payload, start and end poses, and paths of its map and waypoint files."""
+
+    name: str
+    qr_payload: str
+    start: Pose2D
+    end: Pose2D
+    marker: Pose2D | None
+    directory: str
+    state: ZoneState = dataclasses.field(default_factory=ZoneState)
+
+    @property
+    def map_file(self):
+        return os.path.join(self.directory, "map.yaml")
+
+    @property
+    def map_basename(self):
+        """Basename given to map_saver -f: it writes <basename>.yaml and <basename>.pgm."""
+        return os.path.join(self.directory, "map")
+
+    @property
+    def waypoints_file(self):
+        return os.path.join(self.directory, "waypoints.yaml")
+
+    @property
+    def mapped(self):
+        """Mapped once a recognition saved both the map and the waypoints."""
+        return os.path.isfile(self.map_file) and os.path.isfile(self.waypoints_file)
+
+    @property
+    def mapped_at(self):
+        """Date of the last recognition: the state file's record, else the files' modification time."""
+        if not self.mapped:
+            return None
+        if self.state.mapped_at is not None:
+            return self.state.mapped_at
+        mtime = max(os.path.getmtime(self.map_file), os.path.getmtime(self.waypoints_file))
+        return datetime.datetime.fromtimestamp(mtime, tz=datetime.UTC)
+
+
+def _pose(value, where, key, required=True):
+    if value is None and not required:
+        return None
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
+        raise SiteError(f"{where}: key '{key}' must be a list [x, y, yaw] in metres and radians, got {value!r}")
+    try:
+        x, y, yaw = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise SiteError(f"{where}: key '{key}' must hold three numbers [x, y, yaw], got {value!r}") from None
+    if not all(math.isfinite(v) for v in (x, y, yaw)):
+        raise SiteError(f"{where}: key '{key}' must hold finite numbers, got {value!r}")
+    return Pose2D(x, y, yaw)
+
+
+def _read_yaml(path, what):
+    try:
+        with open(path) as f:
+            return yaml.safe_load(f)
+    except FileNotFoundError:
+        raise SiteError(f"{path}: {what} not found; check ~site_dir or run the world generator / recognition") from None
+    except yaml.YAMLError as err:
+        raise SiteError(f"{path}: not valid YAML ({err}); fix the file") from None
+
+
+class Site:
+    """The zones of a site, in order; loading validates site.yaml and reads the state file."""
+
+    def __init__(self, site_dir, name, zones):
+        self.site_dir = site_dir
+        self.name = name
+        self.zones = zones
+        self._by_name = {z.name: z for z in zones}
+        self._by_payload = {z.qr_payload: z for z in zones}
+
+    @classmethod
+    def load(cls, site_dir):
+        path = os.path.join(site_dir, "site.yaml")
+        data = _read_yaml(path, "site file")
+        if not isinstance(data, dict):
+            raise SiteError(f"{path}: expected a mapping with keys 'site' and 'zones', got {type(data).__name__}")
+        name = data.get("site")
+        if not isinstance(name, str) or not name:
+            raise SiteError(f"{path}: key 'site' must be a non-empty string (the site name), got {name!r}")
+        raw_zones = data.get("zones")
+        if not isinstance(raw_zones, list) or not raw_zones:
+            raise SiteError(f"{path}: key 'zones' must be a non-empty list of zones in order, got {raw_zones!r}")
+        zones = []
+        for i, raw in enumerate(raw_zones):
+            where = f"{path}: zones[{i}]"
+            if not isinstance(raw, dict):
+                raise SiteError(f"{where}: expected a mapping with name, qr_payload, start, end, got {raw!r}")
+            zone_name = raw.get("name")
+            if not isinstance(zone_name, str) or not zone_name or "/" in zone_name:
+                raise SiteError(f"{where}: key 'name' must be a non-empty string without '/', got {zone_name!r}")
+            payload = raw.get("qr_payload")
+            if not isinstance(payload, str) or not payload:
+                raise SiteError(f"{where}: key 'qr_payload' must be a non-empty string, got {payload!r}")
+            zones.append(Zone(name=zone_name, qr_payload=payload, start=_pose(raw.get("start"), where, "start"),
+                              end=_pose(raw.get("end"), where, "end"),
+                              marker=_pose(raw.get("marker"), where, "marker", required=False),
+                              directory=os.path.join(site_dir, "zones", zone_name)))
+        for key in ("name", "qr_payload"):
+            seen = set()
+            for i, zone in enumerate(zones):
+                value = getattr(zone, key)
+                if value in seen:
+                    raise SiteError(f"{path}: zones[{i}]: key '{key}' value {value!r} is used by an earlier zone; "
+                                    "each zone needs its own")
+                seen.add(value)
+        site = cls(site_dir, name, zones)
+        site._load_state()
+        return site
+
+    # ---- lookup
+    def zone(self, name):
+        try:
+            return self._by_name[name]
+        except KeyError:
+            raise KeyError(f"unknown zone {name!r}; the site {self.name} has {self.zone_names()}") from None
+
+    def zone_for_payload(self, payload):
+        return self._by_payload.get(payload)
+
+    def zone_names(self):
+        return [z.name for z in self.zones]
+
+    def index(self, name):
+        return self.zone_names().index(self.zone(name).name)
+
+    def next_zone(self, name):
+        """The zone whose start marker ends `name`; the last zone is closed by the first one's marker."""
+        i = self.index(name)
+        if len(self.zones) < 2:
+            return None
+        return self.zones[(i + 1) % len(self.zones)]
+
+    # ---- state file
+    @property
+    def state_file(self):
+        return os.path.join(self.site_dir, STATE_FILE)
+
+    def _load_state(self):
+        if not os.path.exists(self.state_file):
+            return
+        data = _read_yaml(self.state_file, "state file") or {}
+        zones = data.get("zones", {}) if isinstance(data, dict) else None
+        if not isinstance(zones, dict):
+            raise SiteError(f"{self.state_file}: key 'zones' must be a mapping zone -> state; "
+                            "delete the file to start afresh (map dates then come from file times)")
+        for name, raw in zones.items():
+            if name not in self._by_name or not isinstance(raw, dict):
+                continue
+            state = self._by_name[name].state
+            mapped_at = raw.get("mapped_at")
+            if mapped_at:
+                try:
+                    state.mapped_at = datetime.datetime.fromisoformat(str(mapped_at))
+                except ValueError:
+                    raise SiteError(f"{self.state_file}: zones.{name}.mapped_at must be an ISO 8601 date, "
+                                    f"got {mapped_at!r}") from None
+            state.remap_suggested = bool(raw.get("remap_suggested", False))
+            state.remap_reason = str(raw.get("remap_reason", ""))
+            state.last_mission = dict(raw.get("last_mission") or {})
+
+    def save_state(self):
+        """Write the state file atomically (a crash never leaves half a file)."""
+        data = {"site": self.name, "zones": {}}
+        for z in self.zones:
+            data["zones"][z.name] = {
+                "mapped_at": z.state.mapped_at.isoformat() if z.state.mapped_at else None,
+                "remap_suggested": z.state.remap_suggested,
+                "remap_reason": z.state.remap_reason,
+                "last_mission": z.state.last_mission,
+            }
+        fd, tmp = tempfile.mkstemp(dir=self.site_dir, prefix=".site_state.", suffix=".yaml")
+        with os.fdopen(fd, "w") as f:
+            yaml.safe_dump(data, f, sort_keys=False)
+        os.replace(tmp, self.state_file)
+
+    def mark_mapped(self, name, when):
+        """Record a finished recognition of zone `name` at `when` (aware datetime) and clear its remap flag."""
+        zone = self.zone(name)
+        zone.state.mapped_at = when
+        zone.state.remap_suggested = False
+        zone.state.remap_reason = ""
+        self.save_state()
+
+    def summary(self):
+        """The site as plain data, for the `mission_manager/site` topic (Reports -> Maps information)."""
+        return {
+            "site": self.name,
+            "zones": [{
+                "name": z.name, "qr_payload": z.qr_payload, "mapped": z.mapped,
+                "mapped_at": z.mapped_at.isoformat() if z.mapped_at else None,
+                "remap_suggested": z.state.remap_suggested, "remap_reason": z.state.remap_reason,
+                "last_mission": z.state.last_mission,
+            } for z in self.zones],
+        }
+
+
+def load_waypoints(path):
+    """Waypoints of a zone as a list of Pose2D (format: docs/ARCHITECTURE.md "File formats")."""
+    data = _read_yaml(path, "waypoints file")
+    if not isinstance(data, dict) or not isinstance(data.get("waypoints"), list):
+        raise SiteError(f"{path}: key 'waypoints' must be a list of {{x, y, yaw}}; re-run the recognition")
+    frame = data.get("frame_id", "map")
+    if frame != "map":
+        raise SiteError(f"{path}: key 'frame_id' must be 'map', got {frame!r}")
+    out = []
+    for i, wp in enumerate(data["waypoints"]):
+        if not isinstance(wp, dict):
+            raise SiteError(f"{path}: waypoints[{i}] must be a mapping {{x, y, yaw}}, got {wp!r}")
+        try:
+            pose = Pose2D(float(wp["x"]), float(wp["y"]), float(wp.get("yaw", 0.0)))
+        except KeyError as err:
+            raise SiteError(f"{path}: waypoints[{i}] lacks key {err}; expected {{x, y, yaw}} [m, m, rad]") from None
+        except (TypeError, ValueError):
+            raise SiteError(f"{path}: waypoints[{i}] must hold numbers x, y, yaw, got {wp!r}") from None
+        if not all(math.isfinite(v) for v in (pose.x, pose.y, pose.yaw)):
+            raise SiteError(f"{path}: waypoints[{i}] must hold finite numbers, got {wp!r}")
+        out.append(pose)
+    return out

@@ -1,0 +1,207 @@
+"""Mission and recognition logic against fake ports (no ROS)."""
+import datetime
+
+import pytest
+
+from mission_manager.mission import (
+    PREEMPTED,
+    SUCCEEDED,
+    DispatchOutcome,
+    MissionError,
+    MissionRunner,
+    MissionSettings,
+    RecognitionRunner,
+    plan_mission,
+)
+from mission_manager.qr import Detection, DetectStatus
+from mission_manager.site import Site
+
+WHEN = datetime.datetime(2026, 12, 13, 20, 0, tzinfo=datetime.UTC)
+
+
+class FakePorts:
+    def __init__(self, skipped=0, cancel_in_zone=None, fail_map=False):
+        self.calls, self.feedback = [], []
+        self.t = 0.0
+        self.size = 0
+        self.skipped = skipped
+        self.cancel_in_zone = cancel_in_zone
+        self.fail_map = fail_map
+        self.preempt = False
+
+    def now(self):
+        return self.t
+
+    def wall_time(self):
+        return WHEN
+
+    def distance(self):
+        return self.t * 0.5
+
+    def preempt_requested(self):
+        return self.preempt
+
+    def sleep(self, s):
+        self.t += s
+        return True
+
+    def publish_feedback(self, **kw):
+        self.feedback.append(kw)
+
+    def change_map(self, f):
+        self.calls.append(("change_map", f.split("/")[-2]))
+        return (not self.fail_map), "no such map" if self.fail_map else ""
+
+    def set_initial_pose(self, pose):
+        self.calls.append(("initialpose", pose.x))
+
+    def rfid_control(self, enable, reset):
+        self.calls.append(("rfid", enable, reset))
+        if reset:
+            self.size = 0
+        return True, ""
+
+    def inventory_size(self):
+        return self.size
+
+    def dispatch(self, zone, waypoints, on_feedback):
+        self.calls.append(("dispatch", zone, len(waypoints)))
+        for i, _ in enumerate(waypoints):
+            self.t += 1.0
+            self.size += 2
+            on_feedback(i + 1, 0, 0)
+            if zone == self.cancel_in_zone:
+                self.preempt = True
+                return DispatchOutcome(PREEMPTED, total=len(waypoints), reached=i + 1)
+        n = len(waypoints)
+        return DispatchOutcome(SUCCEEDED, total=n, reached=n - self.skipped, skipped=self.skipped)
+
+    def drive_to(self, pose, timeout_s):
+        self.calls.append(("move_base", pose.x))
+        self.t += 2.0
+        return (PREEMPTED if self.preempt else SUCCEEDED), ""
+
+
+def test_plan_crosses_unselected_zones_and_stops_after_the_last_selected(site_dir):
+    site = Site.load(str(site_dir))
+    plan = plan_mission(site, "zone_1", ["zone_2"])
+    assert [(z.name, s) for z, s in plan] == [("zone_1", False), ("zone_2", True)]
+
+
+@pytest.mark.parametrize(("start", "zones", "expected"), [
+    ("zone_2", ["zone_1"], "comes before the start zone"),
+    ("zone_1", [], "no zone selected"),
+    ("zone_1", ["kitchen"], "not a zone of site"),
+    ("nowhere", ["zone_1"], "start zone"),
+])
+def test_plan_refusals(site_dir, start, zones, expected):
+    with pytest.raises(MissionError, match=expected):
+        plan_mission(Site.load(str(site_dir)), start, zones)
+
+
+def test_plan_refuses_unmapped_zones(site_dir):
+    (site_dir / "zones" / "zone_2" / "map.yaml").unlink()
+    with pytest.raises(MissionError, match=r"\['zone_2'\] have no map"):
+        plan_mission(Site.load(str(site_dir)), "zone_1", ["zone_3"])
+
+
+def test_mission_dispatches_selected_and_crosses_the_others(site_dir):
+    site = Site.load(str(site_dir))
+    ports = FakePorts()
+    outcome = MissionRunner(site, MissionSettings(settle_s=0.5), ports).run("zone_1", ["zone_1", "zone_3"])
+    assert outcome.status == SUCCEEDED
+    assert ports.calls == [
+        ("change_map", "zone_1"), ("initialpose", 0.0), ("rfid", True, True), ("dispatch", "zone_1", 3),
+        ("move_base", 4.0),
+        ("change_map", "zone_2"), ("initialpose", 4.0), ("rfid", False, False), ("move_base", 8.0),
+        ("change_map", "zone_3"), ("initialpose", 8.0), ("rfid", True, True), ("dispatch", "zone_3", 3),
+        ("move_base", 12.0),
+        ("rfid", False, False),
+    ]
+    assert [(s.zone, s.selected, s.status, s.items) for s in outcome.zones] == [
+        ("zone_1", True, "SUCCEEDED", 6), ("zone_2", False, "SUCCEEDED", 0), ("zone_3", True, "SUCCEEDED", 6)]
+    assert outcome.items == 12
+    stages = [f["stage"] for f in ports.feedback]
+    assert stages[:4] == ["SWITCH_MAP", "LOCALISE", "DISPATCH", "DISPATCH"] and stages[-1] == "DONE"
+    assert max(f["items"] for f in ports.feedback) == 12
+    assert outcome.duration == ports.t
+
+
+def test_cancel_stops_cleanly_and_disables_the_control(site_dir):
+    site = Site.load(str(site_dir))
+    ports = FakePorts(cancel_in_zone="zone_1")
+    outcome = MissionRunner(site, MissionSettings(), ports).run("zone_1", ["zone_1", "zone_3"])
+    assert outcome.status == PREEMPTED
+    assert [(s.zone, s.status) for s in outcome.zones] == [("zone_1", "CANCELLED"), ("zone_2", "SKIPPED"),
+                                                           ("zone_3", "SKIPPED")]
+    assert ports.calls[-1] == ("rfid", False, False)
+    assert not any(c[0] == "change_map" and c[1] == "zone_2" for c in ports.calls)
+
+
+def test_failed_map_switch_aborts_with_the_reason(site_dir):
+    outcome = MissionRunner(Site.load(str(site_dir)), MissionSettings(), FakePorts(fail_map=True)).run(
+        "zone_1", ["zone_1"])
+    assert outcome.status == "ABORTED" and "no such map" in outcome.message
+
+
+def test_many_skipped_waypoints_suggest_remapping(site_dir):
+    site = Site.load(str(site_dir))
+    MissionRunner(site, MissionSettings(remap_skip_fraction=0.3), FakePorts(skipped=1)).run("zone_1", ["zone_1"])
+    state = Site.load(str(site_dir)).zone("zone_1").state
+    assert state.remap_suggested and "1 of 3 waypoints skipped" in state.remap_reason
+    assert state.last_mission["skipped"] == 1
+    MissionRunner(site, MissionSettings(remap_skip_fraction=0.5), FakePorts(skipped=1)).run("zone_2", ["zone_2"])
+    assert not Site.load(str(site_dir)).zone("zone_2").state.remap_suggested
+
+
+class FakeRecognitionPorts(FakePorts):
+    def __init__(self, site, closing_after, save_ok=True):
+        super().__init__()
+        self.site, self.closing_after, self.save_ok = site, closing_after, save_ok
+        self.polls = 0
+
+    def start_recording(self, zone):
+        self.calls.append(("start", zone))
+        return True, ""
+
+    def detect(self):
+        self.polls += 1
+        if self.polls >= self.closing_after:
+            return Detection(DetectStatus.OK, "", zone=self.site.zone("zone_2"))
+        return Detection(DetectStatus.OK, "", zone=self.site.zone("zone_1")) if self.polls == 1 else \
+            Detection(DetectStatus.NO_CODE, "")
+
+    def save_map(self, basename):
+        self.calls.append(("save_map", basename.split("/")[-2]))
+        return self.save_ok, "" if self.save_ok else "no /map"
+
+    def stop_recording(self, path):
+        self.calls.append(("stop", path.split("/")[-2]))
+        return True, "", 7, 3.0
+
+
+def test_recognition_ends_at_the_next_zone_code_and_marks_the_zone(unmapped_site_dir):
+    site = Site.load(str(unmapped_site_dir))
+    ports = FakeRecognitionPorts(site, closing_after=4)
+    outcome = RecognitionRunner(site, ports, poll_s=0.5).run("zone_1")
+    assert outcome.success and outcome.status == SUCCEEDED, outcome.message
+    assert ports.polls == 4  # its own code (poll 1) does not end it
+    assert ports.calls == [("start", "zone_1"), ("save_map", "zone_1"), ("stop", "zone_1")]
+    assert outcome.waypoints == 7 and "reached the code of the next zone zone_2" in outcome.message
+    assert Site.load(str(unmapped_site_dir)).zone("zone_1").state.mapped_at == WHEN
+
+
+def test_recognition_preempted_still_saves(unmapped_site_dir):
+    site = Site.load(str(unmapped_site_dir))
+    ports = FakeRecognitionPorts(site, closing_after=99)
+    ports.preempt = True
+    outcome = RecognitionRunner(site, ports).run("zone_1")
+    assert outcome.status == PREEMPTED and outcome.success
+    assert "finished by the operator" in outcome.message
+
+
+def test_recognition_reports_a_failed_map_save(unmapped_site_dir):
+    site = Site.load(str(unmapped_site_dir))
+    outcome = RecognitionRunner(site, FakeRecognitionPorts(site, closing_after=2, save_ok=False)).run("zone_1")
+    assert not outcome.success and outcome.status == "ABORTED" and "map not saved: no /map" in outcome.message
+    assert Site.load(str(unmapped_site_dir)).zone("zone_1").state.mapped_at is None

@@ -1,0 +1,95 @@
+import datetime
+
+import pytest
+import yaml
+
+from mission_manager.site import Site, SiteError, load_waypoints
+
+
+def _write(tmp_path, data):
+    (tmp_path / "site.yaml").write_text(yaml.safe_dump(data) if not isinstance(data, str) else data)
+    return tmp_path
+
+
+def _zone(name="z1", **over):
+    z = {"name": name, "qr_payload": f"P:{name}", "start": [0, 0, 0], "end": [1, 0, 0]}
+    z.update(over)
+    return z
+
+
+def test_loads_ordered_linked_zones(site_dir):
+    site = Site.load(str(site_dir))
+    assert site.name == "test_store"
+    assert site.zone_names() == ["zone_1", "zone_2", "zone_3"]
+    assert site.zone("zone_2").start.x == 4.0 and site.zone("zone_2").end.x == 8.0
+    assert site.zone_for_payload("ADVANROBOT:test_store:zone_3").name == "zone_3"
+    assert site.zone_for_payload("nope") is None
+    assert site.next_zone("zone_1").name == "zone_2"
+    assert site.next_zone("zone_3").name == "zone_1"
+    assert all(z.mapped for z in site.zones)
+    assert site.zone("zone_1").mapped_at.tzinfo is not None
+
+
+@pytest.mark.parametrize(("data", "expected"), [
+    ("zones: [", "not valid YAML"),
+    ([1, 2], "expected a mapping with keys 'site' and 'zones'"),
+    ({"zones": [_zone()]}, "key 'site' must be a non-empty string"),
+    ({"site": "s", "zones": []}, "key 'zones' must be a non-empty list"),
+    ({"site": "s", "zones": ["z"]}, "zones[0]: expected a mapping"),
+    ({"site": "s", "zones": [_zone(name="")]}, "zones[0]: key 'name'"),
+    ({"site": "s", "zones": [_zone(qr_payload=3)]}, "zones[0]: key 'qr_payload'"),
+    ({"site": "s", "zones": [_zone(start=[0, 0])]}, "zones[0]: key 'start' must be a list [x, y, yaw]"),
+    ({"site": "s", "zones": [_zone(end=["a", 0, 0])]}, "zones[0]: key 'end' must hold three numbers"),
+    ({"site": "s", "zones": [_zone(marker=[0, 0, float("nan")])]}, "key 'marker' must hold finite numbers"),
+    ({"site": "s", "zones": [_zone("a"), _zone("a", qr_payload="x")]}, "zones[1]: key 'name' value 'a'"),
+    ({"site": "s", "zones": [_zone("a"), _zone("b", qr_payload="P:a")]}, "zones[1]: key 'qr_payload'"),
+])
+def test_bad_site_files_name_file_key_and_expectation(tmp_path, data, expected):
+    _write(tmp_path, data)
+    with pytest.raises(SiteError) as err:
+        Site.load(str(tmp_path))
+    assert expected in str(err.value)
+    assert str(tmp_path / "site.yaml") in str(err.value)
+
+
+def test_missing_site_file_says_what_to_do(tmp_path):
+    with pytest.raises(SiteError, match="site file not found; check ~site_dir"):
+        Site.load(str(tmp_path))
+
+
+def test_unmapped_zone_until_both_files_exist(tmp_path):
+    _write(tmp_path, {"site": "s", "zones": [_zone("a")]})
+    zone = Site.load(str(tmp_path)).zone("a")
+    assert not zone.mapped and zone.mapped_at is None
+
+
+def test_state_file_round_trip_keeps_dates_and_remap_flags(site_dir):
+    site = Site.load(str(site_dir))
+    when = datetime.datetime(2026, 12, 1, 10, 30, tzinfo=datetime.UTC)
+    site.zone("zone_2").state.remap_suggested = True
+    site.zone("zone_2").state.remap_reason = "many skips"
+    site.mark_mapped("zone_1", when)
+    again = Site.load(str(site_dir))
+    assert again.zone("zone_1").mapped_at == when
+    assert again.zone("zone_2").state.remap_suggested
+    site.mark_mapped("zone_2", when)
+    assert not Site.load(str(site_dir)).zone("zone_2").state.remap_suggested
+    summary = again.summary()
+    assert summary["zones"][0]["mapped_at"] == when.isoformat()
+
+
+def test_unknown_zone_lists_the_known_ones(site_dir):
+    with pytest.raises(KeyError, match="zone_1"):
+        Site.load(str(site_dir)).zone("kitchen")
+
+
+def test_waypoints_file_errors(tmp_path):
+    path = tmp_path / "waypoints.yaml"
+    path.write_text(yaml.safe_dump({"frame_id": "map", "waypoints": [{"x": 1, "y": 2}]}))
+    assert load_waypoints(str(path))[0].yaw == 0.0
+    path.write_text(yaml.safe_dump({"frame_id": "map", "waypoints": [{"x": 1}]}))
+    with pytest.raises(SiteError, match=r"waypoints\[0\] lacks key 'y'"):
+        load_waypoints(str(path))
+    path.write_text(yaml.safe_dump({"frame_id": "odom", "waypoints": []}))
+    with pytest.raises(SiteError, match="'frame_id' must be 'map'"):
+        load_waypoints(str(path))
