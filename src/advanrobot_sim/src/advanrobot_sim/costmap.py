@@ -56,6 +56,9 @@ class Costmap:
         if not self.config.unknown_is_free:
             self.static_lethal = self.static_lethal | self.unknown
         self.obstacles = np.zeros(static.shape, dtype=bool)
+        # laser hits on (or next to) an obstacle the static map already has are not marked again:
+        # the hit point on a wall's surface may fall in the free cell before it and would narrow aisles
+        self._static_near = ndimage.binary_dilation(self.static_lethal, iterations=1)
         self._cost = None
 
     @property
@@ -101,7 +104,9 @@ class Costmap:
         hy = laser_y + np.sin(angles[hit]) * ranges[hit]
         r, c = self.world_to_cell(hx, hy)
         inside = self.in_bounds(r, c)
-        self.obstacles[r[inside], c[inside]] = True
+        r, c = r[inside], c[inside]
+        new = ~self._static_near[r, c]
+        self.obstacles[r[new], c[new]] = True
         self._cost = None
 
     def clear_obstacles(self, keep_near_xy=None, reset_distance=0.0):
