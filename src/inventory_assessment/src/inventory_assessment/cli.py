@@ -1,0 +1,230 @@
+"""The `inventory-assessment` command: assess, report, compare, decode, accuracy.
+
+Offline: no rospy, no ROS master. Exit codes: 0 done, 1 bad input in --strict mode or no usable
+rounds, 2 usage error (argparse).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+from inventory_assessment import inputs as rd
+from inventory_assessment.assessment import BASELINES, assess, decode_summary, task_ground_truth_accuracy
+from inventory_assessment.epc import decode_epc, normalise_epc
+from inventory_assessment.issues import InputError, IssueLog
+from inventory_assessment.report import assessment_from_dict, merit_table_text, write_report
+
+
+def _zone_path(text):
+    """'ZONE=PATH' or 'PATH' -> (zone, path)."""
+    if "=" in text and not os.path.exists(text):
+        zone, path = text.split("=", 1)
+        if zone and os.sep not in zone:
+            return zone, path
+    return "", text
+
+
+def _build_parser():
+    p = argparse.ArgumentParser(prog="inventory-assessment", description=__doc__.split("\n")[0] +
+                                " Thesis §5.1: baselines, accuracies and figures of merit of RFID inventories.")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    a = sub.add_parser("assess", help="compute baselines, accuracies and figures of merit; write the report",
+                       description="Read robot and handheld rounds and the reference data sets, compute eqs 5.1 to "
+                       "5.19 per zone and write report.html, CSV exports, alleged_misses.csv and assessment.json.")
+    a.add_argument("--robot-db", metavar="PATH", help="task database (SQLite): one robot round per task and zone")
+    a.add_argument("--task", type=int, action="append", metavar="ID", help="only these task ids (repeatable)")
+    a.add_argument("--robot-bag", action="append", default=[], metavar="[ZONE=]BAG",
+                   help="a bag with /rfid/reads (advanrobot_msgs/TagReadArray): one robot round (repeatable)")
+    a.add_argument("--robot-csv", action="append", default=[], metavar="[ZONE=]CSV",
+                   help="a robot round as a CSV of EPCs (repeatable)")
+    a.add_argument("--handheld", action="append", default=[], metavar="[ZONE=]CSV",
+                   help="a handheld round: CSV of EPCs, timestamps optional, zone column optional (repeatable)")
+    a.add_argument("--rounds", metavar="CSV", help="durations/distances of rounds: device, round, zone, duration_s, "
+                   "distance_m, start_s")
+    a.add_argument("--zones", metavar="CSV", help="product types of each zone (Z): zone, sku")
+    a.add_argument("--perpetual", metavar="CSV", help="perpetual inventory (P): sku, quantity")
+    a.add_argument("--verification", metavar="CSV", help="manual verification of the alleged misses: sku or epc, "
+                   "found, readable (the alleged_misses.csv of a previous run, filled in)")
+    a.add_argument("--layout", metavar="CSV", help="zone, area_m2, aisle_length_m (one row per aisle, summed)")
+    a.add_argument("--ground-truth", metavar="CSV", help="true items (simulation): epc, zone, x, y, z")
+    a.add_argument("--baseline", choices=("auto", *BASELINES), default="auto",
+                   help="baseline for speeds, densities and curves (auto: verified, else filtered, else raw)")
+    a.add_argument("--table-mode", choices=("best", "mean"), default="best",
+                   help="Table 5.6 from each device's best round (as the thesis) or the mean of its rounds")
+    a.add_argument("--msg-dir", help="directory of TagRead.msg (default: found on ROS_PACKAGE_PATH)")
+    a.add_argument("--title", default="Inventory assessment")
+    a.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    a.add_argument("--strict", action="store_true", help="exit 1 if any input row or file was left out")
+
+    r = sub.add_parser("report", help="re-render the report of an assessment.json",
+                       description="Write report.html and the CSV exports again from an assessment.json.")
+    r.add_argument("assessment", help="assessment.json written by `assess`")
+    r.add_argument("--out", required=True, metavar="DIR")
+    r.add_argument("--title", default="Inventory assessment")
+    r.add_argument("--table-mode", choices=("best", "mean"), default="best")
+
+    c = sub.add_parser("compare", help="print the robot-vs-handheld table (Table 5.6 layout)",
+                       description="Print, per zone, the figures of merit of robot and handheld laid out like "
+                       "Table 5.6, from an assessment.json.")
+    c.add_argument("assessment", help="assessment.json written by `assess`")
+    c.add_argument("--zone", action="append", help="only these zones")
+    c.add_argument("--table-mode", choices=("best", "mean"), default="best")
+
+    d = sub.add_parser("decode", help="decode EPCs to scheme and SKU (GS1 TDS, through epcpy)",
+                       description="Decode hex EPCs (arguments, or one per line on stdin) to scheme, SKU and pure "
+                       "identity URI; a code that is not a GS1 EPC is counted under its own code and said so.")
+    d.add_argument("epc", nargs="*", help="hex EPCs; none: read stdin")
+    d.add_argument("--json", action="store_true", help="one JSON object per line")
+
+    g = sub.add_parser("accuracy", help="accuracy of a task of the task database against a ground truth",
+                       description="Accuracy of the robot inventory of a task (per zone) against the true items "
+                       "(simulation: the world's items), as the task manager attaches it.")
+    g.add_argument("--robot-db", required=True, metavar="PATH")
+    g.add_argument("--task", type=int, required=True, metavar="ID")
+    g.add_argument("--ground-truth", required=True, metavar="CSV")
+    return p
+
+
+def _read_inputs(args, log):
+    rounds, given = [], {}
+    if args.robot_db:
+        rounds += rd.read_task_db(args.robot_db, log, args.task)
+        given["robot"] = f"task database {args.robot_db}"
+    for spec in args.robot_bag:
+        zone, path = _zone_path(spec)
+        rounds += rd.read_bag(path, log, zone, msg_dir=args.msg_dir)
+        given["robot"] = ", ".join(filter(None, [given.get("robot"), path]))
+    for spec in args.robot_csv:
+        zone, path = _zone_path(spec)
+        rounds += rd.read_epc_csv(path, rd.ROBOT, log, zone)
+        given["robot"] = ", ".join(filter(None, [given.get("robot"), path]))
+    for spec in args.handheld:
+        zone, path = _zone_path(spec)
+        try:
+            rounds += rd.read_epc_csv(path, rd.HANDHELD, log, zone)
+            given["handheld"] = ", ".join(filter(None, [given.get("handheld"), path]))
+        except InputError as exc:  # one bad handheld file does not stop the others; the report says so
+            log.issues.append(exc.issue)
+    if args.rounds:
+        rd.apply_rounds_metadata(rounds, rd.read_rounds_csv(args.rounds, log))
+    zones = rd.read_zones_csv(args.zones, log) if args.zones else None
+    if zones is not None:
+        given["zones"] = args.zones
+    known = set().union(*zones.values()) if zones else None
+    perpetual = rd.read_perpetual_csv(args.perpetual, log, known).quantities if args.perpetual else None
+    if perpetual is not None:
+        given["perpetual"] = args.perpetual
+    verification = None
+    if args.verification:
+        sku_zones = {}
+        for z, skus in (zones or {}).items():
+            for s in skus:
+                sku_zones.setdefault(s, set()).add(z)
+        verification = rd.read_verification_csv(args.verification, log, sku_zones)
+        given["verification"] = args.verification
+    layout = rd.read_layout_csv(args.layout, log) if args.layout else None
+    if layout is not None:
+        given["layout"] = args.layout
+    gt = rd.read_ground_truth(args.ground_truth, log) if args.ground_truth else None
+    if gt is not None:
+        given["ground_truth"] = args.ground_truth
+    return rounds, zones, perpetual, verification, layout, gt, given
+
+
+def _cmd_assess(args):
+    log = IssueLog()
+    try:
+        rounds, zones, perpetual, verification, layout, gt, given = _read_inputs(args, log)
+    except InputError as exc:
+        print(f"inventory-assessment: {exc}", file=sys.stderr)
+        return 1
+    if not rounds:
+        for i in log:
+            print(f"inventory-assessment: {i}", file=sys.stderr)
+        print("inventory-assessment: no robot or handheld rounds to assess; give --robot-db, --robot-bag, "
+              "--robot-csv or --handheld", file=sys.stderr)
+        return 1
+    a = assess(rounds, zones, perpetual, verification, layout, gt, args.baseline, log, given)
+    paths = write_report(a, args.out, args.title, args.table_mode)
+    for z in sorted(a.zones):
+        print(merit_table_text(a.zones[z], args.table_mode))
+        print()
+    for i in a.issues:
+        print(f"note: {i}", file=sys.stderr)
+    print(f"report: {paths['html']}  ({len(a.issues)} input issues, listed in the report)")
+    return 1 if args.strict and a.issues else 0
+
+
+def _load(path):
+    try:
+        with open(path, encoding="utf-8") as f:
+            return assessment_from_dict(json.load(f))
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        print(f"inventory-assessment: cannot read {path} ({exc}); give an assessment.json written by `assess`",
+              file=sys.stderr)
+        return None
+
+
+def _cmd_report(args):
+    a = _load(args.assessment)
+    if a is None:
+        return 1
+    print(f"report: {write_report(a, args.out, args.title, args.table_mode)['html']}")
+    return 0
+
+
+def _cmd_compare(args):
+    a = _load(args.assessment)
+    if a is None:
+        return 1
+    for z in sorted(a.zones):
+        if not args.zone or z in args.zone:
+            print(merit_table_text(a.zones[z], args.table_mode))
+            print()
+    return 0
+
+
+def _cmd_decode(args):
+    epcs = args.epc or [line.strip() for line in sys.stdin if line.strip()]
+    rc = 0
+    for text in epcs:
+        if normalise_epc(text) is None:
+            print(f"{text}: not hexadecimal", file=sys.stderr)
+            rc = 1
+            continue
+        d = decode_epc(text)
+        if args.json:
+            print(json.dumps({"epc": d.epc, "kind": d.kind, "scheme": d.scheme, "sku": d.sku, "uri": d.uri,
+                              "note": d.note}))
+        else:
+            print(f"{d.epc}\t{d.scheme or '-'}\t{d.sku}\t{d.uri or '-'}\t{d.note}")
+    if len(epcs) > 1 and not args.json:
+        summary = ", ".join(f"{n} {kind}{'/' + scheme if scheme else ''}"
+                            for (kind, scheme), n in decode_summary([e for e in epcs if normalise_epc(e)]).items())
+        print(f"# {summary}", file=sys.stderr)
+    return rc
+
+
+def _cmd_accuracy(args):
+    try:
+        res = task_ground_truth_accuracy(args.robot_db, args.task, args.ground_truth)
+    except InputError as exc:
+        print(f"inventory-assessment: {exc}", file=sys.stderr)
+        return 1
+    if not res:
+        print(f"inventory-assessment: task {args.task} has no inventory rows in {args.robot_db}", file=sys.stderr)
+        return 1
+    for zone, g in sorted(res.items()):
+        acc = "–" if g.accuracy is None else f"{100 * g.accuracy:.2f} %"
+        print(f"task {args.task} zone {zone or '(all)'}: accuracy {acc} ({g.identified}/{g.ground_truth}), "
+              f"missed {len(g.missed)}, out of scope {g.out_of_scope}")
+    return 0
+
+
+def main(argv=None):
+    args = _build_parser().parse_args(argv)
+    return {"assess": _cmd_assess, "report": _cmd_report, "compare": _cmd_compare, "decode": _cmd_decode,
+            "accuracy": _cmd_accuracy}[args.command](args)
