@@ -13,6 +13,8 @@ frames:
   - {frame: base_link,   parent: base_footprint, xyz: [0.0, 0.0, 0.05], rpy: [0, 0, 0]}
   - {frame: laser_link,  parent: base_link,      xyz: [0.18, 0.0, 0.20], rpy: [0, 0, 0]}
   - {frame: camera_link, parent: base_link,      xyz: [0.10, 0.0, 2.55], rpy: [0, 0, 0]}
+  # optical frame of the colour camera (z forward, x right, y down): the frame of /camera/color/*
+  - {frame: camera_color_optical_frame, parent: camera_link, xyz: [0.0, 0.0, 0.0], rpy: [-1.5707963, 0, -1.5707963]}
 readers:
   # reader name -> ports; each port: antenna frame, side (left looks +y, right looks -y), height [m]
   reader_1:

@@ -1,0 +1,35 @@
+<launch>
+  <!-- The simulated robot in a simulated world, and optionally the navigation stand-ins.
+       roslaunch advanrobot_sim sim.launch world:=<name|path> rtf:=<factor> seed:=<n> nav:=<amcl|mapping|none> -->
+  <arg name="world" default="library_aisle" doc="world name (worlds/NAME.yaml) or path of a world file"/>
+  <arg name="rtf" default="10" doc="real-time factor: sim time runs this many times faster than wall time (0: as fast as possible)"/>
+  <arg name="seed" default="0" doc="seed of every random stream of the run"/>
+  <arg name="nav" default="none" doc="amcl: map_server + localization + move_base stand-ins; mapping: mapping + move_base stand-ins; none"/>
+  <arg name="map_file" default="$(find advanrobot_sim)/maps/$(arg world)/map.yaml" doc="map for nav:=amcl"/>
+  <arg name="readers" default="" doc="readers of robot.yaml to simulate, space separated (empty: all)"/>
+  <arg name="laser_rate" default="40" doc="/scan rate [Hz of sim time]"/>
+  <arg name="camera_rate" default="2" doc="camera rate [Hz of sim time]; 0 disables it"/>
+  <arg name="start_pose" default="[]" doc="[x, y, yaw] start pose in the map frame; [] uses the world's start_pose"/>
+  <arg name="robot" default="$(find advanrobot_sim)/config/robot.yaml" doc="robot description"/>
+  <arg name="config" default="$(find advanrobot_sim)/config/sim.yaml" doc="simulator parameters file"/>
+  <arg name="output" default="log" doc="screen or log"/>
+
+  <param name="/use_sim_time" value="true"/>
+
+  <node pkg="advanrobot_sim" type="simulator" name="simulator" output="$(arg output)" required="true">
+    <rosparam command="load" file="$(arg config)"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="rtf" value="$(arg rtf)" type="double"/>
+    <param name="seed" value="$(arg seed)" type="int"/>
+    <param name="robot" value="$(arg robot)"/>
+    <param name="readers" value="$(arg readers)" type="str"/>
+    <param name="laser_rate" value="$(arg laser_rate)" type="double"/>
+    <param name="camera_rate" value="$(arg camera_rate)" type="double"/>
+    <rosparam param="start_pose" subst_value="true">$(arg start_pose)</rosparam>
+  </node>
+
+  <include if="$(eval nav == 'amcl')" file="$(find advanrobot_sim)/launch/navigation.launch">
+    <arg name="map_file" value="$(arg map_file)"/>
+  </include>
+  <include if="$(eval nav == 'mapping')" file="$(find advanrobot_sim)/launch/mapping.launch"/>
+</launch>
