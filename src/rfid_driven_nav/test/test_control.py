@@ -189,3 +189,9 @@ def test_status_fields_match_window(rate_new):
     status = control.status(1.5)
     assert status.window_new_reads == rate_new and status.rate_items_s == rate_new / 1.0
     assert status.time_in_state_s == 1.5 or status.state == NavState.TWIST
+
+
+def test_reconfigure_of_twist_only_keeps_initial_twist():
+    control = NavControl(cfg(start_in_twist=True), now_s=0.0)
+    assert control.reconfigure(cfg(start_in_twist=True, twist_amplitude_rad=0.1), now_s=0.1) is None
+    assert control.state == NavState.TWIST

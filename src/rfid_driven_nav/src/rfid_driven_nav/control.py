@@ -255,8 +255,15 @@ class NavControl:
         return StateChange(previous, self._state, self._reason, now_s)
 
     def reconfigure(self, config, now_s):
-        """Replace the thresholds, window and safeguards; `enabled` stays as set by ~enable."""
+        """Replace the thresholds, window and safeguards; `enabled` stays as set by ~enable.
+
+        Algorithm 2 is re-evaluated only when the thresholds or the window changed, so a reconfigure that
+        touches the twist alone does not end the initial TWIST of line 1.
+        """
+        old = self._config
         self._config = config
+        if (old.th_twist, old.th_journey, old.window_s) == (config.th_twist, config.th_journey, config.window_s):
+            return self._safeguards(now_s)
         cutoff_s = self._newest_s - config.window_s
         while self._window and self._window[0] < cutoff_s:
             self._window.popleft()
