@@ -10,7 +10,14 @@
   <buildtool_depend>python3-setuptools</buildtool_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>actionlib</exec_depend>
+  <exec_depend>actionlib_msgs</exec_depend>
   <exec_depend>advanrobot_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>diagnostic_updater</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>rosbag</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
   <test_depend>python3-pytest</test_depend>
 </package>
