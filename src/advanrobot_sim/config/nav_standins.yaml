@@ -1,0 +1,58 @@
+# Parameters of the navigation stand-ins of advanrobot_sim (simulation only). Top-level keys are the
+# node names, so `<rosparam command="load" file="nav_standins.yaml"/>` at the launch file's root sets
+# each stand-in's private parameters. Names and meanings follow the real nodes (docs/navigation.md).
+map_server:
+  frame_id: map
+
+amcl:
+  global_frame_id: map
+  odom_frame_id: odom
+  base_frame_id: base_footprint
+  transform_tolerance: 0.1     # [s] future-dating of map->odom
+  tf_publish_rate: 20.0        # [Hz]
+  pose_publish_rate: 5.0       # [Hz] /amcl_pose and /particlecloud
+  noise_xy: 0.0                # [m] std dev of the estimate's noise
+  noise_yaw: 0.0               # [rad]
+  convergence_time: 3.0        # [s] a wrong /initialpose converges to the truth within this time
+  initial_pose_hold: 1.0       # [s] a given /initialpose is believed this long before converging
+  ground_truth_topic: /sim/ground_truth
+
+move_base:
+  global_frame: map
+  robot_base_frame: base_footprint
+  controller_frequency: 10.0   # [Hz]
+  planner_frequency: 1.0       # [Hz]
+  planner_patience: 5.0        # [s]
+  oscillation_timeout: 30.0    # [s]
+  oscillation_distance: 0.5    # [m]
+  conservative_reset_dist: 3.0 # [m]
+  obstacle_update_rate: 5.0    # [Hz of sim time] scans used for the obstacle layer
+  # costmap
+  robot_radius: 0.25           # [m] 50 cm round base
+  inflation_radius: 0.55       # [m]
+  cost_scaling_factor: 5.0     # [1/m]
+  obstacle_range: 2.5          # [m]
+  raytrace_range: 3.0          # [m]
+  # local controller
+  max_vel_x: 0.3               # [m/s]
+  max_rot_vel: 1.0             # [rad/s]
+  acc_lim_x: 0.5               # [m/s^2]
+  acc_lim_theta: 1.5           # [rad/s^2]
+  xy_goal_tolerance: 0.15      # [m]
+  yaw_goal_tolerance: 0.15     # [rad]
+  latch_xy_goal_tolerance: true
+
+slam_gmapping:
+  map_frame: map
+  odom_frame: odom
+  base_frame: base_footprint
+  delta: 0.05                  # [m]
+  xmin: -10.0
+  ymin: -10.0
+  xmax: 10.0
+  ymax: 10.0
+  map_update_interval: 2.0     # [s]
+  linearUpdate: 0.3            # [m]
+  angularUpdate: 0.25          # [rad]
+  occ_thresh: 0.25
+  ground_truth_topic: /sim/ground_truth

@@ -1,0 +1,16 @@
+<launch>
+  <!-- Navigation stand-ins of advanrobot_sim for simulation: map_server, amcl and move_base with the
+       interfaces of the real nodes (docs/navigation.md). On a robot, use the real navigation stack. -->
+  <arg name="map_file" doc="map_server YAML file of the site (e.g. $(find advanrobot_sim)/maps/demo_store/map.yaml)"/>
+  <arg name="use_sim_time" default="true" doc="follow /clock of the simulator"/>
+  <arg name="config" default="$(find advanrobot_sim)/config/nav_standins.yaml" doc="stand-in parameters"/>
+  <arg name="output" default="log" doc="screen or log"/>
+
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <rosparam command="load" file="$(arg config)"/>
+
+  <node pkg="advanrobot_sim" type="map_server" name="map_server" args="$(arg map_file)" output="$(arg output)"
+        required="true"/>
+  <node pkg="advanrobot_sim" type="amcl" name="amcl" output="$(arg output)"/>
+  <node pkg="advanrobot_sim" type="move_base" name="move_base" output="$(arg output)"/>
+</launch>

@@ -1,0 +1,658 @@
+"""ROS wrappers of the navigation stand-ins: map_server, amcl, move_base, slam_gmapping, map_saver.
+
+Each class reads its parameters once into a validated config, builds publishers, subscribers,
+services and actions with the names of the real node, and delegates the work to a plain logic
+class (map_io, localization_standin, move_base_standin, mapping_standin). The stand-ins only
+use standard interfaces (/map, /scan, tf, /odom) except where a stand-in replaces an estimator:
+the amcl and gmapping stand-ins read the simulator's /sim/ground_truth instead of estimating.
+See docs/navigation.md for every topic, service, action and parameter.
+"""
+from __future__ import annotations
+
+import argparse
+import contextlib
+import sys
+import threading
+
+import actionlib
+import rospy
+import tf2_ros
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import Pose2D, PoseArray, PoseStamped, PoseWithCovarianceStamped, Twist
+from move_base_msgs.msg import MoveBaseAction, MoveBaseActionGoal, MoveBaseFeedback, MoveBaseResult
+from nav_msgs.msg import MapMetaData, OccupancyGrid, Odometry, Path
+from nav_msgs.srv import GetMap, GetMapResponse, GetPlan, GetPlanResponse, LoadMap, LoadMapResponse
+from sensor_msgs.msg import LaserScan
+from std_srvs.srv import Empty, EmptyResponse
+
+from advanrobot_sim import nav_conversions as conv
+from advanrobot_sim.costmap import CostmapConfig
+from advanrobot_sim.follower import FollowerConfig
+from advanrobot_sim.localization_standin import LocalizationConfig, LocalizationStandin
+from advanrobot_sim.map_io import MapError, load_map, save_map
+from advanrobot_sim.mapping_standin import MapperConfig, OccupancyMapper
+from advanrobot_sim.move_base_standin import ABORTED, SUCCEEDED, MoveBaseConfig, MoveBaseCore
+from advanrobot_sim.planner import PlanningError
+from advanrobot_sim.se2 import compose, inverse
+
+TF_LOOKUP_S = 0.2  # [s] how long a tf lookup may wait for data
+
+
+def _config_from_params(cls, ns="~", names=None):
+    """Build a frozen config dataclass from private parameters; a bad type names the parameter."""
+    kwargs = {}
+    for name, fld in cls.__dataclass_fields__.items():
+        ros_name = (names or {}).get(name, name)
+        if not rospy.has_param(ns + ros_name):
+            continue
+        value = rospy.get_param(ns + ros_name)
+        kind = type(fld.default)
+        if kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if not isinstance(value, kind) or (kind is not bool and isinstance(value, bool)):
+            raise ValueError(f"parameter '{rospy.resolve_name(ns + ros_name)}' must be a {kind.__name__}, "
+                             f"got {value!r}")
+        kwargs[name] = value
+    try:
+        return cls(**kwargs).validate()
+    except ValueError as e:
+        raise ValueError(f"{rospy.get_name()}: {e}") from e
+
+
+def _fail(message):
+    rospy.logfatal(message)
+    sys.exit(1)
+
+
+class _Diagnostics:
+    """A small /diagnostics publisher (diagnostic_updater) reporting the age of an input."""
+
+    def __init__(self, hardware_id, name, input_name, max_age_s):
+        import diagnostic_updater
+
+        self.updater = diagnostic_updater.Updater()
+        self.updater.setHardwareID(hardware_id)
+        self.updater.add(name, self._run)
+        self._input_name = input_name
+        self._max_age_s = max_age_s
+        self.last_input = None
+        self.extra = {}
+
+    def _run(self, stat):
+        now = rospy.Time.now()
+        if self.last_input is None:
+            stat.summary(DiagnosticStatus.WARN, f"no {self._input_name} received yet")
+        else:
+            age = (now - self.last_input).to_sec()
+            level = DiagnosticStatus.OK if age <= self._max_age_s else DiagnosticStatus.WARN
+            stat.summary(level, f"last {self._input_name} {age:.2f} s ago")
+        for k, v in self.extra.items():
+            stat.add(k, str(v))
+        return stat
+
+    def update(self):
+        self.updater.update()
+
+
+# ====================================================================== map_server
+class MapServerNode:
+    """map_server stand-in: `map_server <map.yaml>`; /map, /map_metadata, static_map, change_map."""
+
+    def __init__(self, map_yaml):
+        self.map_yaml = map_yaml
+        self.frame_id = "map"
+        self._lock = threading.Lock()
+        self._grid_msg = None
+
+    def setup(self):
+        self.frame_id = rospy.get_param("~frame_id", "map")
+        if not isinstance(self.frame_id, str) or not self.frame_id:
+            raise ValueError("parameter '~frame_id' must be a non-empty frame name")
+        occ = load_map(self.map_yaml)  # MapError names the file
+        self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
+        self.meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)
+        self._publish(occ)
+        rospy.Service("static_map", GetMap, self._on_static_map)
+        rospy.Service("change_map", LoadMap, self._on_change_map)
+        rospy.loginfo("map_server stand-in: serving %s (%d x %d cells of %.3f m)", self.map_yaml, occ.width,
+                      occ.height, occ.resolution)
+
+    def _publish(self, occ):
+        msg = conv.occupancy_grid_msg(occ, self.frame_id, rospy.Time.now())
+        with self._lock:
+            self._grid_msg = msg
+        self.meta_pub.publish(msg.info)
+        self.map_pub.publish(msg)
+
+    def _on_static_map(self, _req):
+        with self._lock:
+            return GetMapResponse(map=self._grid_msg)
+
+    def _on_change_map(self, req):
+        codes = {"missing": LoadMapResponse.RESULT_MAP_DOES_NOT_EXIST,
+                 "metadata": LoadMapResponse.RESULT_INVALID_MAP_METADATA,
+                 "data": LoadMapResponse.RESULT_INVALID_MAP_DATA}
+        try:
+            occ = load_map(req.map_url)
+        except MapError as e:
+            rospy.logerr("map_server stand-in: change_map refused: %s", e)
+            return LoadMapResponse(result=codes.get(e.kind, LoadMapResponse.RESULT_UNDEFINED_FAILURE))
+        except (OSError, ValueError) as e:
+            rospy.logerr("map_server stand-in: change_map failed for '%s': %s", req.map_url, e)
+            return LoadMapResponse(result=LoadMapResponse.RESULT_UNDEFINED_FAILURE)
+        self.map_yaml = req.map_url
+        self._publish(occ)
+        rospy.loginfo("map_server stand-in: changed map to %s", req.map_url)
+        with self._lock:
+            return LoadMapResponse(map=self._grid_msg, result=LoadMapResponse.RESULT_SUCCESS)
+
+
+def map_server_main():
+    argv = rospy.myargv()[1:]
+    if len(argv) != 1:
+        print("usage: map_server <map.yaml>  (advanrobot_sim stand-in of map_server)", file=sys.stderr)
+        sys.exit(2)
+    rospy.init_node("map_server")
+    node = MapServerNode(argv[0])
+    try:
+        node.setup()
+    except (MapError, ValueError) as e:
+        _fail(f"map_server stand-in: {e}")
+    rospy.spin()
+
+
+# ====================================================================== amcl
+class AmclNode:
+    """amcl stand-in: map→odom and /amcl_pose from /sim/ground_truth, honouring /initialpose."""
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._truth = None
+        self._truth_stamp = None
+        self._last_tf = None
+        self._last_pose_pub = None
+        self._pending_initial = None
+
+    def setup(self):
+        p = rospy.get_param
+        self.global_frame = p("~global_frame_id", "map")
+        self.odom_frame = p("~odom_frame_id", "odom")
+        self.base_frame = p("~base_frame_id", "base_footprint")
+        self.tf_tolerance = float(p("~transform_tolerance", 0.1))
+        self.tf_broadcast = bool(p("~tf_broadcast", True))
+        self.tf_period = 1.0 / float(p("~tf_publish_rate", 20.0))
+        self.pose_period = 1.0 / float(p("~pose_publish_rate", 5.0))
+        self.truth_topic = p("~ground_truth_topic", "/sim/ground_truth")
+        self.particles = int(p("~particle_count", 30))
+        if self.tf_tolerance < 0:
+            raise ValueError("parameter '~transform_tolerance' must not be negative [s]")
+        seed = p("~seed", None)
+        self.loc = LocalizationStandin(_config_from_params(LocalizationConfig), seed=seed)
+        if any(rospy.has_param(f"~initial_pose_{k}") for k in ("x", "y", "a")):
+            self._pending_initial = (float(p("~initial_pose_x", 0.0)), float(p("~initial_pose_y", 0.0)),
+                                     float(p("~initial_pose_a", 0.0)))
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_pub = tf2_ros.TransformBroadcaster()
+        self.pose_pub = rospy.Publisher("amcl_pose", PoseWithCovarianceStamped, queue_size=2, latch=True)
+        self.cloud_pub = rospy.Publisher("particlecloud", PoseArray, queue_size=2)
+        rospy.Subscriber(self.truth_topic, Odometry, self._on_truth, queue_size=5)
+        rospy.Subscriber("initialpose", PoseWithCovarianceStamped, self._on_initial_pose, queue_size=2)
+        rospy.Subscriber("/sim/localization_jump", Pose2D, self._on_jump, queue_size=5)
+        rospy.Service("global_localization", Empty, self._on_global_localization)
+        rospy.Service("request_nomotion_update", Empty, lambda _req: EmptyResponse())
+        self.diag = _Diagnostics("amcl_standin", "amcl stand-in: localization", self.truth_topic, 1.0)
+        rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
+
+    def _on_truth(self, msg):
+        truth = conv.pose_to_tuple(msg.pose.pose)
+        stamp = msg.header.stamp
+        now_s = stamp.to_sec()
+        with self._lock:
+            self._truth, self._truth_stamp = truth, stamp
+            self.diag.last_input = stamp
+            if self._pending_initial is not None:
+                self.loc.set_initial_pose(self._pending_initial, truth, now_s)
+                self._pending_initial = None
+            due_tf = self._last_tf is None or now_s - self._last_tf >= self.tf_period or now_s < self._last_tf
+            due_pose = (self._last_pose_pub is None or now_s - self._last_pose_pub >= self.pose_period
+                        or now_s < self._last_pose_pub)
+            if not (due_tf or due_pose):
+                return
+            pose, cov = self.loc.estimate(truth, now_s)
+        if due_tf and self.tf_broadcast:
+            odom_to_base = self._odom_to_base(stamp)
+            if odom_to_base is not None:
+                m2o = LocalizationStandin.map_to_odom(pose, odom_to_base)
+                # future-dated like amcl's transform_tolerance, so lookups at scan time succeed
+                self.tf_pub.sendTransform(conv.transform_msg(m2o, self.global_frame, self.odom_frame,
+                                                             stamp + rospy.Duration(self.tf_tolerance)))
+                self._last_tf = now_s
+        if due_pose:
+            self._last_pose_pub = now_s
+            self.pose_pub.publish(conv.pose_with_covariance_msg(pose, cov, self.global_frame, stamp))
+            self._publish_cloud(pose, cov, stamp)
+
+    def _odom_to_base(self, stamp):
+        for at in (stamp, rospy.Time(0)):
+            try:
+                t = self.tf_buffer.lookup_transform(self.odom_frame, self.base_frame, at)
+                return conv.transform_to_tuple(t)
+            except (tf2_ros.LookupException, tf2_ros.ExtrapolationException, tf2_ros.ConnectivityException):
+                continue
+        rospy.logwarn_throttle(5.0, f"amcl stand-in: no tf {self.odom_frame}→{self.base_frame} yet "
+                                    "(is the simulator running?)")
+        return None
+
+    def _publish_cloud(self, pose, cov, stamp):
+        if self.particles <= 0 or self.cloud_pub.get_num_connections() == 0:
+            return
+        import numpy as np
+
+        rng = np.random.default_rng(int(stamp.to_nsec()) % (2 ** 32))
+        std = np.sqrt([cov[0], cov[7], cov[35]])
+        msg = PoseArray()
+        msg.header.stamp, msg.header.frame_id = stamp, self.global_frame
+        for d in rng.normal(size=(self.particles, 3)) * std:
+            msg.poses.append(conv.tuple_to_pose((pose[0] + d[0], pose[1] + d[1], pose[2] + d[2])))
+        self.cloud_pub.publish(msg)
+
+    def _on_initial_pose(self, msg):
+        if msg.header.frame_id and msg.header.frame_id.lstrip("/") != self.global_frame:
+            rospy.logwarn(f"amcl stand-in: ignoring /initialpose in frame '{msg.header.frame_id}' "
+                          f"(expected '{self.global_frame}', as amcl does)")
+            return
+        believed = conv.pose_to_tuple(msg.pose.pose)
+        with self._lock:
+            if self._truth is None:
+                self._pending_initial = believed
+            else:
+                self.loc.set_initial_pose(believed, self._truth, self._truth_stamp.to_sec())
+        rospy.loginfo("amcl stand-in: initial pose (%.2f, %.2f, %.2f)", *believed)
+
+    def _on_jump(self, msg):
+        with self._lock:
+            self.loc.add_jump(msg.x, msg.y, msg.theta)
+        rospy.logwarn("amcl stand-in: localization jump (%.2f m, %.2f m, %.2f rad) until the next /initialpose",
+                      msg.x, msg.y, msg.theta)
+
+    def _on_global_localization(self, _req):
+        with self._lock:
+            if self._truth is not None:
+                self.loc.set_initial_pose(self._truth, self._truth, self._truth_stamp.to_sec())
+        return EmptyResponse()
+
+
+def amcl_main():
+    rospy.init_node("amcl")
+    node = AmclNode()
+    try:
+        node.setup()
+    except ValueError as e:
+        _fail(f"amcl stand-in: {e}")
+    rospy.spin()
+
+
+# ====================================================================== move_base
+class MoveBaseNode:
+    """move_base stand-in: MoveBaseAction server `move_base`, move_base_simple/goal, /cmd_vel."""
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self.core = None
+        self._last_scan_s = None
+        self._base_to_laser = {}
+
+    def setup(self):
+        p = rospy.get_param
+        self.global_frame = p("~global_frame", "map")
+        self.base_frame = p("~robot_base_frame", "base_footprint")
+        self.scan_period = 1.0 / float(p("~obstacle_update_rate", 5.0))
+        self.tf_timeout = float(p("~transform_tolerance", 0.5))
+        self.core = MoveBaseCore(_config_from_params(MoveBaseConfig), _config_from_params(CostmapConfig),
+                                 _config_from_params(FollowerConfig))
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=2)
+        self.plan_pubs = [rospy.Publisher("~GlobalPlanner/plan", Path, queue_size=1, latch=True),
+                          rospy.Publisher("~NavfnROS/plan", Path, queue_size=1, latch=True)]
+        self.goal_pub = rospy.Publisher("~current_goal", PoseStamped, queue_size=1, latch=True)
+        self.action_goal_pub = rospy.Publisher("move_base/goal", MoveBaseActionGoal, queue_size=1)
+        rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=1)
+        rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=1)
+        rospy.Subscriber("move_base_simple/goal", PoseStamped, self._on_simple_goal, queue_size=1)
+        rospy.Service("~make_plan", GetPlan, self._on_make_plan)
+        rospy.Service("~clear_costmaps", Empty, self._on_clear)
+        self.diag = _Diagnostics("move_base_standin", "move_base stand-in: navigation", "/scan", 1.0)
+        rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
+        self.server = actionlib.SimpleActionServer("move_base", MoveBaseAction, execute_cb=self._execute,
+                                                   auto_start=False)
+        self.server.start()
+
+    # --------------------------------------------------------------- inputs
+    def _on_map(self, msg):
+        occ = conv.occupancy_map_from_msg(msg)
+        try:
+            with self._lock:
+                self.core.set_map(occ)
+        except ValueError as e:
+            rospy.logerr_throttle(10.0, f"move_base stand-in: map refused: {e}")
+
+    def _lookup(self, target, source, stamp):
+        t = self.tf_buffer.lookup_transform(target, source, stamp, rospy.Duration(self.tf_timeout))
+        return conv.transform_to_tuple(t)
+
+    def _on_scan(self, msg):
+        now_s = msg.header.stamp.to_sec()
+        if self._last_scan_s is not None and 0 <= now_s - self._last_scan_s < self.scan_period:
+            return
+        self._last_scan_s = now_s
+        self.diag.last_input = msg.header.stamp
+        try:
+            robot = self._lookup(self.global_frame, self.base_frame, msg.header.stamp)
+            if msg.header.frame_id not in self._base_to_laser:  # a static transform: look it up once
+                self._base_to_laser[msg.header.frame_id] = self._lookup(self.base_frame, msg.header.frame_id,
+                                                                        rospy.Time(0))
+        except (tf2_ros.LookupException, tf2_ros.ExtrapolationException, tf2_ros.ConnectivityException) as e:
+            rospy.logwarn_throttle(5.0, f"move_base stand-in: scan dropped, no tf at its stamp: {e}")
+            return
+        laser = compose(robot, self._base_to_laser[msg.header.frame_id])
+        with self._lock:
+            self.core.on_scan(robot, laser, msg.ranges, msg.angle_min, msg.angle_increment, msg.range_max)
+
+    def _on_simple_goal(self, msg):
+        # like move_base: the simple goal is sent to our own action server
+        action_goal = MoveBaseActionGoal()
+        action_goal.header.stamp = rospy.Time.now()
+        action_goal.goal.target_pose = msg
+        self.action_goal_pub.publish(action_goal)
+
+    def _on_clear(self, _req):
+        with self._lock:
+            self.core.clear_costmaps()
+        return EmptyResponse()
+
+    def _on_make_plan(self, req):
+        try:
+            goal = self._goal_in_map(req.goal)
+            start = (self._goal_in_map(req.start)[:2] if req.start.header.frame_id
+                     else self._robot_pose()[:2])
+            with self._lock:
+                points = self.core.make_plan(start, goal[:2])
+        except (PlanningError, ValueError, tf2_ros.TransformException) as e:
+            rospy.logwarn(f"move_base stand-in: make_plan failed: {e}")
+            return GetPlanResponse()
+        return GetPlanResponse(plan=conv.path_msg(points, goal[2], self.global_frame, rospy.Time.now()))
+
+    # --------------------------------------------------------------- goals
+    def _goal_in_map(self, pose_stamped):
+        """(x, y, yaw) of a PoseStamped in the global frame; raises ValueError for a bad quaternion."""
+        if not conv.quaternion_is_valid(pose_stamped.pose.orientation):
+            raise ValueError("Aborting on goal because it was sent with an invalid quaternion")
+        frame = pose_stamped.header.frame_id.lstrip("/") or self.global_frame
+        p = conv.pose_to_tuple(pose_stamped.pose)
+        if frame == self.global_frame:
+            return p
+        t = self._lookup(self.global_frame, frame, rospy.Time(0))
+        return compose(t, p)
+
+    def _robot_pose(self):
+        return self._lookup(self.global_frame, self.base_frame, rospy.Time(0))
+
+    def _stop(self):
+        self.cmd_pub.publish(Twist())
+
+    def _start(self, goal):
+        """Accept a goal: returns an abort message or ''."""
+        try:
+            target = self._goal_in_map(goal.target_pose)
+        except ValueError as e:
+            return str(e)
+        except tf2_ros.TransformException as e:
+            return f"cannot transform the goal from frame '{goal.target_pose.header.frame_id}': {e}"
+        now_s = rospy.Time.now().to_sec()
+        ps = PoseStamped()
+        ps.header.stamp, ps.header.frame_id = rospy.Time.now(), self.global_frame
+        ps.pose = conv.tuple_to_pose(target)
+        self.goal_pub.publish(ps)
+        self._goal_yaw = target[2]
+        with self._lock:
+            refused = self.core.start_goal(target, now_s)
+        return refused.message if refused is not None else ""
+
+    def _execute(self, goal):
+        rate = rospy.Rate(self.core.config.controller_frequency)
+        message = self._start(goal)
+        if message:
+            rospy.logwarn(f"move_base stand-in: {message}")
+            self.server.set_aborted(MoveBaseResult(), message)
+            return
+        last_s = rospy.Time.now().to_sec()
+        last_pose_s = last_s
+        while not rospy.is_shutdown():
+            if self.server.is_preempt_requested():
+                if self.server.is_new_goal_available():
+                    goal = self.server.accept_new_goal()  # the old goal is reported PREEMPTED
+                    message = self._start(goal)
+                    if message:
+                        self._stop()
+                        rospy.logwarn(f"move_base stand-in: {message}")
+                        self.server.set_aborted(MoveBaseResult(), message)
+                        return
+                    continue
+                with self._lock:
+                    self.core.cancel()
+                self._stop()
+                self.server.set_preempted(MoveBaseResult(), "goal cancelled")
+                return
+            now_s = rospy.Time.now().to_sec()
+            dt = max(now_s - last_s, 1e-3)
+            last_s = now_s
+            try:
+                robot = self._robot_pose()
+                last_pose_s = now_s
+            except tf2_ros.TransformException as e:
+                self._stop()
+                if now_s - last_pose_s > 15.0:  # like move_base's controller_patience
+                    with self._lock:
+                        self.core.cancel()
+                    self.server.set_aborted(MoveBaseResult(), f"no robot pose ({self.global_frame}→"
+                                                             f"{self.base_frame}) for 15 s: {e}")
+                    return
+                rospy.logwarn_throttle(5.0, f"move_base stand-in: waiting for the robot pose: {e}")
+                self._sleep(rate)
+                continue
+            with self._lock:
+                res = self.core.step(robot, now_s, dt)
+            if res.new_plan is not None:
+                path = conv.path_msg(res.new_plan, self._goal_yaw, self.global_frame, rospy.Time.now())
+                for pub in self.plan_pubs:
+                    pub.publish(path)
+            fb = MoveBaseFeedback()
+            fb.base_position.header.stamp, fb.base_position.header.frame_id = rospy.Time.now(), self.global_frame
+            fb.base_position.pose = conv.tuple_to_pose(robot)
+            self.server.publish_feedback(fb)
+            if res.status == SUCCEEDED:
+                self._stop()
+                self.server.set_succeeded(MoveBaseResult(), res.message)
+                return
+            if res.status == ABORTED:
+                self._stop()
+                rospy.logwarn(f"move_base stand-in: {res.message}")
+                self.server.set_aborted(MoveBaseResult(), res.message)
+                return
+            cmd = Twist()
+            cmd.linear.x, cmd.angular.z = res.cmd
+            self.cmd_pub.publish(cmd)
+            self._sleep(rate)
+        self._stop()
+
+    @staticmethod
+    def _sleep(rate):
+        with contextlib.suppress(rospy.ROSTimeMovedBackwardsException):
+            rate.sleep()
+
+
+def move_base_main():
+    rospy.init_node("move_base")
+    node = MoveBaseNode()
+    try:
+        node.setup()
+    except ValueError as e:
+        _fail(f"move_base stand-in: {e}")
+    rospy.spin()
+
+
+# ====================================================================== slam_gmapping
+class SlamGmappingNode:
+    """gmapping stand-in: /map from /scan at the true pose, dynamic_map, tf map→odom."""
+
+    # gmapping's parameter names for the snake_case fields of MapperConfig
+    PARAM_NAMES = (("max_urange", "maxUrange"), ("linear_update", "linearUpdate"), ("angular_update", "angularUpdate"))
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._truth = None
+        self._truth_stamp = None
+        self._base_to_laser = {}
+        self._dirty = False
+        self._map_msg = None
+
+    def setup(self):
+        p = rospy.get_param
+        self.map_frame = p("~map_frame", "map")
+        self.odom_frame = p("~odom_frame", "odom")
+        self.base_frame = p("~base_frame", "base_footprint")
+        self.truth_topic = p("~ground_truth_topic", "/sim/ground_truth")
+        interval = float(p("~map_update_interval", 5.0))
+        tf_period = float(p("~transform_publish_period", 0.05))
+        if interval <= 0:
+            raise ValueError("parameter '~map_update_interval' must be positive [s]")
+        self.mapper = OccupancyMapper(_config_from_params(MapperConfig, names=dict(self.PARAM_NAMES)))
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_pub = tf2_ros.TransformBroadcaster()
+        self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
+        self.meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)
+        rospy.Subscriber(self.truth_topic, Odometry, self._on_truth, queue_size=5)
+        rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=1, buff_size=2 ** 20)
+        rospy.Service("dynamic_map", GetMap, self._on_dynamic_map)
+        rospy.Timer(rospy.Duration(interval), self._publish_map)
+        if tf_period > 0:
+            rospy.Timer(rospy.Duration(tf_period), self._publish_tf)
+        self.diag = _Diagnostics("slam_gmapping_standin", "slam_gmapping stand-in: mapping", "/scan", 1.0)
+        rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
+
+    def _on_truth(self, msg):
+        with self._lock:
+            self._truth = conv.pose_to_tuple(msg.pose.pose)
+            self._truth_stamp = msg.header.stamp
+
+    def _on_scan(self, msg):
+        with self._lock:
+            truth = self._truth
+        if truth is None:
+            rospy.logwarn_throttle(5.0, f"slam_gmapping stand-in: no {self.truth_topic} yet; scans ignored")
+            return
+        self.diag.last_input = msg.header.stamp
+        if not self.mapper.wants_scan(truth):
+            return
+        frame = msg.header.frame_id
+        if frame not in self._base_to_laser:
+            try:
+                t = self.tf_buffer.lookup_transform(self.base_frame, frame, rospy.Time(0), rospy.Duration(0.5))
+            except tf2_ros.TransformException as e:
+                rospy.logwarn_throttle(5.0, f"slam_gmapping stand-in: no tf {self.base_frame}→{frame}: {e}")
+                return
+            self._base_to_laser[frame] = conv.transform_to_tuple(t)
+        laser = compose(truth, self._base_to_laser[frame])
+        self.mapper.update(truth, laser, msg.ranges, msg.angle_min, msg.angle_increment, msg.range_max)
+        with self._lock:
+            self._dirty = True
+            first = self._map_msg is None
+        if first:
+            self._publish_map(None)
+
+    def _publish_map(self, _event):
+        with self._lock:
+            if not self._dirty:
+                return
+            self._dirty = False
+        msg = conv.occupancy_grid_msg(self.mapper.to_map(), self.map_frame, rospy.Time.now())
+        with self._lock:
+            self._map_msg = msg
+        self.meta_pub.publish(msg.info)
+        self.map_pub.publish(msg)
+
+    def _publish_tf(self, _event):
+        with self._lock:
+            truth, stamp = self._truth, self._truth_stamp
+        if truth is None:
+            return
+        try:
+            odom = conv.transform_to_tuple(self.tf_buffer.lookup_transform(self.odom_frame, self.base_frame, stamp))
+        except tf2_ros.TransformException:
+            try:
+                odom = conv.transform_to_tuple(self.tf_buffer.lookup_transform(self.odom_frame, self.base_frame,
+                                                                               rospy.Time(0)))
+            except tf2_ros.TransformException as e:
+                rospy.logwarn_throttle(5.0, f"slam_gmapping stand-in: no tf {self.odom_frame}→{self.base_frame}: {e}")
+                return
+        m2o = compose(truth, inverse(odom))
+        self.tf_pub.sendTransform(conv.transform_msg(m2o, self.map_frame, self.odom_frame,
+                                                     rospy.Time.now() + rospy.Duration(0.1)))
+
+    def _on_dynamic_map(self, _req):
+        with self._lock:
+            if self._map_msg is None:
+                return None  # like gmapping before the first map: the call fails
+            return GetMapResponse(map=self._map_msg)
+
+
+def slam_gmapping_main():
+    rospy.init_node("slam_gmapping")
+    node = SlamGmappingNode()
+    try:
+        node.setup()
+    except ValueError as e:
+        _fail(f"slam_gmapping stand-in: {e}")
+    rospy.spin()
+
+
+# ====================================================================== map_saver
+def map_saver_main():
+    """`map_saver -f <basename>`: waits for one /map, writes <basename>.pgm/.yaml, exits 0."""
+    parser = argparse.ArgumentParser(prog="map_saver", description="map_saver stand-in of advanrobot_sim")
+    parser.add_argument("-f", dest="basename", default="map", help="output base name (default: map)")
+    parser.add_argument("--occ", type=int, default=65, help="occupied threshold 0..100 (default 65)")
+    parser.add_argument("--free", type=int, default=25, help="free threshold 0..100 (default 25)")
+    parser.add_argument("--timeout", type=float, default=30.0, help="wall seconds to wait for /map (default 30)")
+    args = parser.parse_args(rospy.myargv()[1:])
+    if not 0 <= args.free < args.occ <= 100:
+        parser.error("thresholds must satisfy 0 <= --free < --occ <= 100")
+    rospy.init_node("map_saver", anonymous=True)
+    got = threading.Event()
+    holder = {}
+
+    def on_map(msg):
+        holder["map"] = msg
+        got.set()
+
+    sub = rospy.Subscriber("map", OccupancyGrid, on_map, queue_size=1)
+    if not got.wait(args.timeout):
+        rospy.logfatal(f"map_saver stand-in: no map on {sub.resolved_name} within {args.timeout} s "
+                       "(is map_server or slam_gmapping running?)")
+        sys.exit(1)
+    sub.unregister()
+    occ = conv.occupancy_map_from_msg(holder["map"])
+    import numpy as np
+
+    grid = np.asarray(occ.grid)
+    occ.grid = np.where(grid < 0, -1, np.where(grid >= args.occ, 100, np.where(grid <= args.free, 0, 50)))
+    try:
+        path = save_map(occ, args.basename)
+    except (MapError, OSError) as e:
+        rospy.logfatal(f"map_saver stand-in: cannot write '{args.basename}': {e}")
+        sys.exit(1)
+    rospy.loginfo(f"map_saver stand-in: wrote {path} ({occ.width} x {occ.height} cells of {occ.resolution} m)")
+    sys.exit(0)
