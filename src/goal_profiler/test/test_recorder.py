@@ -69,8 +69,10 @@ def test_a_turn_makes_a_protected_waypoint_with_its_heading():
     # turn in place by 90 degrees, little by little
     drive(r, [(0.3, 0.0, a) for a in np.linspace(0, math.pi / 2, 10)], t0=t + 0.2)
     turns = [w for w in r._candidates if w.kind is Kind.TURN]
-    assert turns and all(w.protected for w in turns)
-    assert turns[0].yaw >= 0.35
+    # turning on the spot gives one waypoint there, holding the final heading
+    assert len(turns) == 1 and turns[0].protected
+    assert turns[0].yaw == pytest.approx(math.pi / 2)
+    assert (turns[0].x, turns[0].y) == (0.3, 0.0)
     assert all(w.kind is not Kind.TURN or w in r.waypoints() for w in r._candidates)
 
 

@@ -197,7 +197,15 @@ class WaypointRecorder:
         changed = self._check_dwell(t, x, y, yaw)
         turned = _angle_gap(yaw, self._ref[2]) >= self._cfg.min_turn_rad
         if turned or self._travel_since_ref >= self._cfg.min_distance_m:
-            self._append(x, y, yaw, Kind.TURN if turned else Kind.DISTANCE)
+            last = self._candidates[-1]
+            if (turned and last.kind is Kind.TURN
+                    and math.hypot(last.x - x, last.y - y) <= self._cfg.dwell_radius_m):
+                # turning on the spot: one waypoint there, holding the latest heading, not one per θ
+                self._candidates[-1] = RecordedWaypoint(last.x, last.y, yaw, Kind.TURN, True)
+                self._ref = (x, y, yaw)
+                self._travel_since_ref = 0.0
+            else:
+                self._append(x, y, yaw, Kind.TURN if turned else Kind.DISTANCE)
             changed = True
         return changed
 
