@@ -24,10 +24,12 @@ class BagRecorder:
         self._popen = popen
         self._proc = None
         self.path = ""
+        self.node_name = ""
 
     def start(self, path):
         os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
-        argv = [*self._command, "-O", path, *self._topics, "__name:=bag_" + _node_suffix(path)]
+        self.node_name = "bag_" + _node_suffix(path)
+        argv = [*self._command, "-O", path, *self._topics, "__name:=" + self.node_name]
         try:
             self._proc = self._popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                      stderr=subprocess.DEVNULL)

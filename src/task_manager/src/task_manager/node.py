@@ -12,9 +12,11 @@ import sqlite3
 import subprocess
 import sys
 import threading
+import time
 
 import actionlib
 import diagnostic_updater
+import rosgraph
 import rospy
 import tf2_ros
 from actionlib_msgs.msg import GoalStatus
@@ -83,7 +85,7 @@ class TaskManagerNode:
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.mission = actionlib.SimpleActionClient("mission", MissionAction)
         self.recognition = actionlib.SimpleActionClient("recognition", RecognitionAction)
-        self.status_pub = rospy.Publisher("task_manager/status", String, queue_size=1, latch=True)
+        self.status_pub = rospy.Publisher("/task_manager/summary", String, queue_size=1, latch=True)
         rospy.Subscriber("/battery_state", BatteryState, self._on_battery, queue_size=5)
         rospy.Subscriber("/emergency_stop", Bool, self._on_estop, queue_size=5)
         rospy.Subscriber("/diagnostics", DiagnosticArray, self._on_diagnostics, queue_size=20)
@@ -238,6 +240,7 @@ class TaskManagerNode:
             try:
                 path = bag.start(os.path.join(self.cfg.bag_dir, f"task_{task_id:05d}_{request.type.lower()}.bag"))
                 self.db.touch(task_id, t0, bag=path)
+                self._wait_for_recorder(bag)
             except BagError as err:
                 rospy.logerr(f"task_manager: task {task_id}: {err}")
                 bag = None
@@ -275,6 +278,23 @@ class TaskManagerNode:
                 handle.set_aborted(result, result_text)
         else:
             handle.set_aborted(result, result_text)
+
+    def _wait_for_recorder(self, bag):
+        """The mission starts once the recorder listens to /rfid/reads, so the bag holds the task's first reads."""
+        master = rosgraph.Master(rospy.get_name())
+        wanted = "/" + bag.node_name
+        deadline = time.monotonic() + self.cfg.server_timeout_s
+        while time.monotonic() < deadline and bag.running():
+            try:
+                _pubs, subs, _srvs = master.getSystemState()
+            except (OSError, rosgraph.MasterError) as err:
+                rospy.logwarn(f"task_manager: cannot ask the master about the bag recorder: {err}")
+                return
+            if any(topic == "/rfid/reads" and wanted in nodes for topic, nodes in subs):
+                return
+            time.sleep(0.05)
+        rospy.logwarn(f"task_manager: bag recorder {wanted} not subscribed to /rfid/reads after "
+                      f"{self.cfg.server_timeout_s} s (running: {bag.running()}); the first reads may miss the bag")
 
     # ---- task types (each returns (succeeded, message))
     def _follow(self, client, name, goal, handle, on_feedback=None):

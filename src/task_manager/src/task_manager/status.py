@@ -1,4 +1,7 @@
-"""The one status summary the interface reads (`task_manager/status`, JSON in std_msgs/String)."""
+"""The one status summary the interface reads: `/task_manager/summary`, JSON in a std_msgs/String.
+
+(Not `task_manager/status`: that name is the action server's own actionlib_msgs/GoalStatusArray topic.)
+"""
 import json
 
 LEVEL_NAMES = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}

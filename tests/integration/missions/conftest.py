@@ -1,0 +1,81 @@
+"""Fixtures of the mission tests: a three-zone site, the fakes of mission_manager.mock, our two nodes.
+
+The nodes are started with this interpreter (the workspace .venv) on their `nodes/` executables: the catkin
+relays in devel/lib use /usr/bin/python3, which lacks numpy and OpenCV on this machine.
+"""
+import json
+import pathlib
+import sqlite3
+import sys
+
+import pytest
+
+from mission_manager.mock import write_site
+from tests.harness.plugin import wait_for
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+MISSION_MANAGER = [sys.executable, str(ROOT / "src/mission_manager/nodes/mission_manager")]
+TASK_MANAGER = [sys.executable, str(ROOT / "src/task_manager/nodes/task_manager")]
+FAKE = [sys.executable, "-m", "mission_manager.mock"]
+
+
+class Stack:
+    def __init__(self, rospy, spawn, tmp_path):
+        self.rospy, self.spawn, self.tmp = rospy, spawn, tmp_path
+        self.db_path = tmp_path / "tasks.sqlite"
+        self.bag_dir = tmp_path / "bags"
+        self.procs = {}
+
+    def site(self, mapped=True):
+        self.site_dir = write_site(tmp_path_site(self.tmp), mapped=mapped)
+        return self.site_dir
+
+    def fake_nav(self, waypoint_s=0.05, cross_s=0.3, skip_every=0):
+        self.procs["fake_nav"] = self.spawn([*FAKE, "nav_stack", f"_waypoint_s:={waypoint_s}", f"_cross_s:={cross_s}",
+                                             f"_skip_every:={skip_every}"], name="fake_nav")
+        self.rospy.wait_for_service("fake_nav/events", timeout=30)
+
+    def mission_manager(self, *extra):
+        self.procs["mission_manager"] = self.spawn([*MISSION_MANAGER, f"_site_dir:={self.site_dir}", "_settle_s:=0.1",
+                                                    *extra], name="mission_manager")
+        self.rospy.wait_for_service("detect_zone", timeout=30)
+
+    def task_manager(self, name="task_manager", *extra):
+        proc = self.spawn([*TASK_MANAGER, f"_db_path:={self.db_path}", f"_bag_dir:={self.bag_dir}", "_sim:=true",
+                           "_low_battery_fraction:=0.2", *extra], name=name)
+        self.procs[name] = proc
+        return proc
+
+    def events(self):
+        from std_srvs.srv import Trigger
+
+        return json.loads(self.rospy.ServiceProxy("fake_nav/events", Trigger)().message)
+
+    def query(self, sql, *args):
+        with sqlite3.connect(self.db_path) as db:
+            db.row_factory = sqlite3.Row
+            return [dict(r) for r in db.execute(sql, args)]
+
+
+def tmp_path_site(tmp):
+    path = tmp / "site"
+    path.mkdir(exist_ok=True)
+    return path
+
+
+@pytest.fixture
+def stack(ros_client, spawn, tmp_path):
+    return Stack(ros_client, spawn, tmp_path)
+
+
+def task_client(rospy):
+    import actionlib
+
+    from advanrobot_msgs.msg import TaskAction
+
+    client = actionlib.SimpleActionClient("task_manager", TaskAction)
+    assert client.wait_for_server(rospy.Duration(30)), "task_manager action server did not come up"
+    return client
+
+
+__all__ = ["wait_for"]

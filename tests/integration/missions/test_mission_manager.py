@@ -1,0 +1,83 @@
+"""mission_manager against fakes: a mission over three zones with the second one crossed; zone detection."""
+import actionlib
+import pytest
+
+from mission_manager.conversions import array_to_image
+from mission_manager.mock import render_qr
+
+
+def _mission(rospy, start_zone, zones, timeout_s=60):
+    from advanrobot_msgs.msg import MissionAction, MissionGoal
+
+    client = actionlib.SimpleActionClient("mission", MissionAction)
+    assert client.wait_for_server(rospy.Duration(30))
+    feedback = []
+    client.send_goal(MissionGoal(start_zone=start_zone, zones=zones), feedback_cb=feedback.append)
+    assert client.wait_for_result(rospy.Duration(timeout_s)), "mission did not end"
+    return client.get_state(), client.get_result(), feedback
+
+
+def test_three_zones_second_crossed(ros_client, stack):
+    stack.site()
+    stack.fake_nav()
+    stack.mission_manager()
+    state, result, feedback = _mission(ros_client, "zone_1", ["zone_1", "zone_3"])
+    assert state == actionlib.GoalStatus.SUCCEEDED, result.message
+    events = stack.events()
+    assert [e for e in events if e[0] == "dispatch"] == [["dispatch", "zone_1", 3], ["dispatch", "zone_3", 3]]
+    maps = [e[1].split("/")[-2] for e in events if e[0] == "change_map"]
+    assert maps == ["zone_1", "zone_2", "zone_3"]
+    # zone 2: map switched, localised at its start, control disabled, one move_base goal to its end, no dispatch
+    i = events.index(next(e for e in events if e[0] == "change_map" and "zone_2" in e[1]))
+    j = events.index(next(e for e in events if e[0] == "change_map" and "zone_3" in e[1]))
+    assert events[i + 1:j] == [["initialpose", 4.0, 0.0, 0.0], ["rfid_enable", False], ["move_base", 8.0, 0.0, 0.0]]
+    assert ["rfid_reset"] in events[:i] and events[-1] == ["rfid_enable", False]
+    summaries = [(z.zone, z.selected, z.status, z.waypoints_total, z.waypoints_reached) for z in result.zones]
+    assert summaries == [("zone_1", True, "SUCCEEDED", 3, 3), ("zone_2", False, "SUCCEEDED", 0, 0),
+                         ("zone_3", True, "SUCCEEDED", 3, 3)]
+    assert [z.items for z in result.zones] == [6, 0, 6] and result.items == 12
+    assert result.distance > 0.0
+    stages = {f.stage for f in feedback}
+    assert {"SWITCH_MAP", "LOCALISE", "DISPATCH", "CROSS"} <= stages
+
+
+def test_skipped_waypoints_flag_the_zone_for_remapping(ros_client, stack):
+    import json
+
+    from std_msgs.msg import String
+
+    stack.site()
+    stack.fake_nav(skip_every=2)
+    stack.mission_manager("_remap_skip_fraction:=0.3")
+    state, result, _ = _mission(ros_client, "zone_1", ["zone_1"])
+    assert state == actionlib.GoalStatus.SUCCEEDED and result.zones[0].waypoints_skipped == 1
+    site = json.loads(ros_client.wait_for_message("mission_manager/site", String, timeout=10).data)
+    zone_1 = site["zones"][0]
+    assert zone_1["remap_suggested"] and "re-run recognition" in zone_1["remap_reason"]
+    assert not site["zones"][1]["remap_suggested"]
+
+
+def test_mission_with_an_unmapped_zone_is_refused_with_the_reason(ros_client, stack):
+    stack.site(mapped=False)
+    stack.fake_nav()
+    stack.mission_manager()
+    state, result, _ = _mission(ros_client, "zone_1", ["zone_2"])
+    assert state == actionlib.GoalStatus.ABORTED and "run the recognition" in result.message
+
+
+@pytest.mark.parametrize(("payload", "centre", "status"), [
+    ("ADVANROBOT:test_store:zone_2", (0.5, 0.5), 0), ("ADVANROBOT:test_store:zone_2", (0.2, 0.5), 3),
+    ("SOMETHING ELSE", (0.5, 0.5), 2), ("", (0.5, 0.5), 1)])
+def test_detect_zone_service(ros_client, stack, payload, centre, status):
+    from advanrobot_msgs.srv import DetectZone
+
+    stack.site()
+    stack.mission_manager()
+    image = array_to_image(render_qr(payload, code_px=120, centre=centre))
+    resp = ros_client.ServiceProxy("detect_zone", DetectZone)(image=image)
+    assert resp.status == status, resp.message
+    if status == 0:
+        assert resp.zone.name == "zone_2" and resp.pose.pose.pose.position.x == 4.0
+        assert resp.pose.header.frame_id == "map" and resp.zone.mapped
+    # no image in the request and no camera: its own answer
+    assert ros_client.ServiceProxy("detect_zone", DetectZone)().status == 4
