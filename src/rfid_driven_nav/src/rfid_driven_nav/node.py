@@ -8,6 +8,7 @@ import datetime
 import os
 import sys
 import threading
+import warnings
 
 import diagnostic_updater
 import rospy
@@ -68,7 +69,11 @@ class RfidNavNode:
             rospy.logfatal("rfid_driven_nav: %s", exc)
             return False
         self._control = NavControl(self._config, now_s)
-        self._state_pub = rospy.Publisher("/rfid_nav/state", NavControlState, queue_size=50)
+        # Synchronous publishing (queue_size=None): the decision leaves in the reads callback itself, without a
+        # hop through rospy's publisher thread (decision latency, README "Measured").
+        with warnings.catch_warnings():  # rospy warns about queue_size=None, which is meant here
+            warnings.simplefilter("ignore", SyntaxWarning)
+            self._state_pub = rospy.Publisher("/rfid_nav/state", NavControlState, queue_size=None, tcp_nodelay=True)
         self._cmd_pub = rospy.Publisher("/cmd_vel", Twist, queue_size=10)
         self._store_pub = rospy.Publisher("~store_path", String, queue_size=1, latch=True)
         self._store_pub.publish(String(self._store.path))
@@ -266,6 +271,9 @@ class RfidNavNode:
 
 def main(argv=None):
     """Entry point of nodes/rfid_driven_nav; returns the exit code."""
+    # rospy runs each subscriber, timer and service in its own thread; a shorter GIL switch interval than
+    # the 5 ms default keeps a timer or the store commit from delaying a decision by a whole interval.
+    sys.setswitchinterval(0.0005)
     rospy.init_node("rfid_driven_nav", argv=argv if argv is not None else sys.argv)
     try:
         config = read_config()
