@@ -2,12 +2,19 @@
 <package format="3">
   <name>inventory_assessment</name>
   <version>0.1.0</version>
-  <description>Inventory accuracy baselines and figures of merit (thesis section 5.1).</description>
+  <description>Inventory accuracy baselines and figures of merit (thesis section 5.1): raw, filtered and
+    verified accuracy, layout measures, effective speed and read speed, HTML/CSV reports comparing robot and
+    handheld inventories. An offline tool: no ROS master needed.</description>
   <maintainer email="dev@advanrobot.invalid">advanrobot developers</maintainer>
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
   <buildtool_depend>python3-setuptools</buildtool_depend>
+  <!-- the TagRead/TagReadArray .msg text, read by rosbags to decode /rfid/reads in bags -->
+  <exec_depend>advanrobot_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!-- epcpy and rosbags come from PyPI (requirements.txt): they have no rosdep keys -->
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
 </package>
