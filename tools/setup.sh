@@ -54,8 +54,8 @@ else
 fi
 .venv/bin/python -c 'import rospy, numpy, cv2, rosbags' || die "the environment cannot import rospy/numpy/cv2/rosbags: remove .venv and run 'make setup' again"
 
-step 5 "building the catkin workspace (catkin_make)"
-catkin_make -C "$top" -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTING=OFF > build.log 2>&1 \
+step 5 "building the catkin workspace (catkin_make; python relays run .venv/bin/python)"
+catkin_make -C "$top" -DPYTHON_EXECUTABLE="$top/.venv/bin/python" -DCATKIN_ENABLE_TESTING=OFF > build.log 2>&1 \
   || { tail -40 build.log; die "catkin_make failed; the full log is in build.log"; }
 echo "built; log in build.log"
 echo

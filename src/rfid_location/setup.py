@@ -10,8 +10,10 @@ import sys
 
 from setuptools import setup
 
-_UNDER_CATKIN = bool(os.environ.get("CATKIN_BINARY_DIR")) or "interrogate_setup_dot_py" in os.path.basename(
-    sys.argv[0] if sys.argv else "")
+_MAIN_FILE = getattr(sys.modules.get("__main__"), "__file__", "") or ""
+_UNDER_CATKIN = (bool(os.environ.get("CATKIN_BINARY_DIR"))
+                 or "interrogate_setup_dot_py" in os.path.basename(sys.argv[0] if sys.argv else "")
+                 or "interrogate_setup_dot_py" in os.path.basename(_MAIN_FILE))
 
 if _UNDER_CATKIN:
     from catkin_pkg.python_setup import generate_distutils_setup
