@@ -22,8 +22,6 @@ import itertools
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 
 class ConfigError(ValueError):
     """A parameter value is unusable; the message names the parameter."""
@@ -94,42 +92,40 @@ def _angle_gap(a, b):
     return abs(math.atan2(math.sin(a - b), math.cos(a - b)))
 
 
-def _deviations(xy, a, b):
-    """Distances [m] of points a+1..b-1 of xy (n×2) from the segment a–b."""
-    p, q = xy[a], xy[b]
-    inner = xy[a + 1:b]
-    seg = q - p
-    length2 = float(seg @ seg)
-    if length2 == 0.0:
-        return np.linalg.norm(inner - p, axis=1)
-    u = np.clip(((inner - p) @ seg) / length2, 0.0, 1.0)
-    return np.linalg.norm(inner - (p + u[:, None] * seg), axis=1)
+def _point_segment_distance(p, a, b):
+    """Distance [m] from point p to segment a–b (2-tuples)."""
+    sx, sy = b[0] - a[0], b[1] - a[1]
+    length2 = sx * sx + sy * sy
+    u = 0.0 if length2 == 0.0 else max(0.0, min(1.0, ((p[0] - a[0]) * sx + (p[1] - a[1]) * sy) / length2))
+    return math.hypot(p[0] - (a[0] + u * sx), p[1] - (a[1] + u * sy))
 
 
 def simplify(waypoints, tolerance_m, max_spacing_m):
     """Douglas-Peucker keeping protected points, every dropped point within `tolerance_m` of the route,
-    and kept points at most `max_spacing_m` apart (where the input allows it)."""
+    and kept points at most `max_spacing_m` apart (where the input allows it).
+
+    Plain Python on purpose: the node runs under the system interpreter of a robot, and a zone has
+    at most a few hundred candidate points.
+    """
     n = len(waypoints)
     if n <= 2:
         return list(waypoints)
-    xy = np.array([(w.x, w.y) for w in waypoints], dtype=float)
-    keep = np.zeros(n, dtype=bool)
-    keep[0] = keep[-1] = True
-    keep[[i for i, w in enumerate(waypoints) if w.protected]] = True
-    anchors = np.flatnonzero(keep)
-    stack = [(int(a), int(b)) for a, b in itertools.pairwise(anchors)]
+    xy = [(w.x, w.y) for w in waypoints]
+    keep = [i == 0 or i == n - 1 or w.protected for i, w in enumerate(waypoints)]
+    anchors = [i for i in range(n) if keep[i]]
+    stack = list(itertools.pairwise(anchors))
     while stack:
         a, b = stack.pop()
         if b - a < 2:
             continue
-        dev = _deviations(xy, a, b)
-        k = a + 1 + int(np.argmax(dev))
-        if dev.max() <= tolerance_m:
-            if np.linalg.norm(xy[b] - xy[a]) <= max_spacing_m:
+        k, worst = max(((i, _point_segment_distance(xy[i], xy[a], xy[b])) for i in range(a + 1, b)),
+                       key=lambda item: item[1])
+        if worst <= tolerance_m:
+            if math.dist(xy[a], xy[b]) <= max_spacing_m:
                 continue
             # straight but too long: split at the interior point nearest the middle of the segment
-            mid = (xy[a] + xy[b]) / 2.0
-            k = a + 1 + int(np.argmin(np.linalg.norm(xy[a + 1:b] - mid, axis=1)))
+            mid = ((xy[a][0] + xy[b][0]) / 2.0, (xy[a][1] + xy[b][1]) / 2.0)
+            k = min(range(a + 1, b), key=lambda i: math.dist(xy[i], mid))
         keep[k] = True
         stack.extend([(a, k), (k, b)])
     return [w for w, kept in zip(waypoints, keep, strict=True) if kept]

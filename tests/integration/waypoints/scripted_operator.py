@@ -1,0 +1,101 @@
+"""A scripted operator for recognition runs: drives /cmd_vel along a route, reading the pose from tf.
+
+Plays the person who steers the robot with the control interface during recognition (thesis §4.3.1).
+Run as a node on the simulator's clock:
+
+    python -m tests.integration.waypoints.scripted_operator _route:="[[4.35, 1.1], [dwell, 4], [8.1, 2.7, 3.14]]"
+
+Route steps: [x, y] drive there (turning towards it first); [x, y, yaw] drive there, then face yaw;
+[dwell, s] stand still for s seconds. Exits 0 when the route is done, 1 when a step takes longer
+than `_step_timeout_s` (sim seconds) or tf never comes.
+"""
+import math
+import sys
+
+LINEAR_MPS = 0.3        # cruise speed [m/s]
+ANGULAR_RPS = 0.8       # max turn rate [rad/s]
+XY_TOLERANCE_M = 0.08
+YAW_TOLERANCE_RAD = 0.05
+TURN_FIRST_RAD = 0.3    # heading error above which the operator turns on the spot before driving
+
+
+def _wrap(a):
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+def command(pose, step):
+    """(linear [m/s], angular [rad/s], done) towards one route step from pose (x, y, yaw).
+
+    The speed falls with the distance left, so the lag of tf under a fast sim clock cannot make the
+    robot overshoot far; a target just behind (an overshoot) is backed onto rather than turned to.
+    """
+    x, y, yaw = pose
+    tx, ty = step[0], step[1]
+    dist = math.hypot(tx - x, ty - y)
+    if dist > XY_TOLERANCE_M:
+        err = _wrap(math.atan2(ty - y, tx - x) - yaw)
+        speed = max(0.04, min(LINEAR_MPS, 0.8 * dist))
+        if dist < 0.3 and abs(err) > math.pi / 2:
+            return -speed, max(-ANGULAR_RPS, min(ANGULAR_RPS, 2.0 * _wrap(err - math.pi))), False
+        angular = max(-ANGULAR_RPS, min(ANGULAR_RPS, 2.0 * err))
+        if abs(err) > TURN_FIRST_RAD:
+            return 0.0, angular, False
+        return speed, angular, False
+    if len(step) == 3:
+        err = _wrap(step[2] - yaw)
+        if abs(err) > YAW_TOLERANCE_RAD:
+            return 0.0, math.copysign(max(0.1, min(ANGULAR_RPS, 1.5 * abs(err))), err), False
+    return 0.0, 0.0, True
+
+
+def main():
+    import rospy
+    import tf2_ros
+    from geometry_msgs.msg import Twist
+
+    rospy.init_node("scripted_operator")
+    route = rospy.get_param("~route")
+    step_timeout_s = float(rospy.get_param("~step_timeout_s", 120.0))
+    buffer = tf2_ros.Buffer()
+    tf2_ros.TransformListener(buffer)
+    pub = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
+    rate = rospy.Rate(10.0)
+
+    def pose():
+        t = buffer.lookup_transform("map", "base_footprint", rospy.Time(0), rospy.Duration(0.5))
+        q = t.transform.rotation
+        yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+        return t.transform.translation.x, t.transform.translation.y, yaw
+
+    for step in route:
+        started = rospy.get_time()
+        if step[0] == "dwell":
+            while rospy.get_time() - started < float(step[1]) and not rospy.is_shutdown():
+                pub.publish(Twist())
+                rate.sleep()
+            continue
+        while not rospy.is_shutdown():
+            if rospy.get_time() - started > step_timeout_s:
+                rospy.logerr("scripted_operator: step %s not done within %.0f s", step, step_timeout_s)
+                pub.publish(Twist())
+                return 1
+            try:
+                linear, angular, done = command(pose(), step)
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+                rate.sleep()
+                continue
+            twist = Twist()
+            twist.linear.x, twist.angular.z = linear, angular
+            pub.publish(twist)
+            if done:
+                break
+            rate.sleep()
+    for _ in range(3):
+        pub.publish(Twist())
+        rate.sleep()
+    rospy.loginfo("scripted_operator: route done")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
