@@ -11,8 +11,9 @@ from inventory_assessment.cli import main
 from inventory_assessment.report import merit_table
 
 
-def _assess(dataset, *extra):
+def _assess(dataset, *extra, plots=False):
     f = dataset["files"]
+    extra = (*extra, *(() if plots else ("--no-plots",)))
     out = dataset["tmp"] / "out"
     rc = main(["assess", "--robot-csv", f"A={f['robot_A.csv']}", "--robot-csv", f"B={f['robot_B.csv']}",
                "--handheld", f"A={f['hand_A.csv']}", "--zones", f["zones.csv"], "--perpetual", f["perpetual.csv"],
@@ -44,7 +45,7 @@ def test_assessment_numbers(dataset, capsys):
 
 
 def test_html_report_contains_the_tables_and_plots(dataset):
-    _, out, _ = _assess(dataset)
+    _, out, _ = _assess(dataset, plots=True)
     page = (out / "report.html").read_text()
     for needle in ("Table 5.1", "laid out like Table 5.6", "v_eff [m/s]", "rs_eff [items/s]", "Alleged misses",
                    "like Fig 5.9", "data:image/png;base64,", "What was left out"):
@@ -102,7 +103,7 @@ def test_compare_report_decode_subcommands(dataset, capsys):
     assert main(["compare", str(out / "assessment.json"), "--zone", "A", "--table-mode", "mean"]) == 0
     text = capsys.readouterr().out
     assert "zone A (mean round per device" in text and "ΔT [s]" in text and "zone B" not in text
-    assert main(["report", str(out / "assessment.json"), "--out", str(out / "again")]) == 0
+    assert main(["report", str(out / "assessment.json"), "--out", str(out / "again"), "--no-plots"]) == 0
     assert (out / "again" / "report.html").exists()
     capsys.readouterr()
     assert main(["decode", "3074257BF7194E4000001A85", "E2801160600002054CC2096F", "--json"]) == 0
@@ -150,10 +151,19 @@ def test_task_accuracy_command(dataset, tmp_path, capsys):
 
 
 def test_no_rospy_import_and_module_entry_point():
-    code = ("import sys, inventory_assessment.cli, inventory_assessment.report, inventory_assessment.inputs as i;"
-            "i.tag_read_typestore(); assert 'rospy' not in sys.modules, 'rospy imported'")
-    subprocess.run([sys.executable, "-c", code], check=True)
-    for sub in ("assess", "report", "compare", "decode", "accuracy"):
-        res = subprocess.run([sys.executable, "-m", "inventory_assessment", sub, "--help"], capture_output=True,
-                             text=True, check=True)
-        assert "usage: inventory-assessment" in res.stdout
+    code = ("import sys, runpy, inventory_assessment.cli, inventory_assessment.report,"
+            "inventory_assessment.inputs as i;"
+            "i.tag_read_typestore(); assert 'rospy' not in sys.modules, 'rospy imported';"
+            "sys.argv = ['inventory-assessment', 'decode', '3074257BF7194E4000001A85'];"
+            "runpy.run_module('inventory_assessment', run_name='__main__')")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert "80614141123458" in res.stdout
+
+
+@pytest.mark.parametrize("sub", ["assess", "report", "compare", "decode", "accuracy"])
+def test_every_subcommand_has_help(sub, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([sub, "--help"])
+    assert exc.value.code == 0
+    assert f"usage: inventory-assessment {sub}" in capsys.readouterr().out

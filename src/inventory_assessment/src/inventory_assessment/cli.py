@@ -58,6 +58,7 @@ def _build_parser():
     a.add_argument("--title", default="Inventory assessment")
     a.add_argument("--out", required=True, metavar="DIR", help="output directory")
     a.add_argument("--strict", action="store_true", help="exit 1 if any input row or file was left out")
+    a.add_argument("--no-plots", action="store_true", help="no PNG plots (faster on large batches)")
 
     r = sub.add_parser("report", help="re-render the report of an assessment.json",
                        description="Write report.html and the CSV exports again from an assessment.json.")
@@ -65,6 +66,7 @@ def _build_parser():
     r.add_argument("--out", required=True, metavar="DIR")
     r.add_argument("--title", default="Inventory assessment")
     r.add_argument("--table-mode", choices=("best", "mean"), default="best")
+    r.add_argument("--no-plots", action="store_true", help="no PNG plots")
 
     c = sub.add_parser("compare", help="print the robot-vs-handheld table (Table 5.6 layout)",
                        description="Print, per zone, the figures of merit of robot and handheld laid out like "
@@ -148,7 +150,7 @@ def _cmd_assess(args):
               "--robot-csv or --handheld", file=sys.stderr)
         return 1
     a = assess(rounds, zones, perpetual, verification, layout, gt, args.baseline, log, given)
-    paths = write_report(a, args.out, args.title, args.table_mode)
+    paths = write_report(a, args.out, args.title, args.table_mode, plots=not args.no_plots)
     for z in sorted(a.zones):
         print(merit_table_text(a.zones[z], args.table_mode))
         print()
@@ -172,7 +174,7 @@ def _cmd_report(args):
     a = _load(args.assessment)
     if a is None:
         return 1
-    print(f"report: {write_report(a, args.out, args.title, args.table_mode)['html']}")
+    print(f"report: {write_report(a, args.out, args.title, args.table_mode, plots=not args.no_plots)['html']}")
     return 0
 
 

@@ -345,12 +345,13 @@ def render_html(a: Assessment, pngs, title="Inventory assessment", mode="best", 
     return "\n".join(p)
 
 
-def write_report(a: Assessment, out_dir, title="Inventory assessment", mode="best"):
+def write_report(a: Assessment, out_dir, title="Inventory assessment", mode="best", plots=True):
     """Write report.html (plots embedded), the PNGs, rounds.csv, zones.csv, table_5_6.csv,
-    alleged_misses.csv and assessment.json into `out_dir`; returns {name: path}."""
+    alleged_misses.csv and assessment.json into `out_dir`; returns {name: path}. plots=False skips the
+    PNGs (the slow part on large batches)."""
     os.makedirs(out_dir, exist_ok=True)
     pngs = {}
-    if a.zones:
+    if a.zones and plots:
         pngs["fig5_9"] = _png(figure_5_9(a))
         for z in a.zones:
             pngs[f"time_{z}"] = _png(figure_accuracy_over_time(a.zones[z]))
