@@ -40,10 +40,12 @@ class Stack:
                                                     *extra], name="mission_manager")
         self.rospy.wait_for_service("detect_zone", timeout=30)
 
-    def task_manager(self, name="task_manager", *extra):
+    def task_manager(self, name="task_manager", *extra, wait=True):
         proc = self.spawn([*TASK_MANAGER, f"_db_path:={self.db_path}", f"_bag_dir:={self.bag_dir}", "_sim:=true",
                            "_low_battery_fraction:=0.2", *extra], name=name)
         self.procs[name] = proc
+        if wait:
+            task_client(self.rospy)  # the database schema exists once the action server is up
         return proc
 
     def events(self):

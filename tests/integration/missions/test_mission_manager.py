@@ -1,6 +1,5 @@
 """mission_manager against fakes: a mission over three zones with the second one crossed; zone detection."""
 import actionlib
-import pytest
 
 from mission_manager.conversions import array_to_image
 from mission_manager.mock import render_qr
@@ -65,19 +64,20 @@ def test_mission_with_an_unmapped_zone_is_refused_with_the_reason(ros_client, st
     assert state == actionlib.GoalStatus.ABORTED and "run the recognition" in result.message
 
 
-@pytest.mark.parametrize(("payload", "centre", "status"), [
-    ("ADVANROBOT:test_store:zone_2", (0.5, 0.5), 0), ("ADVANROBOT:test_store:zone_2", (0.2, 0.5), 3),
-    ("SOMETHING ELSE", (0.5, 0.5), 2), ("", (0.5, 0.5), 1)])
-def test_detect_zone_service(ros_client, stack, payload, centre, status):
+def test_detect_zone_service(ros_client, stack):
     from advanrobot_msgs.srv import DetectZone
 
     stack.site()
     stack.mission_manager()
-    image = array_to_image(render_qr(payload, code_px=120, centre=centre))
-    resp = ros_client.ServiceProxy("detect_zone", DetectZone)(image=image)
-    assert resp.status == status, resp.message
-    if status == 0:
-        assert resp.zone.name == "zone_2" and resp.pose.pose.pose.position.x == 4.0
-        assert resp.pose.header.frame_id == "map" and resp.zone.mapped
+    detect = ros_client.ServiceProxy("detect_zone", DetectZone)
+    cases = [("ADVANROBOT:test_store:zone_2", (0.5, 0.5), 0), ("ADVANROBOT:test_store:zone_2", (0.2, 0.5), 3),
+             ("SOMETHING ELSE", (0.5, 0.5), 2), ("", (0.5, 0.5), 1)]
+    for payload, centre, status in cases:
+        resp = detect(image=array_to_image(render_qr(payload, code_px=120, centre=centre)))
+        assert resp.status == status, (payload, centre, resp.message)
+        if status in (0, 3):
+            assert resp.zone.name == "zone_2" and resp.zone.mapped
+        if status == 0:
+            assert resp.pose.pose.pose.position.x == 4.0 and resp.pose.header.frame_id == "map"
     # no image in the request and no camera: its own answer
-    assert ros_client.ServiceProxy("detect_zone", DetectZone)().status == 4
+    assert detect().status == 4

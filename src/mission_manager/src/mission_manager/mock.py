@@ -95,6 +95,7 @@ class _FakeNavStack:
         self.events = []
         self.lock = threading.Lock()
         self.pose = (0.0, 0.0, 0.0)
+        self._last_stamp = None
         self.enabled = False
         self.seen = set()
         self.tag_serial = 0
@@ -176,6 +177,9 @@ class _FakeNavStack:
         rospy = self.rospy
         x, y, yaw = self.pose
         now = rospy.Time.now()
+        if now == self._last_stamp:   # sim time may not have moved since the last tick
+            return
+        self._last_stamp = now
         q = Quaternion(z=math.sin(yaw / 2), w=math.cos(yaw / 2))
         t = TransformStamped()
         t.header.stamp, t.header.frame_id, t.child_frame_id = now, "map", "base_footprint"
