@@ -104,12 +104,11 @@ class ZoneDetector:
     def detect(self, image):
         if image is None or image.size == 0:
             return Detection(DetectStatus.NO_IMAGE, "no camera image available; check the camera topic")
-        reading, seen = self._decoder.decode(image)
+        reading, _seen = self._decoder.decode(image)
         if reading is None:
-            if seen:
-                return Detection(DetectStatus.NO_CODE, "a code-like pattern is in view but could not be decoded; "
-                                                       "bring the robot closer and hold it still")
-            return Detection(DetectStatus.NO_CODE, "no QR code in view; place the robot in front of a zone's QR code")
+            # OpenCV also "locates" codes in shelf patterns, so a located but undecoded code gets the same answer
+            return Detection(DetectStatus.NO_CODE, "no QR code in view; place the robot in front of a zone's QR code, "
+                                                   "with the code inside the mark, and hold it still")
         zone = self._zone_for_payload(reading.payload)
         if zone is None:
             return Detection(DetectStatus.UNKNOWN_PAYLOAD,

@@ -253,9 +253,11 @@ class TaskManagerNode:
         end = rospy.get_time()
         with self._lock:
             outcome, reason = self.machine.outcome(succeeded, message)
-            if outcome == "CANCELLED" and self.machine.cancel_reason == USER_CANCEL and \
-                    request.type in ("MANUAL_INVENTORY", "TELEOP"):
+            if outcome == "CANCELLED" and self.machine.cancel_reason == USER_CANCEL and (
+                    request.type in ("MANUAL_INVENTORY", "TELEOP") or (request.type == "RECOGNITION" and succeeded)):
+                # the operator ends these tasks by cancelling them; a recognition finished so still saves its zone
                 outcome, reason = "SUCCEEDED", "finished by the operator"
+                message = f"{reason}: {message}" if request.type == "RECOGNITION" else message
             if outcome == "CANCELLED" and message:
                 reason = f"{reason} ({message})"
             self.machine.finish()
@@ -338,7 +340,10 @@ class TaskManagerNode:
             if result is None or not result.success:
                 return False, f"recognition of {zone} failed: {result.message if result else 'no result'}"
             done.append(f"{zone}: {result.waypoints} waypoints")
-        return len(done) == len(zones), "; ".join(done)
+            if state == GoalStatus.PREEMPTED:   # finished by the operator: this zone is saved, the rest not run
+                break
+        left = zones[len(done):]
+        return bool(done), "; ".join(done) + (f"; not recognised: {left}" if left else "")
 
     def _wait_for_cancel(self, handle, what):
         while not self._cancelling():
