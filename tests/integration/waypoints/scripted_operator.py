@@ -11,6 +11,7 @@ than `_step_timeout_s` (sim seconds) or tf never comes.
 """
 import math
 import sys
+import time
 
 LINEAR_MPS = 0.3        # cruise speed [m/s]
 ANGULAR_RPS = 0.8       # max turn rate [rad/s]
@@ -67,6 +68,9 @@ def main():
         yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
         return t.transform.translation.x, t.transform.translation.y, yaw
 
+    while not rospy.is_shutdown() and rospy.Time.now().is_zero():
+        time.sleep(0.01)  # no /clock yet: step timeouts would count from zero
+    last_pose = None
     for step in route:
         started = rospy.get_time()
         if step[0] == "dwell":
@@ -76,11 +80,15 @@ def main():
             continue
         while not rospy.is_shutdown():
             if rospy.get_time() - started > step_timeout_s:
-                rospy.logerr("scripted_operator: step %s not done within %.0f s", step, step_timeout_s)
+                rospy.logerr("scripted_operator: step %s not done within %.0f s; pose %s", step, step_timeout_s,
+                             last_pose)
                 pub.publish(Twist())
                 return 1
             try:
-                linear, angular, done = command(pose(), step)
+                last_pose = pose()
+                linear, angular, done = command(last_pose, step)
+                rospy.loginfo_throttle(5.0, "scripted_operator: step %s pose (%.2f, %.2f, %.2f) cmd %.2f %.2f", step,
+                                       *last_pose, linear, angular)
             except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
                 rate.sleep()
                 continue

@@ -155,6 +155,8 @@ def test_recognition_then_dispatch_with_blocked_waypoint_pass_and_twist(ros_clie
     assert client.wait_for_result(ros_client.Duration(300)), f"no result:\n{dispatcher.log_tail(20)}"
     assert client.get_state() == actionlib.GoalStatus.SUCCEEDED, client.get_goal_status_text()
     result = client.get_result()
+    print(f"demo_store dispatch: {len(saved.waypoints)} waypoints {saved.waypoints}; {result.message}; "
+          f"duration {result.duration:.1f} s, paused {result.paused_time:.1f} s (sim time)")
     n = len(saved.waypoints)
     assert result.total == n, result.message
     assert list(result.skipped_indices) == blocked, result.message

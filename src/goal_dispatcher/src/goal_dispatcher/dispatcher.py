@@ -266,6 +266,8 @@ class WaypointDispatch:
         if self._preempted:
             left = sum(1 for s in self._status if s in (Status.ACTIVE, Status.PENDING))
             parts.insert(0, f"preempted with {left} waypoint(s) left")
+        if passed:
+            parts.append("passed on the way (not sent): " + ", ".join(str(self._src[i]) for i in passed))
         for i in skipped:
             parts.append(f"waypoint {self._src[i]} skipped: {self._reasons.get(i, 'unknown')}")
         parts.extend(self._notes)
