@@ -40,7 +40,7 @@ move_base:
   acc_lim_theta: 1.5           # [rad/s^2]
   xy_goal_tolerance: 0.15      # [m]
   yaw_goal_tolerance: 0.15     # [rad]
-  latch_xy_goal_tolerance: true
+  latch_xy_goal_tolerance: false
 
 slam_gmapping:
   map_frame: map

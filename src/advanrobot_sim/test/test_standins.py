@@ -103,3 +103,16 @@ def test_mapping_from_a_few_poses_agrees_with_the_world():
     known = built.grid >= 0
     assert known.mean() > 0.6
     assert agreement(built, truth) > 0.95
+
+
+def test_pose_history_interpolates_at_a_stamp():
+    from advanrobot_sim.se2 import PoseHistory
+
+    h = PoseHistory(span_s=1.0)
+    h.add(10.0, (0.0, 0.0, 3.0))
+    h.add(10.1, (0.1, 0.0, -3.0))  # crosses ±pi
+    assert h.at(10.05)[:2] == pytest.approx((0.05, 0.0))
+    assert abs(math.remainder(h.at(10.05)[2] - math.pi, 2 * math.pi)) < 0.15
+    assert h.at(9.0) is None and h.at(10.2) is None
+    h.add(12.0, (1.0, 1.0, 0.0))
+    assert h.at(10.05) is None  # older than the span

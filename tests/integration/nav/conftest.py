@@ -36,6 +36,12 @@ class GroundTruth:
             self.speed = (msg.twist.twist.linear.x, msg.twist.twist.angular.z)
             self.stamp_s = msg.header.stamp.to_sec()
 
+    def settled(self, sim_s=1.0, timeout_s=20.0):
+        """The pose once `sim_s` more seconds of sim time have been seen (this process may lag the simulator)."""
+        start = self.stamp_s
+        wait_for(lambda: self.stamp_s >= start + sim_s, timeout_s, what=f"{sim_s} s more of /sim/ground_truth")
+        return self.pose
+
     def close(self):
         self._sub.unregister()
 

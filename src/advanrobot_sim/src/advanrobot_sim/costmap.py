@@ -32,6 +32,7 @@ class CostmapConfig:
     raytrace_range: float = 3.0         # [m] beams clear free space up to this range
     unknown_is_free: bool = True        # plan through unknown cells (navfn's allow_unknown)
     lethal_threshold: int = 65          # map cells >= this (0..100) are obstacles (map_saver's occupied)
+    max_beams: int = 360                # scans are thinned to at most this many beams (CPU at high rtf)
 
     def validate(self):
         for name in ("robot_radius", "obstacle_range", "raytrace_range", "cost_scaling_factor"):
@@ -84,13 +85,15 @@ class Costmap:
         """Mark laser hits and clear the cells the beams crossed (laser pose in the map frame)."""
         ranges = np.asarray(ranges, dtype=float)
         angles = laser_yaw + angle_min + angle_increment * np.arange(len(ranges))
+        stride = max(1, int(math.ceil(len(ranges) / self.config.max_beams)))
+        ranges, angles = ranges[::stride], angles[::stride]
         valid = np.isfinite(ranges) & (ranges > 0)
         hit = valid & (ranges < min(range_max, self.config.obstacle_range))
         # clearing: beams that hit nothing (inf or >= range_max) clear up to raytrace_range
         clear_len = np.where(valid & (ranges < range_max), ranges, self.config.raytrace_range)
         clear_len = np.minimum(np.where(np.isfinite(clear_len), clear_len, self.config.raytrace_range),
                                self.config.raytrace_range)
-        step = self.resolution * 0.5
+        step = self.resolution * 0.7
         n_steps = int(math.ceil(self.config.raytrace_range / step))
         t = np.arange(n_steps) * step
         # stop half a cell before the hit so the hit cell itself is not cleared
@@ -154,6 +157,20 @@ class Costmap:
         """True when (x, y) is an obstacle of the static map (or outside it)."""
         r, c = self.world_to_cell(x, y)
         return (not self.in_bounds(r, c)) or bool(self.static_lethal[r, c])
+
+    def marks_near(self, xs, ys, radius):
+        """True when a laser mark lies within `radius` [m] of any of the points (x, y)."""
+        if not self.obstacles.any():
+            return False
+        k = int(math.ceil(radius / self.resolution))
+        dr, dc = np.mgrid[-k:k + 1, -k:k + 1]
+        disk = (dr * dr + dc * dc) * self.resolution ** 2 <= radius * radius
+        dr, dc = dr[disk], dc[disk]
+        r, c = self.world_to_cell(np.asarray(xs), np.asarray(ys))
+        rr = (r[:, None] + dr[None, :]).ravel()
+        cc = (c[:, None] + dc[None, :]).ravel()
+        inside = self.in_bounds(rr, cc)
+        return bool(self.obstacles[rr[inside], cc[inside]].any())
 
     def obstacle_points(self):
         """World (x, y) of every cell marked by the laser, as an (n, 2) array."""

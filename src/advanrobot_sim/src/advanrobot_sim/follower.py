@@ -32,7 +32,8 @@ class FollowerConfig:
     rotate_in_place_angle: float = 0.9  # [rad] heading error above which the robot turns on the spot
     xy_goal_tolerance: float = 0.15   # [m]
     yaw_goal_tolerance: float = 0.15  # [rad]
-    latch_xy_goal_tolerance: bool = True
+    latch_xy_goal_tolerance: bool = False
+    max_control_dt: float = 0.2       # [s] longest step the ramps assume (a late cycle must not allow a jump)
     slowdown_distance: float = 0.8    # [m] clearance below which the speed is reduced
     stop_distance: float = 0.30       # [m] clearance (base centre to obstacle ahead) at which it stops
     heading_gain: float = 1.5         # [1/s] P gain of the final rotation
@@ -82,6 +83,7 @@ class PathFollower:
         `clearance` [m]: distance from the base centre to the nearest obstacle ahead.
         """
         cfg = self.config
+        dt = min(dt, cfg.max_control_dt)
         dist_goal = math.hypot(self.goal_xy[0] - x, self.goal_xy[1] - y)
         if self.state == FOLLOWING and dist_goal <= cfg.xy_goal_tolerance:
             self.state = ROTATING
@@ -116,7 +118,7 @@ class PathFollower:
         if clearance < cfg.slowdown_distance:
             v *= max(0.0, (clearance - cfg.stop_distance) / (cfg.slowdown_distance - cfg.stop_distance))
         # be able to stop at the goal: v <= sqrt(2 a d)
-        v = min(v, math.sqrt(2.0 * cfg.acc_lim_x * max(dist_goal - 0.5 * cfg.xy_goal_tolerance, 0.0)) + 0.02)
+        v = min(v, math.sqrt(cfg.acc_lim_x * max(dist_goal - 0.5 * cfg.xy_goal_tolerance, 0.0)))
         if clearance > cfg.stop_distance:
             v = max(v, min(cfg.min_vel_x, cfg.max_vel_x))
         else:

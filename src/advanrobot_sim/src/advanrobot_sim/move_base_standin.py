@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from advanrobot_sim.costmap import INSCRIBED, Costmap, CostmapConfig
+from advanrobot_sim.costmap import Costmap, CostmapConfig
 from advanrobot_sim.follower import DONE, FollowerConfig, PathFollower
 from advanrobot_sim.planner import PlanningError, plan_path
 from advanrobot_sim.se2 import compose, distance
@@ -112,10 +112,8 @@ class MoveBaseCore:
         seg = np.hypot(*np.diff(ahead, axis=0).T)
         within = np.concatenate([[0.0], np.cumsum(seg)]) <= self.config.blocked_check_distance
         pts = ahead[within]
-        cost = self.costmap.cost()
-        r, c = self.costmap.world_to_cell(pts[:, 0], pts[:, 1])
-        inside = self.costmap.in_bounds(r, c)
-        return bool((cost[r[inside], c[inside]] >= INSCRIBED).any())
+        # the plan kept clear of the static map; only laser marks can block it
+        return self.costmap.marks_near(pts[:, 0], pts[:, 1], self.costmap_config.robot_radius)
 
     def clear_costmaps(self):
         if self.costmap is not None:

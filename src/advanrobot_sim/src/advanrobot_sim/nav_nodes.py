@@ -13,6 +13,7 @@ import argparse
 import contextlib
 import sys
 import threading
+import time
 
 import actionlib
 import rospy
@@ -33,7 +34,7 @@ from advanrobot_sim.map_io import MapError, load_map, save_map
 from advanrobot_sim.mapping_standin import MapperConfig, OccupancyMapper
 from advanrobot_sim.move_base_standin import ABORTED, SUCCEEDED, MoveBaseConfig, MoveBaseCore
 from advanrobot_sim.planner import PlanningError
-from advanrobot_sim.se2 import compose, inverse
+from advanrobot_sim.se2 import PoseHistory, compose, inverse
 
 TF_LOOKUP_S = 0.2  # [s] how long a tf lookup may wait for data
 
@@ -517,6 +518,7 @@ class SlamGmappingNode:
         self._base_to_laser = {}
         self._dirty = False
         self._map_msg = None
+        self._history = PoseHistory()
 
     def setup(self):
         p = rospy.get_param
@@ -547,12 +549,24 @@ class SlamGmappingNode:
         with self._lock:
             self._truth = conv.pose_to_tuple(msg.pose.pose)
             self._truth_stamp = msg.header.stamp
+            self._history.add(msg.header.stamp.to_sec(), self._truth)
+
+    def _truth_at(self, stamp_s):
+        """The true pose at a scan's stamp (interpolated), waiting briefly when the truth lags the scan."""
+        deadline = time.monotonic() + 0.5
+        while True:
+            with self._lock:
+                pose = self._history.at(stamp_s)
+                latest = self._history.latest_time
+            if pose is not None or latest is None or latest > stamp_s or time.monotonic() > deadline:
+                return pose
+            time.sleep(0.005)
 
     def _on_scan(self, msg):
-        with self._lock:
-            truth = self._truth
+        truth = self._truth_at(msg.header.stamp.to_sec())
         if truth is None:
-            rospy.logwarn_throttle(5.0, f"slam_gmapping stand-in: no {self.truth_topic} yet; scans ignored")
+            rospy.logwarn_throttle(5.0, f"slam_gmapping stand-in: no {self.truth_topic} at the scan's stamp; "
+                                        "scan ignored")
             return
         self.diag.last_input = msg.header.stamp
         if not self.mapper.wants_scan(truth):
