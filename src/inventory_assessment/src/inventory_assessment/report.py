@@ -150,10 +150,13 @@ def figure_accuracy_over_time(za: ZoneAssessment):
     fig = Figure(figsize=(7, 4))
     ax = fig.subplots()
     drawn = False
+    styles = ("-", "--", "-.", (0, (1, 1)))
+    per_device = {}
     for r in za.rounds:
         if len(r.curve_t_s) > 1:
+            k = per_device[r.device] = per_device.get(r.device, -1) + 1
             ax.step(r.curve_t_s, [100 * v for v in r.curve_acc], where="post", color=COLORS[r.device], alpha=0.8,
-                    label=f"{r.device} {r.name}")
+                    linestyle=styles[k % len(styles)], label=f"{r.device} {r.name}")
             drawn = True
             if r.t100_s and r.device == ROBOT:
                 t = np.linspace(0, r.curve_t_s[-1], 100)
