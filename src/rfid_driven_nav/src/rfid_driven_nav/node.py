@@ -8,6 +8,7 @@ import datetime
 import os
 import sys
 import threading
+import time
 import warnings
 
 import diagnostic_updater
@@ -59,10 +60,20 @@ class RfidNavNode:
         self._timers = []
 
     # --- setup ----------------------------------------------------------------------------------------
-    def setup(self, timeout_s=5.0):
-        """Open the store and connect to ROS; returns False (after logging why) when it cannot start."""
-        del timeout_s  # nothing here waits for another node: reads and tf may come later
+    def setup(self, timeout_s=30.0):
+        """Open the store and connect to ROS; returns False (after logging why) when it cannot start.
+
+        Under /use_sim_time it waits up to `timeout_s` (wall) for the first /clock: the safeguards time
+        the stop from the start, and a clock jumping from 0 would end the first TWIST at once.
+        """
+        deadline = time.monotonic() + timeout_s
+        while rospy.get_time() == 0.0 and time.monotonic() < deadline and not rospy.is_shutdown():
+            time.sleep(0.05)
         now_s = rospy.get_time()
+        if now_s == 0.0:
+            rospy.logfatal(f"rfid_driven_nav: no /clock within {timeout_s} s while /use_sim_time is true; "
+                           "start the simulator (or the bag player with --clock) first")
+            return False
         try:
             self._open_store()
         except StoreError as exc:
