@@ -101,3 +101,19 @@ def test_oscillation_timeout_aborts():
 def test_bad_parameter_is_named():
     with pytest.raises(ValueError, match="planner_patience"):
         MoveBaseConfig(planner_patience=0).validate()
+
+
+def test_library_aisle_is_driven_at_cruise_speed_and_a_shelf_goal_is_aborted():
+    from advanrobot_sim.world import load_world
+
+    world = load_world("library_aisle")  # aisle of 1.05 m between two racks (Table 5.2)
+    core = MoveBaseCore()
+    core.set_map(map_from_world(world))
+    start, end = world.zones[0].start, world.zones[0].end
+    res, (x, y, _), _, vmax = _run(core, world, start.as_list(), end.as_list(), sim_s=80.0)
+    assert res.status == SUCCEEDED, res.message
+    assert math.hypot(x - end.x, y - end.y) <= core.follower_config.xy_goal_tolerance
+    assert vmax == pytest.approx(core.follower_config.max_vel_x)
+    rack = world.racks[0]
+    res, _, _, _ = _run(core, world, (x, y, 0.0), (rack.pose.x, rack.pose.y, 0.0))
+    assert res.status == ABORTED

@@ -15,7 +15,8 @@ def test_new_goal_preempts_the_current_one(ros_client, nav_stack, nav_tools):
     first.send_goal(nav_tools.goal(7.0, 2.2, 0.0))
     wait_for(lambda: gt.speed and gt.speed[0] > 0.05, 30, what="the robot driving")
     second = nav_tools.client(ros_client, started)
-    second.send_goal(nav_tools.goal(1.0, 4.3, 0.0))
+    # in the odom frame (transformed with tf2): the fake's odom starts at the start pose (1.0, 2.2, 0) of map
+    second.send_goal(nav_tools.goal(0.0, 2.1, 0.0, frame="odom"))
     assert first.wait_for_result(ros_client.Duration(10))
     assert first.get_state() == actionlib.GoalStatus.PREEMPTED
     assert second.wait_for_result(ros_client.Duration(60))
