@@ -13,6 +13,8 @@
   <exec_depend>actionlib_msgs</exec_depend>
   <exec_depend>advanrobot_msgs</exec_depend>
   <exec_depend>move_base_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>diagnostic_updater</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>

@@ -225,3 +225,10 @@ def test_robot_pose_unknown_times_first_leg_by_margin_then_from_previous_waypoin
     assert d.current_timeout_s == pytest.approx(5.0)
     d.on_goal_done(1.0, sends(cmds)[0].token, GoalOutcome.SUCCEEDED)
     assert d.current_timeout_s == pytest.approx(2.0 * 4 / 0.5 + 5.0)
+
+
+def test_robot_already_at_the_first_waypoint_counts_it_passed():
+    d, cmds = make([(0.1, 0.0), (2.0, 0.0)], robot_xy=(0.0, 0.0))
+    assert [s.index for s in sends(cmds)] == [1]
+    assert d.status(0) is Status.PASSED
+    assert "passed on the way (not sent): 0" in d.summary(0.0).message

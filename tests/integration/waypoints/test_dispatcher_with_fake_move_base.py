@@ -1,9 +1,10 @@
 """goal_dispatcher against the fake move_base of goal_dispatcher.mock, under simulated time."""
 from tests.harness.plugin import wait_for
 
-# Pace of the fake robot and the dispatcher's timeout model: 1/3 m/s both, factor 1.5, margin 2 s (sim time).
-SECONDS_PER_METRE = 3.0
-DISPATCHER_PARAMS = ["_average_speed_mps:=0.3333", "_timeout_factor:=1.5", "_timeout_margin_s:=2.0",
+# Pace of the fake robot and the dispatcher's timeout model: 0.2 m/s both, factor 1.5, margin 2 s (sim time).
+# Slow enough that the test's TWIST lands while the second waypoint is being driven to, even on a loaded machine.
+SECONDS_PER_METRE = 5.0
+DISPATCHER_PARAMS = ["_average_speed_mps:=0.2", "_timeout_factor:=1.5", "_timeout_margin_s:=2.0",
                      "_passed_radius_m:=0.3", "_pose_check_rate_hz:=10.0", "_move_base_wait_s:=20.0"]
 
 
@@ -58,10 +59,11 @@ def test_dispatch_skips_unreachable_flags_passed_and_pauses_on_twist(ros_client,
     cancels = mock_log.of("cancel")
     assert [(c["x"], c["y"]) for c in cancels] == [(3.0, 0.0), (3.0, 2.0)]  # pause, then the timeout
     sent_unreachable = mock_log.of("goal")[3]
-    timeout_s = 1.5 * 2.0 * SECONDS_PER_METRE + 2.0  # 2 m from (3, 0), at 1/3 m/s, factor 1.5, margin 2 s
+    timeout_s = 1.5 * 2.0 * SECONDS_PER_METRE + 2.0  # 2 m from (3, 0), at 0.2 m/s, factor 1.5, margin 2 s
     waited_s = cancels[1]["t"] - sent_unreachable["t"]
-    # skipped by its own timeout (sim seconds): not before it, and not long after it
-    assert timeout_s * 0.95 <= waited_s <= timeout_s + 3.0, waited_s
+    # skipped by its own timeout (sim seconds): not before it, and not long after it (the allowance covers the
+    # 0.1 s check period and the lag of a starved process: 0.5 s of wall time is 5 s at the harness's 10x clock)
+    assert timeout_s * 0.95 <= waited_s <= timeout_s + 5.0, waited_s
     assert [e["event"] for e in mock_log.events].count("succeeded") == 3
     assert feedback and all(f.eta >= 0.0 for f in feedback)
     state_pub.unregister()

@@ -9,6 +9,8 @@ import sys
 import threading
 
 import actionlib
+import diagnostic_msgs.msg
+import diagnostic_updater
 import rospy
 import tf2_geometry_msgs  # noqa: F401 - registers PoseStamped with tf2's transform()
 import tf2_ros
@@ -52,13 +54,32 @@ class GoalDispatcherNode:
         self._nav_sub = rospy.Subscriber("/rfid_nav/state", NavControlState, self._on_nav_state, queue_size=10)
         self._server = actionlib.SimpleActionServer("goal_dispatcher", DispatchWaypointsAction,
                                                     execute_cb=self._execute, auto_start=False)
+        self._diagnostics = diagnostic_updater.Updater()
+        self._diagnostics.setHardwareID("none")
+        self._diagnostics.add("goal_dispatcher", self._diagnose)
+        self._diag_timer = None
+        self._last_outcome = "no dispatch yet"
 
     def setup(self, timeout_s):
         """Start serving. move_base is waited for per goal, so a late navigation stack is no failure here."""
         del timeout_s
         self._server.start()
+        self._diag_timer = rospy.Timer(rospy.Duration(1.0), lambda _e: self._diagnostics.update())
         rospy.loginfo("goal_dispatcher: serving; move_base action '%s'", self._cfg.move_base_action)
         return True
+
+    def _diagnose(self, stat):
+        """WARN while move_base is not connected; OK otherwise, with the last dispatch's summary."""
+        connected = self._move_base.wait_for_server(rospy.Duration(0.01))
+        with self._events_lock:
+            busy = self._events is not None
+        if connected:
+            stat.summary(diagnostic_msgs.msg.DiagnosticStatus.OK, "dispatching" if busy else "idle")
+        else:
+            stat.summary(diagnostic_msgs.msg.DiagnosticStatus.WARN,
+                         f"move_base action server '{self._cfg.move_base_action}' not seen yet")
+        stat.add("last dispatch", self._last_outcome)
+        return stat
 
     # --- callbacks (other threads) -------------------------------------------------------------
     def _on_nav_state(self, msg):
@@ -76,6 +97,7 @@ class GoalDispatcherNode:
     # --- goal execution (action server thread) -------------------------------------------------
     def _abort(self, message):
         rospy.logwarn("goal_dispatcher: goal refused: %s", message)
+        self._last_outcome = f"refused: {message}"
         self._server.set_aborted(DispatchWaypointsResult(message=message), message)
 
     def _to_waypoints(self, goal):
@@ -173,6 +195,7 @@ class GoalDispatcherNode:
         result.message = message
         self._server.publish_feedback(conversions.progress_to_feedback(dispatch.progress(rospy.get_time())))
         rospy.loginfo("goal_dispatcher: %s", message)
+        self._last_outcome = message
         if done.preempted:
             self._server.set_preempted(result, message)
         else:
