@@ -192,6 +192,8 @@ class AmclNode:
         if any(rospy.has_param(f"~initial_pose_{k}") for k in ("x", "y", "a")):
             self._pending_initial = (float(p("~initial_pose_x", 0.0)), float(p("~initial_pose_y", 0.0)),
                                      float(p("~initial_pose_a", 0.0)))
+        self.diag = _Diagnostics("amcl_standin", "amcl stand-in: localization", self.truth_topic, 1.0)
+        rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tf_pub = tf2_ros.TransformBroadcaster()
@@ -202,8 +204,6 @@ class AmclNode:
         rospy.Subscriber("/sim/localization_jump", Pose2D, self._on_jump, queue_size=5)
         rospy.Service("global_localization", Empty, self._on_global_localization)
         rospy.Service("request_nomotion_update", Empty, lambda _req: EmptyResponse())
-        self.diag = _Diagnostics("amcl_standin", "amcl stand-in: localization", self.truth_topic, 1.0)
-        rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
 
     def _on_truth(self, msg):
         truth = conv.pose_to_tuple(msg.pose.pose)
@@ -312,6 +312,8 @@ class MoveBaseNode:
         self.tf_timeout = float(p("~transform_tolerance", 0.5))
         self.core = MoveBaseCore(_config_from_params(MoveBaseConfig), _config_from_params(CostmapConfig),
                                  _config_from_params(FollowerConfig))
+        self.diag = _Diagnostics("move_base_standin", "move_base stand-in: navigation", "/scan", 1.0)
+        rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=2)
@@ -324,8 +326,6 @@ class MoveBaseNode:
         rospy.Subscriber("move_base_simple/goal", PoseStamped, self._on_simple_goal, queue_size=1)
         rospy.Service("~make_plan", GetPlan, self._on_make_plan)
         rospy.Service("~clear_costmaps", Empty, self._on_clear)
-        self.diag = _Diagnostics("move_base_standin", "move_base stand-in: navigation", "/scan", 1.0)
-        rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
         self.server = actionlib.SimpleActionServer("move_base", MoveBaseAction, execute_cb=self._execute,
                                                    auto_start=False)
         self.server.start()
@@ -531,6 +531,8 @@ class SlamGmappingNode:
         if interval <= 0:
             raise ValueError("parameter '~map_update_interval' must be positive [s]")
         self.mapper = OccupancyMapper(_config_from_params(MapperConfig, names=dict(self.PARAM_NAMES)))
+        self.diag = _Diagnostics("slam_gmapping_standin", "slam_gmapping stand-in: mapping", "/scan", 1.0)
+        rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tf_pub = tf2_ros.TransformBroadcaster()
@@ -542,8 +544,6 @@ class SlamGmappingNode:
         rospy.Timer(rospy.Duration(interval), self._publish_map)
         if tf_period > 0:
             rospy.Timer(rospy.Duration(tf_period), self._publish_tf)
-        self.diag = _Diagnostics("slam_gmapping_standin", "slam_gmapping stand-in: mapping", "/scan", 1.0)
-        rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
 
     def _on_truth(self, msg):
         with self._lock:
