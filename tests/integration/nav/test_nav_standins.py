@@ -57,3 +57,11 @@ def test_map_server_static_map_change_map_and_errors(ros_client, spawn, rack_roo
     wait_for(lambda: not bad.running(), 20, what="map_server to exit on a missing file")
     assert bad.returncode() != 0
     assert "missing.yaml" in bad.log_tail()
+
+
+def test_a_bad_parameter_stops_the_node_with_its_name(ros_client, spawn):
+    node = spawn(["rosrun", "advanrobot_sim", "move_base", "__name:=move_base_bad", "_max_vel_x:=-0.3"],
+                 name="move_base_bad")
+    wait_for(lambda: not node.running(), 30, what="move_base stand-in to refuse the parameter")
+    assert node.returncode() != 0
+    assert "max_vel_x" in node.log_tail()
