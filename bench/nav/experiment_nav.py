@@ -160,6 +160,8 @@ def plot(results, path, kind):
                [r["max_acc"] - m for m, r in zip(means, rows, strict=True)]]
         ax.errorbar(xs, means, yerr=err, marker="o", capsize=3, label=label)
     ax.axhline(99.0, linestyle=":", color="k", linewidth=1)
+    if kind == "verify":
+        ax.set_xticks(range(1, max(len(rows) for rows in results.values()) + 1))
     ax.set_xlabel("pass" if kind == "verify" else "inventory duration [s, sim time]")
     ax.set_ylabel("accuracy [%]")
     ax.set_title("RFID-driven navigation: " + ("verification (Table 5.4)" if kind == "verify"
