@@ -69,23 +69,25 @@ def test_dispatch_skips_unreachable_flags_passed_and_pauses_on_twist(ros_client,
     state_pub.unregister()
 
 
-def test_preemption_cancels_move_base_and_returns_what_was_done(ros_client, sim_time, spawn, mock_log):
+def test_aborted_goal_is_skipped_and_preemption_cancels_move_base(ros_client, sim_time, spawn, mock_log):
     import actionlib
 
     from tests.integration.waypoints.conftest import dispatch_goal
 
-    spawn(["rosrun", "goal_dispatcher", "fake_move_base", "_seconds_per_metre:=1.0", "_unreachable:=[[4.0, 0.0]]"],
-          name="fake_move_base")
+    spawn(["rosrun", "goal_dispatcher", "fake_move_base", "_seconds_per_metre:=1.0", "_abort:=[[1.0, 0.0]]",
+           "_unreachable:=[[4.0, 0.0]]"], name="fake_move_base")
     dispatcher = spawn(["rosrun", "goal_dispatcher", "goal_dispatcher", *DISPATCHER_PARAMS], name="goal_dispatcher")
     client = _client(ros_client, dispatcher)
     client.send_goal(dispatch_goal([(1, 0), (4, 0), (5, 0)]))
-    wait_for(lambda: len(mock_log.goals()) >= 2, 30, what="the unreachable waypoint sent to move_base")
+    wait_for(lambda: len(mock_log.goals()) >= 2, 30, what="the unreachable waypoint sent after the aborted one")
+    assert mock_log.of("aborted"), "the first goal should have been aborted by the fake"
     client.cancel_goal()
     assert client.wait_for_result(ros_client.Duration(30)), f"no result:\n{dispatcher.log_tail()}"
     assert client.get_state() == actionlib.GoalStatus.PREEMPTED
     result = client.get_result()
-    assert (result.total, result.reached, result.skipped) == (3, 1, 0)
+    assert (result.total, result.reached, result.skipped, list(result.skipped_indices)) == (3, 0, 1, [0])
     assert "preempted with 2 waypoint(s) left" in result.message
+    assert "waypoint 0 skipped: move_base aborted" in result.message
     wait_for(lambda: mock_log.of("cancel"), 10, what="move_base goal cancelled")
     assert mock_log.goals() == [(1, 0), (4, 0)]
 
@@ -116,3 +118,16 @@ def test_bad_input_and_missing_move_base_abort_with_clear_messages(ros_client, s
     state, message = outcome(dispatch_goal([(1, 0), (1, 0), (2, 0)]))
     assert state == actionlib.GoalStatus.ABORTED
     assert "move_base action server 'no_such_move_base' not available" in message
+    # a frame that tf can transform passes the checks (and meets the missing move_base)
+    import tf2_ros
+    from geometry_msgs.msg import TransformStamped
+
+    static = TransformStamped()
+    static.header.stamp = ros_client.Time.now()
+    static.header.frame_id, static.child_frame_id = "map", "odom"
+    static.transform.translation.x = 1.0
+    static.transform.rotation.w = 1.0
+    broadcaster = tf2_ros.StaticTransformBroadcaster()
+    broadcaster.sendTransform(static)
+    state, message = outcome(dispatch_goal([(1, 0)], frame_id="odom"))
+    assert state == actionlib.GoalStatus.ABORTED and "no_such_move_base" in message, message

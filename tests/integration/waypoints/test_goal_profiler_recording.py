@@ -46,6 +46,16 @@ def test_records_a_driven_route_and_writes_waypoints_yaml(ros_client, spawn, tmp
         extra.pose.orientation.w = 1.0
         added = edit(operation=EditWaypointRequest.ADD, index=1, pose=extra)
         assert added.success, added.message
+        # ... appends the robot's own pose (empty frame), then drops that one again
+        here = edit(operation=EditWaypointRequest.ADD, index=-1, pose=PoseStamped())
+        assert here.success and here.count == added.count + 1, here.message
+        wait_for(lambda: len(watcher.path.poses) == here.count, 10, what="the path with the appended pose")
+        last = watcher.path.poses[-1].pose.position
+        assert math.dist((last.x, last.y), (4.0, 3.0)) < 0.2
+        dropped = edit(operation=EditWaypointRequest.DROP, index=here.count - 1)
+        assert dropped.success and dropped.count == added.count, dropped.message
+        refused = edit(operation=EditWaypointRequest.DROP, index=99)
+        assert not refused.success and "out of range" in refused.message
         out = tmp_path / "site" / "zones" / "zone_1" / "waypoints.yaml"
         stopped = recording(start=False, output_file=str(out))
         assert stopped.success, stopped.message
