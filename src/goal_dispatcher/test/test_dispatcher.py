@@ -218,11 +218,23 @@ def test_cleaning_keeps_turns_in_place_and_non_consecutive_repeats():
     assert cleaned.waypoints == raw and cleaned.notes == []
 
 
-def test_robot_pose_unknown_times_first_leg_by_margin_then_from_previous_waypoint():
+def test_robot_pose_unknown_times_from_the_first_pose_that_comes():
+    cleaned = clean_waypoints([Waypoint(3, 4, 0), Waypoint(3, 0, 0), Waypoint(3, -4, 0)], 0.05, 0.1)
+    d = WaypointDispatch(cleaned, CFG)
+    cmds = d.start(0.0, robot_xy=None)
+    assert d.current_timeout_s == pytest.approx(5.0)  # margin only, until a pose is known
+    d.on_pose(1.0, 0.0, 0.0)
+    assert d.current_timeout_s == pytest.approx(2.0 * 5 / 0.5 + 5.0)
+    d.on_pose(2.0, 3.0, 3.0)
+    assert d.current_timeout_s == pytest.approx(2.0 * 5 / 0.5 + 5.0)  # set once, not moving with the robot
+    d.on_goal_done(3.0, sends(cmds)[0].token, GoalOutcome.SUCCEEDED)
+    assert d.current_timeout_s == pytest.approx(2.0 * 3 / 0.5 + 5.0)  # from the robot at (3, 3)
+
+
+def test_previous_waypoint_times_the_leg_when_no_pose_ever_comes():
     cleaned = clean_waypoints([Waypoint(3, 4, 0), Waypoint(3, 0, 0)], 0.05, 0.1)
     d = WaypointDispatch(cleaned, CFG)
     cmds = d.start(0.0, robot_xy=None)
-    assert d.current_timeout_s == pytest.approx(5.0)
     d.on_goal_done(1.0, sends(cmds)[0].token, GoalOutcome.SUCCEEDED)
     assert d.current_timeout_s == pytest.approx(2.0 * 4 / 0.5 + 5.0)
 

@@ -204,6 +204,7 @@ class WaypointDispatch:
         self._clock_elapsed_s = 0.0     # active (unpaused) time spent on the current waypoint
         self._clock_started_s = None    # when the timeout clock last (re)started; None while stopped
         self._timeout_s = 0.0
+        self._timeout_without_pose = False  # the current timeout was set before any robot pose was known
         self._robot_xy = None
         self._start_s = None
         self._end_s = None
@@ -291,6 +292,11 @@ class WaypointDispatch:
         self._robot_xy = (x, y)
         if self._finished or self._current is None:
             return []
+        if self._timeout_without_pose:
+            # no pose when the waypoint was sent: time it from the first pose known
+            wp = self._wps[self._current]
+            self._timeout_s = waypoint_timeout_s(math.hypot(wp.x - x, wp.y - y), self._cfg)
+            self._timeout_without_pose = False
         self._flag_passed()
         if self._paused and self._near(self._current):
             # While paused nobody is driving to it, so reaching it is a pass, not a reach.
@@ -386,6 +392,7 @@ class WaypointDispatch:
         wp = self._wps[nxt]
         distance = math.hypot(wp.x - origin[0], wp.y - origin[1]) if origin is not None else 0.0
         self._timeout_s = waypoint_timeout_s(distance, self._cfg)
+        self._timeout_without_pose = self._robot_xy is None
         self._clock_elapsed_s = 0.0
         self._clock_started_s = None
         if self._paused:

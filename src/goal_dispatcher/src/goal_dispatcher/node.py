@@ -61,8 +61,11 @@ class GoalDispatcherNode:
         self._last_outcome = "no dispatch yet"
 
     def setup(self, timeout_s):
-        """Start serving. move_base is waited for per goal, so a late navigation stack is no failure here."""
-        del timeout_s
+        """Start serving. move_base is waited for up to `timeout_s` here and again per goal (`move_base_wait_s`),
+        so a navigation stack that comes up later is no failure."""
+        if not self._move_base.wait_for_server(rospy.Duration(timeout_s)):
+            rospy.logwarn("goal_dispatcher: move_base action server '%s' not up after %.0f s; goals will wait "
+                          "%.0f s for it", self._cfg.move_base_action, timeout_s, self._cfg.move_base_wait_s)
         self._server.start()
         self._diag_timer = rospy.Timer(rospy.Duration(1.0), lambda _e: self._diagnostics.update())
         rospy.loginfo("goal_dispatcher: serving; move_base action '%s'", self._cfg.move_base_action)
@@ -110,8 +113,7 @@ class GoalDispatcherNode:
                 try:
                     pose = self._tf_buffer.transform(stamped, self._cfg.map_frame,
                                                      rospy.Duration(self._cfg.transform_timeout_s))
-                except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
-                        tf2_ros.TransformException) as exc:
+                except tf2_ros.TransformException as exc:
                     raise BadWaypointsError(f"waypoint {i} is in frame '{frame}', which cannot be transformed to "
                                        f"'{self._cfg.map_frame}' ({exc}); send map-frame waypoints or publish that "
                                        "transform") from exc
@@ -185,6 +187,8 @@ class GoalDispatcherNode:
                     rate.sleep()
                 except rospy.ROSTimeMovedBackwardsException:
                     continue
+                except rospy.ROSInterruptException:
+                    break
         if done is None:  # node shutting down
             self._move_base.cancel_all_goals()
             done = Finished(preempted=True)
@@ -228,7 +232,7 @@ def main(argv=None):
         rospy.logfatal("goal_dispatcher: %s", exc)
         return 2
     node = GoalDispatcherNode(config)
-    if not node.setup(timeout_s=10.0):
+    if not node.setup(timeout_s=2.0):
         return 1
     rospy.spin()
     return 0

@@ -144,13 +144,17 @@ class GoalProfilerNode:
             stamped = self._tf_buffer.transform(stamped, self._cfg.map_frame, rospy.Duration(1.0))
         return conversions.pose_to_xyyaw(stamped.pose)
 
+    def _count(self):
+        with self._lock:
+            return len(self._session.waypoints())
+
     def _on_edit(self, req):
         if req.operation == EditWaypointRequest.ADD:
             try:
                 x, y, yaw = self._edit_pose(req.pose)
-            except (*_TF_ERRORS, tf2_ros.TransformException) as exc:
+            except tf2_ros.TransformException as exc:
                 frame = req.pose.header.frame_id or self._cfg.robot_frame
-                return EditWaypointResponse(success=False, count=len(self._session.waypoints()),
+                return EditWaypointResponse(success=False, count=self._count(),
                                             message=f"not added: no transform from '{frame}' to "
                                                     f"'{self._cfg.map_frame}' ({exc}); give a map-frame pose")
             with self._lock:
@@ -159,7 +163,7 @@ class GoalProfilerNode:
             with self._lock:
                 outcome = self._session.drop(req.index)
         else:
-            return EditWaypointResponse(success=False, count=len(self._session.waypoints()),
+            return EditWaypointResponse(success=False, count=self._count(),
                                         message=f"unknown operation {req.operation}: use ADD (0) or DROP (1)")
         with self._lock:
             waypoints = self._session.waypoints()
