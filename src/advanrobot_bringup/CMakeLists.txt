@@ -4,3 +4,5 @@ project(advanrobot_bringup)
 find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
+
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

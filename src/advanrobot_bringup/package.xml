@@ -10,5 +10,19 @@
   <buildtool_depend>python3-setuptools</buildtool_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>advanrobot_msgs</exec_depend>
+  <exec_depend>advanrobot_sim</exec_depend>
+  <exec_depend>rfid_driven_nav</exec_depend>
+  <exec_depend>goal_dispatcher</exec_depend>
+  <exec_depend>goal_profiler</exec_depend>
+  <exec_depend>mission_manager</exec_depend>
+  <exec_depend>task_manager</exec_depend>
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>gmapping</exec_depend>
+  <exec_depend>amcl</exec_depend>
+  <exec_depend>map_server</exec_depend>
+  <exec_depend>move_base</exec_depend>
+  <exec_depend>global_planner</exec_depend>
+  <exec_depend>dwa_local_planner</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rostest</test_depend>
 </package>

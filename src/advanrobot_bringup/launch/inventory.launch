@@ -1,0 +1,39 @@
+<launch>
+  <!-- Inventory stage (thesis 4.3): map server, localization, move_base, the RFID-driven navigation control,
+       the goal dispatcher and the mission and task managers. Start robot.launch first (it runs the readers).
+       sim:=true runs the simulator's stand-ins of map_server, amcl and move_base. -->
+  <arg name="sim" default="false"/>
+  <arg name="site_dir" doc="site folder with the recognised zones"/>
+  <arg name="map_file" doc="map of the start zone (the mission manager switches maps with change_map)"/>
+  <arg name="db_path" default="$(env HOME)/.ros/advanrobot/tasks.sqlite"/>
+  <arg name="bag_dir" default="$(env HOME)/.ros/advanrobot/bags"/>
+  <arg name="store_dir" default="$(env HOME)/.ros/advanrobot/live_inventory"/>
+  <arg name="configuration" default="C" doc="RFID-driven navigation: A (off), B (stop), C (stop and twist), Table 5.3"/>
+  <arg name="th_twist" default="1.0" doc="[items/s]"/>
+  <arg name="th_journey" default="0.0" doc="[items/s]"/>
+
+  <include if="$(arg sim)" file="$(find advanrobot_sim)/launch/navigation.launch">
+    <arg name="map_file" value="$(arg map_file)"/>
+  </include>
+  <group unless="$(arg sim)">
+    <node pkg="map_server" type="map_server" name="map_server" args="$(arg map_file)" output="screen"/>
+    <node pkg="amcl" type="amcl" name="amcl" output="screen">
+      <rosparam command="load" file="$(find advanrobot_bringup)/config/field/amcl.yaml"/>
+    </node>
+    <include file="$(find advanrobot_bringup)/launch/field/move_base.launch"/>
+  </group>
+
+  <include file="$(find rfid_driven_nav)/launch/rfid_driven_nav.launch">
+    <arg name="configuration" value="$(arg configuration)"/>
+    <arg name="th_twist" value="$(arg th_twist)"/>
+    <arg name="th_journey" value="$(arg th_journey)"/>
+    <arg name="store_dir" value="$(arg store_dir)"/>
+  </include>
+  <include file="$(find goal_dispatcher)/launch/goal_dispatcher.launch"/>
+  <include file="$(find advanrobot_bringup)/launch/managers.launch">
+    <arg name="sim" value="$(arg sim)"/>
+    <arg name="site_dir" value="$(arg site_dir)"/>
+    <arg name="db_path" value="$(arg db_path)"/>
+    <arg name="bag_dir" value="$(arg bag_dir)"/>
+  </include>
+</launch>

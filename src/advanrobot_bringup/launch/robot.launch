@@ -1,0 +1,40 @@
+<launch>
+  <!-- The robot's drivers. sim:=false (default, on the robot): base, laser, cameras and RFID readers.
+       sim:=true: the simulator of advanrobot_sim stands in for all of them (readers included).
+       roslaunch advanrobot_bringup robot.launch sim:=true world:=demo_store rtf:=10 -->
+  <arg name="sim" default="false" doc="true: simulated robot and world (advanrobot_sim)"/>
+  <!-- simulation -->
+  <arg name="world" default="demo_store" doc="sim: world name or path"/>
+  <arg name="rtf" default="10" doc="sim: real-time factor"/>
+  <arg name="seed" default="0" doc="sim: seed"/>
+  <arg name="start_pose" default="[]" doc="sim: [x, y, yaw] start pose; [] uses the world's"/>
+  <arg name="laser_rate" default="40" doc="sim: /scan rate [Hz]"/>
+  <arg name="camera_rate" default="2" doc="sim: camera rate [Hz]"/>
+  <arg name="readers" default="" doc="sim: readers of robot.yaml to simulate (empty: all three)"/>
+  <!-- field -->
+  <arg name="base_driver" default="$(find advanrobot_bringup)/launch/field/base.launch" doc="field: launch file of the base driver"/>
+  <arg name="laser_driver" default="$(find advanrobot_bringup)/launch/field/laser.launch" doc="field: launch file of the laser driver"/>
+  <arg name="camera_driver" default="$(find advanrobot_bringup)/launch/field/cameras.launch" doc="field: launch file of the cameras"/>
+  <arg name="readers_config" default="$(find advanrobot_bringup)/config/field/readers.yaml" doc="field: RFID readers"/>
+
+  <group if="$(arg sim)">
+    <include file="$(find advanrobot_sim)/launch/sim.launch">
+      <arg name="world" value="$(arg world)"/>
+      <arg name="rtf" value="$(arg rtf)"/>
+      <arg name="seed" value="$(arg seed)"/>
+      <arg name="nav" value="none"/>
+      <arg name="start_pose" value="$(arg start_pose)"/>
+      <arg name="laser_rate" value="$(arg laser_rate)"/>
+      <arg name="camera_rate" value="$(arg camera_rate)"/>
+      <arg name="readers" value="$(arg readers)"/>
+    </include>
+  </group>
+  <group unless="$(arg sim)">
+    <include file="$(arg base_driver)"/>
+    <include file="$(arg laser_driver)"/>
+    <include file="$(arg camera_driver)"/>
+    <include file="$(find advanrobot_bringup)/launch/field/readers.launch">
+      <arg name="config" value="$(arg readers_config)"/>
+    </include>
+  </group>
+</launch>

@@ -1,0 +1,65 @@
+"""Every bringup launch file resolves with sim:=true and sim:=false (roslaunch API, nothing started).
+
+With sim:=false the field-only packages (gmapping, amcl, map_server, move_base) are not installed here:
+they appear only as declared node package names, which is what we check.
+"""
+import os
+
+import pytest
+
+LAUNCH_DIR = os.path.join(os.path.dirname(__file__), "..", "launch")
+
+
+def _load(name, **args):
+    import roslaunch.config
+    import roslaunch.xmlloader
+
+    config = roslaunch.config.ROSLaunchConfig()
+    loader = roslaunch.xmlloader.XmlLoader(resolve_anon=False)
+    argv = [f"{k}:={v}" for k, v in args.items()]
+    loader.load(os.path.join(LAUNCH_DIR, name), config, argv=argv, verbose=False)
+    return config
+
+
+def _nodes(config):
+    return {(n.package, n.type, n.name) for n in config.nodes}
+
+
+COMMON = {("goal_profiler", "goal_profiler", "goal_profiler")}
+MANAGERS = {("mission_manager", "mission_manager", "mission_manager"), ("task_manager", "task_manager", "task_manager")}
+
+
+@pytest.mark.parametrize("sim", ["true", "false"])
+def test_recognition_launch_resolves(sim):
+    nodes = _nodes(_load("recognition.launch", sim=sim, site_dir="/tmp/site"))
+    assert nodes >= COMMON | MANAGERS
+    mapping = ("advanrobot_sim", "slam_gmapping", "slam_gmapping") if sim == "true" else \
+        ("gmapping", "slam_gmapping", "slam_gmapping")
+    move_base = ("advanrobot_sim" if sim == "true" else "move_base", "move_base", "move_base")
+    assert mapping in nodes and move_base in nodes
+
+
+@pytest.mark.parametrize("sim", ["true", "false"])
+def test_inventory_launch_resolves(sim):
+    config = _load("inventory.launch", sim=sim, site_dir="/tmp/site", map_file="/tmp/site/zones/z/map.yaml")
+    nodes = _nodes(config)
+    assert nodes >= MANAGERS
+    assert ("rfid_driven_nav", "rfid_driven_nav", "rfid_driven_nav") in nodes
+    assert ("goal_dispatcher", "goal_dispatcher", "goal_dispatcher") in nodes
+    nav_pkg = {"true": {"map_server": "advanrobot_sim", "amcl": "advanrobot_sim", "move_base": "advanrobot_sim"},
+               "false": {"map_server": "map_server", "amcl": "amcl", "move_base": "move_base"}}[sim]
+    for name, pkg in nav_pkg.items():
+        assert (pkg, name, name) in nodes, (name, sorted(nodes))
+    map_server = next(n for n in config.nodes if n.name == "map_server")
+    assert map_server.args.endswith("/tmp/site/zones/z/map.yaml")
+    params = {p.key: p.value for p in config.params.values()}
+    if sim == "false":
+        assert params["/move_base/local_costmap/robot_radius"] == 0.25
+        assert params["/move_base/DWAPlannerROS/max_vel_x"] == 0.3
+
+
+def test_robot_launch_sim_starts_the_simulator_and_field_starts_no_fake():
+    sim_nodes = _nodes(_load("robot.launch", sim="true", world="demo_store"))
+    assert ("advanrobot_sim", "simulator", "simulator") in sim_nodes
+    field_nodes = _nodes(_load("robot.launch", sim="false"))
+    assert not any(pkg == "advanrobot_sim" for pkg, _, _ in field_nodes)
