@@ -61,7 +61,9 @@ def test_sparse_distances_equal_the_equations(coef):
     X = rng.poisson(0.4, size=(25, 40)) * (rng.random((25, 40)) < 0.5)
     X[3] = 0
     X[3, 0] = 1  # a stream with a single read
-    D = squareform(condensed_distances(sparse.csr_matrix(X), coef))
+    D = squareform(condensed_distances(sparse.csr_matrix(X), coef, dense=False))
+    np.testing.assert_allclose(condensed_distances(sparse.csr_matrix(X), coef, dense=True), squareform(D),
+                               atol=1e-12)
     sims = np.array([[pair_similarity(X[i], X[j], coef) for j in range(25)] for i in range(25)])
     iu = np.triu_indices(25, 1)
     if coef == "BC":

@@ -24,57 +24,6 @@ def _weighted_ratio(a, b):
     return m / (1.0 + m) * _ratio(a, b)  # eqs 6.13, 6.14
 
 
-def _pairwise_sum(X, f):
-    """Sparse S with S[i, j] = sum over bins k where both X[i, k] and X[j, k] > 0 of f(X[i, k], X[j, k])."""
-    X = sparse.csr_matrix(X)
-    values = np.unique(X.data)
-    out = None
-    for a in values:
-        Ia = X.copy()
-        Ia.data = (Ia.data == a).astype(np.float64)
-        Ia.eliminate_zeros()
-        if Ia.nnz == 0:
-            continue
-        Fa = X.copy()
-        Fa.data = f(np.float64(a), Fa.data)
-        term = Ia @ Fa.T
-        out = term if out is None else out + term
-    return out if out is not None else sparse.csr_matrix((X.shape[0], X.shape[0]))
-
-
-def similarity_parts(X, coefficient):
-    """(numerator sparse matrix, kind) for a coefficient on the count matrix X (rows: streams)."""
-    X = sparse.csr_matrix(X, dtype=np.float64)
-    B = X.copy()
-    B.data = np.ones_like(B.data)
-    if coefficient == "BC":
-        S = X.sqrt()
-        return S @ S.T  # eq. 6.10
-    if coefficient in ("BMC", "WBMC"):
-        return B @ B.T  # eq. 6.12 numerator
-    if coefficient in ("SMC", "WSMC"):
-        return _pairwise_sum(X, _ratio)  # eq. 6.11 numerator
-    if coefficient in ("wSMC", "WwSMC"):
-        return _pairwise_sum(X, _weighted_ratio)  # eq. 6.14 numerator
-    raise ValueError(f"unknown coefficient '{coefficient}'; use one of {COEFFICIENTS}")
-
-
-def similarity_matrix(X, coefficient):
-    """Dense (n, n) similarity, for small sets and tests; `condensed_distances` scales to thousands."""
-    n = X.shape[0]
-    d = condensed_distances(X, coefficient, bc_norm=1.0 if coefficient == "BC" else None)
-    from scipy.spatial.distance import squareform
-
-    sim = 1.0 - squareform(d, checks=False)
-    np.fill_diagonal(sim, [self_similarity(X, i, coefficient) for i in range(n)])
-    return sim
-
-
-def self_similarity(X, i, coefficient):
-    r = np.asarray(sparse.csr_matrix(X)[i].todense()).ravel()
-    return pair_similarity(r, r, coefficient)
-
-
 def pair_similarity(r, s, coefficient):
     """One coefficient for two dense streams, straight from the equations (the reference for the tests)."""
     r = np.asarray(r, dtype=float)
@@ -95,47 +44,110 @@ def pair_similarity(r, s, coefficient):
     return {"SMC": smc, "BMC": bmc, "wSMC": wsmc, "WSMC": W * smc, "WBMC": W * bmc, "WwSMC": W * wsmc}[coefficient]
 
 
-def condensed_distances(X, coefficient, bc_norm=None):
+def condensed_distances(X, coefficient, bc_norm=None, dense=False):
     """Condensed distance vector (scipy order) for the rows of X: d = 1 - XMC (6.20), d_BC = 1 - BC/max BC (6.19).
 
     Pairs that share no bin have similarity 0, hence distance 1. `bc_norm` overrides the BC normaliser (the
-    largest BC between two different streams, eq. 6.19).
+    largest BC between two different streams, eq. 6.19). `dense=True` uses dense products instead (the same
+    numbers; faster only for a few hundred streams with wide bins).
     """
+    if coefficient not in COEFFICIENTS:
+        raise ValueError(f"unknown coefficient '{coefficient}'; use one of {COEFFICIENTS}")
     X = sparse.csr_matrix(X, dtype=np.float64)
     n = X.shape[0]
     d = np.ones(n * (n - 1) // 2, dtype=np.float64)
     if n < 2:
         return d
-    num = _upper(similarity_parts(X, coefficient))
-    i = np.repeat(np.arange(n, dtype=np.int64), np.diff(num.indptr))
-    j = num.indices.astype(np.int64)
-    v = num.data
-    idx = n * i - i * (i + 1) // 2 + (j - i - 1)
+    if dense:
+        return _dense_distances(X, coefficient, bc_norm, d)
+    B = X.copy()
+    B.data = np.ones_like(B.data)
     if coefficient == "BC":
-        norm = bc_norm if bc_norm is not None else (v.max() if len(v) else 1.0)
-        d[idx] = 1.0 - v / norm
+        S = X.sqrt()
+        num = _accumulate(n, [S @ S.T])  # eq. 6.10
+        shared = num > 0
+        norm = bc_norm if bc_norm is not None else (num.max() or 1.0)
+        d[shared] = 1.0 - num[shared] / norm
         return np.clip(d, 0.0, 1.0)
-    occupied = np.diff(X.indptr).astype(np.float64)  # bins with reads per stream
+    inter = _accumulate(n, [B @ B.T])  # bins where both streams have reads (eq. 6.12 numerator)
     if coefficient in ("BMC", "WBMC"):
-        inter = v
+        num = inter
     else:
-        B = X.copy()
-        B.data = np.ones_like(B.data)
-        inter_m = _upper(B @ B.T)  # same sparsity as num: both are non-zero exactly where two streams share a bin
-        if not (np.array_equal(inter_m.indptr, num.indptr) and np.array_equal(inter_m.indices, num.indices)):
-            raise AssertionError("internal error: sparsity of shared-bin counts differs from the numerator")
-        inter = inter_m.data
-    union = occupied[i] + occupied[j] - inter
-    sim = v / union
+        f = _ratio if coefficient in ("SMC", "WSMC") else _weighted_ratio  # eq. 6.11 / 6.14 summands
+        num = _accumulate(n, _value_terms(X, f))
+    shared = inter > 0
+    occupied = np.diff(X.indptr).astype(np.float64)  # bins with reads per stream
+    i, j = _pair_rows(n, np.flatnonzero(shared))
+    union = occupied[i] + occupied[j] - inter[shared]
+    sim = num[shared] / union
     if coefficient.startswith("W"):
-        sim = sim * inter / (1.0 + inter)  # eq. 6.15 to 6.18
-    d[idx] = 1.0 - sim
+        sim *= inter[shared] / (1.0 + inter[shared])  # eq. 6.15 to 6.18
+    d[shared] = 1.0 - sim
     return d
 
 
-def _upper(m):
-    """Strictly upper triangle as CSR with sorted indices and no explicit zeros."""
-    u = sparse.triu(m, k=1).tocsr()
-    u.eliminate_zeros()
-    u.sort_indices()
-    return u
+def _value_terms(X, f):
+    """Sparse products I_a @ F_a^T, one per distinct count a, whose sum is sum_k f(X[i, k], X[j, k])."""
+    for a in np.unique(X.data):
+        Ia = X.copy()
+        Ia.data = (Ia.data == a).astype(np.float64)
+        Ia.eliminate_zeros()
+        Fa = X.copy()
+        Fa.data = f(np.float64(a), Fa.data)
+        yield Ia @ Fa.T
+
+
+def _accumulate(n, products):
+    """Sum the strict upper triangles of sparse (n, n) products into one condensed vector."""
+    out = np.zeros(n * (n - 1) // 2)
+    for m in products:
+        c = m.tocoo()
+        keep = c.row < c.col
+        i, j = c.row[keep].astype(np.int64), c.col[keep].astype(np.int64)
+        out += np.bincount(n * i - i * (i + 1) // 2 + (j - i - 1), weights=c.data[keep], minlength=len(out))
+    return out
+
+
+def _pair_rows(n, idx):
+    """(i, j) of condensed indices `idx` (inverse of n*i - i*(i+1)/2 + j - i - 1)."""
+    starts = np.cumsum(np.r_[0, np.arange(n - 1, 0, -1)])  # condensed index of (i, i+1)
+    i = np.searchsorted(starts, idx, side="right") - 1
+    j = idx - starts[i] + i + 1
+    return i, j
+
+
+def _dense_distances(X, coefficient, bc_norm, d):
+    """The same distances with dense float64 products (n x n), filled into the condensed vector `d`."""
+    n = X.shape[0]
+    Xd = X.toarray()
+    Bd = (Xd > 0).astype(np.float64)
+    if coefficient == "BC":
+        S = np.sqrt(Xd)
+        num = S @ S.T
+    elif coefficient in ("BMC", "WBMC"):
+        num = Bd @ Bd.T
+    else:
+        f = _ratio if coefficient in ("SMC", "WSMC") else _weighted_ratio
+        num = np.zeros((n, n))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            for a in np.unique(X.data):
+                Ia = (Xd == a).astype(np.float64)
+                Fa = np.nan_to_num(f(np.float64(a), Xd))  # zero where the other stream has no read
+                num += Ia @ Fa.T
+    np.fill_diagonal(num, 0.0)
+    if coefficient == "BC":
+        norm = bc_norm if bc_norm is not None else (num.max() or 1.0)
+        sim = num / norm
+    else:
+        inter = num if coefficient in ("BMC", "WBMC") else Bd @ Bd.T
+        occ = Bd.sum(axis=1)
+        union = occ[:, None] + occ[None, :] - inter
+        with np.errstate(invalid="ignore", divide="ignore"):
+            sim = np.where(union > 0, num / union, 0.0)
+        if coefficient.startswith("W"):
+            sim *= inter / (1.0 + inter)
+    off = 0
+    for i in range(n - 1):
+        d[off: off + n - i - 1] = 1.0 - sim[i, i + 1:]
+        off += n - i - 1
+    return np.clip(d, 0.0, 1.0) if coefficient == "BC" else d
