@@ -28,6 +28,7 @@ class FakePorts:
         self.cancel_in_zone = cancel_in_zone
         self.fail_map = fail_map
         self.preempt = False
+        self.scan_disagreement = None
 
     def now(self):
         return self.t
@@ -57,11 +58,18 @@ class FakePorts:
 
     def rfid_control(self, enable, reset):
         self.calls.append(("rfid", enable, reset))
-        if reset:
-            self.size = 0
         return True, ""
 
-    def inventory_size(self):
+    def start_items(self):
+        self.size = 0
+
+    def start_layout_check(self, zone):
+        self.calls.append(("layout", zone.name))
+
+    def finish_layout_check(self):
+        return self.scan_disagreement
+
+    def items_seen(self):
         return self.size
 
     def dispatch(self, zone, waypoints, on_feedback):
@@ -111,10 +119,12 @@ def test_mission_dispatches_selected_and_crosses_the_others(site_dir):
     outcome = MissionRunner(site, MissionSettings(settle_s=0.5), ports).run("zone_1", ["zone_1", "zone_3"])
     assert outcome.status == SUCCEEDED
     assert ports.calls == [
-        ("change_map", "zone_1"), ("initialpose", 0.0), ("rfid", True, True), ("dispatch", "zone_1", 3),
+        ("change_map", "zone_1"), ("initialpose", 0.0), ("rfid", True, True), ("layout", "zone_1"),
+        ("dispatch", "zone_1", 3),
         ("move_base", 4.0),
         ("change_map", "zone_2"), ("initialpose", 4.0), ("rfid", False, False), ("move_base", 8.0),
-        ("change_map", "zone_3"), ("initialpose", 8.0), ("rfid", True, True), ("dispatch", "zone_3", 3),
+        ("change_map", "zone_3"), ("initialpose", 8.0), ("rfid", True, True), ("layout", "zone_3"),
+        ("dispatch", "zone_3", 3),
         ("move_base", 12.0),
         ("rfid", False, False),
     ]
@@ -151,6 +161,19 @@ def test_many_skipped_waypoints_suggest_remapping(site_dir):
     assert state.remap_suggested and "1 of 3 waypoints skipped" in state.remap_reason
     assert state.last_mission["skipped"] == 1
     MissionRunner(site, MissionSettings(remap_skip_fraction=0.5), FakePorts(skipped=1)).run("zone_2", ["zone_2"])
+    assert not Site.load(str(site_dir)).zone("zone_2").state.remap_suggested
+
+
+def test_laser_disagreeing_with_the_map_suggests_remapping(site_dir):
+    site = Site.load(str(site_dir))
+    ports = FakePorts()
+    ports.scan_disagreement = 0.4
+    MissionRunner(site, MissionSettings(remap_scan_fraction=0.25), ports).run("zone_1", ["zone_1"])
+    state = Site.load(str(site_dir)).zone("zone_1").state
+    assert state.remap_suggested and "40% of the laser returns fall where the map is free" in state.remap_reason
+    assert state.last_mission["scan_disagreement"] == 0.4
+    ports.scan_disagreement = 0.1
+    MissionRunner(site, MissionSettings(remap_scan_fraction=0.25), ports).run("zone_2", ["zone_2"])
     assert not Site.load(str(site_dir)).zone("zone_2").state.remap_suggested
 
 

@@ -34,6 +34,13 @@ def test_the_second_pass_is_what_reads_a_blurred_code():
     assert reading is not None and reading.payload == PAYLOAD  # ... and the preprocessing recovers it
 
 
+def test_the_quick_pass_reads_a_clean_code_only(detector):
+    assert detector.detect(render_qr(PAYLOAD, angle_deg=30.0), thorough=False).status == DetectStatus.OK
+    blurred = render_qr(PAYLOAD, code_px=120, blur_sigma=2.0)
+    assert detector.detect(blurred, thorough=False).status == DetectStatus.NO_CODE
+    assert detector.detect(blurred).status == DetectStatus.OK
+
+
 def test_bgr_images_work_too(detector):
     bgr = cv2.cvtColor(render_qr(PAYLOAD, angle_deg=45.0), cv2.COLOR_GRAY2BGR)
     assert detector.detect(bgr).status == DetectStatus.OK

@@ -33,6 +33,8 @@ def test_reads_are_upserted_per_task_and_epc(db_path):
     db.add_reads(other, [("A", 201.0, "antenna_1_1", -65.0)], None, "zone_1")
     assert db.item_count(task) == 2 and db.item_count(other) == 1
     assert db.inventory(other)[0]["x"] is None
+    db.add_reads(other, [("A", 202.0, "antenna_1_1", -66.0)], (3.0, 4.0, 0.1), "zone_1")
+    assert (db.inventory(other)[0]["x"], db.inventory(other)[0]["first_seen"]) == (3.0, 201.0)  # pose filled late
 
 
 def test_a_running_task_is_interrupted_at_the_next_start_with_its_partial_inventory(db_path):

@@ -38,6 +38,9 @@ class MissionManagerConfig:
     cross_timeout_s: float
     goto_end_after_dispatch: bool
     remap_skip_fraction: float
+    remap_scan_fraction: float
+    layout_tolerance_m: float
+    layout_scan_period_s: float
     recognition_poll_s: float
     server_timeout_s: float
     initial_pose_std_xy_m: float
@@ -69,6 +72,9 @@ class MissionManagerConfig:
             cross_timeout_s=_number(get, "cross_timeout_s", 300.0, 0.0, low_open=True),
             goto_end_after_dispatch=_bool(get, "goto_end_after_dispatch", True),
             remap_skip_fraction=_number(get, "remap_skip_fraction", 0.3, 0.0, 1.0, low_open=True),
+            remap_scan_fraction=_number(get, "remap_scan_fraction", 0.25, 0.0, 1.0, low_open=True),
+            layout_tolerance_m=_number(get, "layout_tolerance_m", 0.3, 0.0, low_open=True),
+            layout_scan_period_s=_number(get, "layout_scan_period_s", 1.0, 0.0, low_open=True),
             recognition_poll_s=_number(get, "recognition_poll_s", 0.5, 0.0, low_open=True),
             server_timeout_s=_number(get, "server_timeout_s", 10.0, 0.0, low_open=True),
             initial_pose_std_xy_m=_number(get, "initial_pose_std_xy_m", 0.1, 0.0),

@@ -67,6 +67,7 @@ class MissionSettings:
     cross_timeout_s: float = 300.0        # move_base goal to a zone end [s]
     goto_end_after_dispatch: bool = True  # after the waypoints, drive to the zone end (next zone's marker)
     remap_skip_fraction: float = 0.3      # skipped / total at or above which recognition is suggested again
+    remap_scan_fraction: float = 0.25     # mean laser-vs-map disagreement at or above which it is suggested too
 
 
 def plan_mission(site, start_zone, selected):
@@ -109,6 +110,7 @@ class MissionRunner:
     def run(self, start_zone, selected):
         plan = plan_mission(self._site, start_zone, selected)
         ports = self._ports
+        ports.start_items()
         t0, d0 = ports.now(), ports.distance()
         summaries = []
         status, message = SUCCEEDED, ""
@@ -132,7 +134,7 @@ class MissionRunner:
         for zone, _ in plan[len(summaries):]:
             summaries.append(ZoneSummary(zone=zone.name, selected=zone.name in selected, status=SKIPPED,
                                          message="not reached"))
-        items = sum(s.items for s in summaries)
+        items = ports.items_seen()
         if status == SUCCEEDED:
             message = f"{len(plan)} zones, {sum(1 for _, s in plan if s)} inventoried, {items} items"
         ports.publish_feedback(zone=plan[-1][0].name, zone_index=len(plan) - 1, zone_count=len(plan),
@@ -144,17 +146,20 @@ class MissionRunner:
     def _run_zone(self, zone, selected, index, count, done):
         ports, settings = self._ports, self._settings
         t0, d0 = ports.now(), ports.distance()
-        items_before = sum(s.items for s in done)
+        items_before = ports.items_seen()
         summary = ZoneSummary(zone=zone.name, selected=selected)
 
-        def feedback(stage, wp_done=0, wp_total=0, zone_items=0):
+        def feedback(stage, wp_done=0, wp_total=0):
+            items = ports.items_seen()
             ports.publish_feedback(zone=zone.name, zone_index=index, zone_count=count, selected=selected,
-                                   zone_items=zone_items, items=items_before + zone_items, waypoints_done=wp_done,
+                                   zone_items=items - items_before, items=items, waypoints_done=wp_done,
                                    waypoints_total=wp_total, stage=stage)
 
         def finish(status, message=""):
+            # ZoneSummary.items: distinct EPCs first identified while in this zone (crossed zones included)
             summary.status, summary.message = status, message
             summary.duration, summary.distance = ports.now() - t0, ports.distance() - d0
+            summary.items = ports.items_seen() - items_before
             return summary
 
         feedback("SWITCH_MAP")
@@ -184,44 +189,52 @@ class MissionRunner:
             return finish(FAILED, f"could not reset/enable rfid_driven_nav: {why}")
         summary.waypoints_total = len(waypoints)
         feedback("DISPATCH", 0, len(waypoints))
+        ports.start_layout_check(zone)
 
         def on_dispatch_feedback(reached, passed, skipped):
-            feedback("DISPATCH", reached + passed + skipped, len(waypoints), ports.inventory_size())
+            feedback("DISPATCH", reached + passed + skipped, len(waypoints))
 
         outcome = ports.dispatch(zone.name, waypoints, on_dispatch_feedback)
+        scan_disagreement = ports.finish_layout_check()
         summary.waypoints_total = outcome.total or len(waypoints)
         summary.waypoints_reached, summary.waypoints_passed = outcome.reached, outcome.passed
         summary.waypoints_skipped = outcome.skipped
-        summary.items = ports.inventory_size()
         if outcome.status == PREEMPTED:
             return finish(CANCELLED, "cancelled during the waypoints")
-        self._record_zone_mission(zone, outcome, ports.wall_time())
+        self._record_zone_mission(zone, outcome, ports.wall_time(), scan_disagreement)
         if outcome.status != SUCCEEDED:
             return finish(FAILED, f"goal_dispatcher: {outcome.message or outcome.status}")
         if settings.goto_end_after_dispatch:
             # the last waypoint may have been skipped: the next zone starts at this zone's end marker
-            feedback("CROSS", summary.waypoints_total, summary.waypoints_total, summary.items)
+            feedback("CROSS", summary.waypoints_total, summary.waypoints_total)
             state, why = ports.drive_to(zone.end, settings.cross_timeout_s)
-            summary.items = ports.inventory_size()
             if state == PREEMPTED:
                 return finish(CANCELLED, "cancelled on the way to the zone end")
             if state != SUCCEEDED:
                 return finish(FAILED, f"could not reach the zone end: {why}")
         return finish(SUCCEEDED, outcome.message)
 
-    def _record_zone_mission(self, zone, outcome, when):
+    def _record_zone_mission(self, zone, outcome, when, scan_disagreement):
         """Keeps the waypoint counts of the zone's last mission, and flags the zone for remapping when many
-        waypoints were skipped: the layout has likely changed (thesis 4.3.3, Reports -> Maps information 4.4.2)."""
+        waypoints were skipped or the laser disagreed with the map: the layout has likely changed (thesis 4.3.3,
+        Reports -> Maps information 4.4.2). `scan_disagreement`: mean fraction, None when not measured."""
         total = max(outcome.total, 1)
         fraction = outcome.skipped / total
         zone.state.last_mission = {"date": when.isoformat(), "total": outcome.total, "reached": outcome.reached,
                                    "passed": outcome.passed, "skipped": outcome.skipped,
-                                   "skipped_fraction": round(fraction, 3)}
+                                   "skipped_fraction": round(fraction, 3),
+                                   "scan_disagreement": None if scan_disagreement is None else
+                                   round(scan_disagreement, 3)}
+        reasons = []
         if outcome.total and fraction >= self._settings.remap_skip_fraction:
+            reasons.append(f"{outcome.skipped} of {outcome.total} waypoints skipped "
+                           f"({fraction:.0%} >= {self._settings.remap_skip_fraction:.0%})")
+        if scan_disagreement is not None and scan_disagreement >= self._settings.remap_scan_fraction:
+            reasons.append(f"{scan_disagreement:.0%} of the laser returns fall where the map is free "
+                           f"(>= {self._settings.remap_scan_fraction:.0%})")
+        if reasons:
             zone.state.remap_suggested = True
-            zone.state.remap_reason = (f"{outcome.skipped} of {outcome.total} waypoints skipped "
-                                       f"({fraction:.0%} >= {self._settings.remap_skip_fraction:.0%}) on "
-                                       f"{when.date().isoformat()}: re-run recognition")
+            zone.state.remap_reason = f"{'; '.join(reasons)} on {when.date().isoformat()}: re-run recognition"
         self._site.save_state()
 
 

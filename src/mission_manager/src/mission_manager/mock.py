@@ -5,7 +5,7 @@
   ~skip_every-th one (0: none), moving the fake robot there;
 - `move_base` (MoveBaseAction): reaches the target after ~cross_s [s];
 - `change_map` (nav_msgs/LoadMap), `rfid_driven_nav/enable` (SetBool), `rfid_driven_nav/reset` (Trigger);
-- `/rfid_nav/state` with inventory_size = distinct EPCs on /rfid/reads since the last reset;
+- `/rfid_nav/state` with inventory_size = distinct EPCs on /rfid/reads since the last reset (JOURNEY/DISABLED);
 - when ~reads is true, one batch on /rfid/reads per reached waypoint (~tags_per_waypoint new EPCs);
 - the fake robot pose as tf map->base_footprint, /odom and /amcl_pose;
 - `fake_nav/events` (std_srvs/Trigger): message = JSON list of the calls received, in order.

@@ -5,6 +5,7 @@ services and actions into calls on them (the `ports` the runners use).
 """
 import datetime
 import json
+import math
 import os
 import subprocess
 import sys
@@ -12,12 +13,13 @@ import threading
 
 import actionlib
 import rospy
+import tf2_ros
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from nav_msgs.msg import Odometry, Path
 from nav_msgs.srv import LoadMap, LoadMapRequest
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import Image, LaserScan
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, SetBoolRequest, Trigger, TriggerRequest
 
@@ -27,14 +29,15 @@ from advanrobot_msgs.msg import (
     MissionAction,
     MissionFeedback,
     MissionResult,
-    NavControlState,
     RecognitionAction,
     RecognitionFeedback,
     RecognitionResult,
+    TagReadArray,
 )
 from advanrobot_msgs.srv import DetectZone, DetectZoneResponse, SetRecording, SetRecordingRequest
 from mission_manager import conversions
 from mission_manager.config import ConfigError, MissionManagerConfig
+from mission_manager.layout import LayoutCheck, MapFileError, OccupancyMap
 from mission_manager.mission import (
     ABORTED,
     PREEMPTED,
@@ -123,8 +126,17 @@ class _RosPorts:
             return False, why or resp.message
         return True, ""
 
-    def inventory_size(self):
-        return self._node.inventory_size
+    def start_layout_check(self, zone):
+        self._node.start_layout_check(zone)
+
+    def finish_layout_check(self):
+        return self._node.finish_layout_check()
+
+    def start_items(self):
+        self._node.mission_epcs = set()
+
+    def items_seen(self):
+        return len(self._node.mission_epcs)
 
     def _run_action(self, client, name, goal, timeout_s, feedback_cb=None):
         if not client.wait_for_server(rospy.Duration(self._cfg.server_timeout_s)):
@@ -172,7 +184,7 @@ class _RosPorts:
         return resp.success, resp.message, resp.waypoints, resp.distance
 
     def detect(self):
-        return self._node.detect_latest()
+        return self._node.detect_latest(thorough=False)   # polled: the quick pass, the next frame comes soon
 
     def save_map(self, basename):
         argv = [*self._cfg.map_saver_cmd, basename]
@@ -196,7 +208,9 @@ class MissionManagerNode:
         self.site = None
         self.detector = None
         self.odometer = conversions.Odometer()
-        self.inventory_size = 0
+        self.mission_epcs = set()     # distinct EPCs on /rfid/reads since the mission began
+        self._layout = None           # LayoutCheck of the zone being dispatched
+        self._last_layout_scan = -math.inf
         self.recorded_waypoints = 0
         self._latest_image = None
         self._busy = threading.Lock()
@@ -213,7 +227,10 @@ class MissionManagerNode:
         self.site_pub = rospy.Publisher("mission_manager/site", String, queue_size=1, latch=True)
         rospy.Subscriber("/camera/color/image_raw", Image, self._on_image, queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber("/odom", Odometry, self._on_odom, queue_size=20)
-        rospy.Subscriber("/rfid_nav/state", NavControlState, self._on_nav_state, queue_size=5)
+        rospy.Subscriber("/rfid/reads", TagReadArray, self._on_reads, queue_size=100)
+        rospy.Subscriber("/scan", LaserScan, self._on_scan, queue_size=1)
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         rospy.Subscriber("goal_profiler/waypoints", Path, self._on_path, queue_size=1)
         self.dispatcher = actionlib.SimpleActionClient("goal_dispatcher", DispatchWaypointsAction)
         self.move_base = actionlib.SimpleActionClient("move_base", MoveBaseAction)
@@ -236,23 +253,50 @@ class MissionManagerNode:
     def _on_odom(self, msg):
         self.odometer.update(msg.pose.pose.position.x, msg.pose.pose.position.y)
 
-    def _on_nav_state(self, msg):
-        self.inventory_size = msg.inventory_size
+    def _on_reads(self, msg):
+        self.mission_epcs.update(r.epc for r in msg.reads)   # one set per mission: replaced, never shared
 
     def _on_path(self, msg):
         self.recorded_waypoints = len(msg.poses)
+
+    # ---- layout check (remapping suggestion)
+    def start_layout_check(self, zone):
+        try:
+            self._layout = LayoutCheck(OccupancyMap.from_yaml(zone.map_file), self.cfg.layout_tolerance_m)
+        except MapFileError as err:
+            rospy.logwarn(f"mission_manager: no laser-vs-map check in zone {zone.name}: {err}")
+            self._layout = None
+
+    def finish_layout_check(self):
+        check, self._layout = self._layout, None
+        return None if check is None else check.mean()
+
+    def _on_scan(self, msg):
+        check = self._layout
+        now = rospy.get_time()
+        if check is None or now - self._last_layout_scan < self.cfg.layout_scan_period_s:
+            return
+        self._last_layout_scan = now
+        try:
+            t = self.tf_buffer.lookup_transform("map", msg.header.frame_id, msg.header.stamp, rospy.Duration(0.2))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as err:
+            rospy.logwarn_throttle(30.0, f"mission_manager: no map->{msg.header.frame_id} for the layout check: {err}")
+            return
+        pose = (t.transform.translation.x, t.transform.translation.y,
+                conversions.quaternion_to_yaw(t.transform.rotation))
+        check.add_scan(pose, msg.angle_min, msg.angle_increment, msg.ranges, msg.range_min, msg.range_max)
 
     def publish_site(self):
         self.site_pub.publish(String(data=json.dumps(self.site.summary())))
 
     # ---- detection
-    def _detect_image(self, msg):
+    def _detect_image(self, msg, thorough=True):
         try:
-            return self.detector.detect(conversions.image_to_array(msg))
+            return self.detector.detect(conversions.image_to_array(msg), thorough)
         except conversions.ImageError as err:
             return Detection(DetectStatus.NO_IMAGE, f"cannot read the camera image: {err}")
 
-    def detect_latest(self):
+    def detect_latest(self, thorough=True):
         latest = self._latest_image
         if latest is None:
             return Detection(DetectStatus.NO_IMAGE, "no image on /camera/color/image_raw yet; check the camera")
@@ -260,7 +304,7 @@ class MissionManagerNode:
         if rospy.get_time() - received > self.cfg.image_max_age_s:
             return Detection(DetectStatus.NO_IMAGE, f"the last camera image is older than {self.cfg.image_max_age_s} "
                                                     "s; check the camera")
-        return self._detect_image(msg)
+        return self._detect_image(msg, thorough)
 
     def _on_detect(self, req):
         detection = self.detect_latest() if req.image.width == 0 else self._detect_image(req.image)
@@ -280,7 +324,8 @@ class MissionManagerNode:
         try:
             settings = MissionSettings(settle_s=self.cfg.settle_s, cross_timeout_s=self.cfg.cross_timeout_s,
                                        goto_end_after_dispatch=self.cfg.goto_end_after_dispatch,
-                                       remap_skip_fraction=self.cfg.remap_skip_fraction)
+                                       remap_skip_fraction=self.cfg.remap_skip_fraction,
+                                       remap_scan_fraction=self.cfg.remap_scan_fraction)
             runner = MissionRunner(self.site, settings, _RosPorts(self, self.mission_server, MissionFeedback))
             try:
                 outcome = runner.run(goal.start_zone, list(goal.zones))
@@ -292,6 +337,10 @@ class MissionManagerNode:
                                    duration=outcome.duration, distance=outcome.distance, message=outcome.message)
             self.publish_site()
             rospy.loginfo(f"mission_manager: mission {outcome.status}: {outcome.message}")
+            for zone in self.site.zones:
+                if zone.name in goal.zones and zone.state.last_mission:
+                    rospy.loginfo(f"mission_manager: zone {zone.name}: last mission {zone.state.last_mission}"
+                                  + (f"; {zone.state.remap_reason}" if zone.state.remap_suggested else ""))
             {SUCCEEDED: self.mission_server.set_succeeded, PREEMPTED: self.mission_server.set_preempted}.get(
                 outcome.status, self.mission_server.set_aborted)(result, outcome.message)
         finally:

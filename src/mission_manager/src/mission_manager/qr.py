@@ -2,8 +2,8 @@
 
 A QR code hangs at the start of each zone. The operator places the robot in front of it ("adjust the
 robot's position for the QR to be inside the red mark", §4.4.1 step 3) and the robot learns which zone it
-is in and where it stands. Decoding uses OpenCV's QRCodeDetector; when the first pass fails (blur, a
-slanted view) a second pass tries again on sharpened, contrast-stretched and enlarged copies.
+is in and where it stands. Decoding uses OpenCV's QR detectors; when the first pass fails (blur, a
+slanted view, a small code) a second pass tries again on sharpened, binarised and enlarged copies.
 """
 import dataclasses
 import enum
@@ -44,49 +44,60 @@ class Detection:
 
 
 class QrDecoder:
-    """Finds and decodes one QR code in an image (grey or BGR uint8 array)."""
+    """Finds and decodes one QR code in an image (grey or BGR uint8 array).
+
+    First pass: OpenCV's QRCodeDetector on the image as it is. Second pass, only when the first fails: sharpened,
+    binarised, equalised, denoised and enlarged copies, each tried with QRCodeDetector and with the ArUco-based
+    QRCodeDetectorAruco, which finds small and slanted codes the classic detector misses.
+    """
 
     def __init__(self):
-        self._detector = cv2.QRCodeDetector()
+        self._detectors = [cv2.QRCodeDetector()]
+        if hasattr(cv2, "QRCodeDetectorAruco"):   # OpenCV >= 4.8
+            self._detectors.append(cv2.QRCodeDetectorAruco())
 
-    def _try(self, image):
+    def _try(self, detector, image):
+        """(payload or None, corners or None, located)."""
         try:
-            payload, points, _ = self._detector.detectAndDecode(image)
+            payload, points, _ = detector.detectAndDecode(image)
         except cv2.error:
-            return None, False
+            return None, None, False
         found = points is not None and len(points) > 0
         if payload:
             return payload, np.asarray(points, dtype=float).reshape(-1, 2)[:4], found
-        return None, found
+        return None, None, found
 
-    def decode(self, image):
-        """Returns (QrReading or None, seen) where `seen` tells a code-like pattern was located."""
+    def decode(self, image, thorough=True):
+        """Returns (QrReading or None, located) where `located` tells a code-like pattern was found.
+
+        thorough=False tries both detectors on the image only (about 10 ms instead of about 0.5 s of CPU for an image
+        without a code): for polling the camera, where the next frame comes soon anyway."""
         grey = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
-        seen = False
-        for scale, variant in self._variants(grey):
-            result = self._try(variant)
-            if result[0] is not None:
-                payload, corners, _ = result
-                return QrReading(payload, corners / scale), True
-            seen = seen or result[1]
-        return None, seen
+        payload, corners, located = self._try(self._detectors[0], grey)
+        if payload:
+            return QrReading(payload, corners), True
+        variants = self._variants(grey) if thorough else [(1.0, grey)]
+        for scale, variant in variants:
+            for detector in self._detectors:
+                payload, corners, found = self._try(detector, variant)
+                if payload:
+                    return QrReading(payload, corners / scale), True
+                located = located or found
+        return None, located
 
     @staticmethod
     def _variants(grey):
-        """First pass the image as is; second pass: sharpened, Otsu-binarised and enlarged copies."""
-        yield 1.0, grey
+        """Second-pass copies of the image: (scale of the copy, copy)."""
         blurred = cv2.GaussianBlur(grey, (0, 0), 3)
         sharp = cv2.addWeighted(grey, 2.0, blurred, -1.0, 0)      # unsharp mask against blur
+        yield 1.0, grey                                            # (the ArUco detector on the original)
         yield 1.0, sharp
-        _, otsu = cv2.threshold(sharp, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
-        yield 1.0, otsu
-        equalised = cv2.equalizeHist(grey)
-        yield 1.0, equalised
-        if max(grey.shape) < 1600:
-            big = cv2.resize(sharp, None, fx=2.0, fy=2.0, interpolation=cv2.INTER_CUBIC)
-            yield 2.0, big
-        # a slight median filter removes sensor noise that breaks the finder patterns
-        yield 1.0, cv2.medianBlur(grey, 3)
+        yield 1.0, cv2.threshold(sharp, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)[1]
+        yield 1.0, cv2.equalizeHist(grey)
+        yield 1.0, cv2.medianBlur(grey, 3)                         # sensor noise breaks the finder patterns
+        if max(grey.shape) < 1600:                                 # small codes: too few pixels per module
+            yield 2.0, cv2.resize(grey, None, fx=2.0, fy=2.0, interpolation=cv2.INTER_CUBIC)
+            yield 2.0, cv2.resize(sharp, None, fx=2.0, fy=2.0, interpolation=cv2.INTER_CUBIC)
 
 
 class ZoneDetector:
@@ -101,10 +112,10 @@ class ZoneDetector:
         self._max_offset = max_offset_fraction
         self._decoder = QrDecoder()
 
-    def detect(self, image):
+    def detect(self, image, thorough=True):
         if image is None or image.size == 0:
             return Detection(DetectStatus.NO_IMAGE, "no camera image available; check the camera topic")
-        reading, _seen = self._decoder.decode(image)
+        reading, _seen = self._decoder.decode(image, thorough)
         if reading is None:
             # OpenCV also "locates" codes in shelf patterns, so a located but undecoded code gets the same answer
             return Detection(DetectStatus.NO_CODE, "no QR code in view; place the robot in front of a zone's QR code, "

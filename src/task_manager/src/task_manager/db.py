@@ -5,7 +5,8 @@ Tables (the `inventories` layout is fixed in docs/ARCHITECTURE.md "File formats"
   distance [m], items, bag, updated [s]): one row per task, written when it starts and kept up to date while it
   runs (`updated`), so a task cut short by a crash is found at the next start and recorded as INTERRUPTED.
 - inventories(task_id, epc, first_seen [s], x [m], y [m], yaw [rad], antenna, count, best_rssi [dBm], zone):
-  one row per task and EPC, upserted as reads arrive: nothing read is lost if the process dies.
+  one row per task and EPC, upserted as reads arrive: nothing read is lost if the process dies. The pose is the
+  robot's at the first sighting (or at the first later one, when no pose was known then).
 - schedules(id, weekday [0 = Monday], time ["HH:MM"], start_zone, zones [JSON list], enabled, source).
 - schedule_runs(id, schedule_id, due [s], outcome [STARTED | SKIPPED], reason, task_id).
 Times are ROS time in seconds (sim time in simulation).
@@ -38,6 +39,7 @@ INSERT INTO inventories (task_id, epc, first_seen, x, y, yaw, antenna, count, be
 VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)
 ON CONFLICT (task_id, epc) DO UPDATE SET
     count = count + excluded.count,
+    x = COALESCE(x, excluded.x), y = COALESCE(y, excluded.y), yaw = COALESCE(yaw, excluded.yaw),
     antenna = CASE WHEN excluded.best_rssi > best_rssi THEN excluded.antenna ELSE antenna END,
     best_rssi = MAX(best_rssi, excluded.best_rssi)
 """
