@@ -71,7 +71,7 @@ def test_a_turn_makes_a_protected_waypoint_with_its_heading():
     turns = [w for w in r._candidates if w.kind is Kind.TURN]
     # turning on the spot gives one waypoint there, holding the final heading
     assert len(turns) == 1 and turns[0].protected
-    assert turns[0].yaw == pytest.approx(math.pi / 2)
+    assert abs(turns[0].yaw - math.pi / 2) < CFG.min_turn_rad  # the heading is tracked to within θ
     assert (turns[0].x, turns[0].y) == (0.3, 0.0)
     assert all(w.kind is not Kind.TURN or w in r.waypoints() for w in r._candidates)
 
@@ -87,6 +87,26 @@ def test_standing_still_longer_than_the_dwell_time_makes_one_dwell_point():
     dwells = [w for w in r.waypoints() if w.kind is Kind.DWELL]
     assert len(dwells) == 1
     assert dwells[0].x == pytest.approx(1.25, abs=0.1)
+
+
+def test_turning_where_the_robot_dwells_updates_the_dwell_heading():
+    r = WaypointRecorder(CFG)
+    t = drive(r, straight(0, 0, 1.0, 0))
+    t = drive(r, [(1.0, 0.0, 0.0)] * 20, t0=t + 0.2)  # 4 s still: dwell
+    drive(r, [(1.0, 0.0, a) for a in np.linspace(0, math.pi, 20)], t0=t + 0.2)
+    at_spot = [w for w in r._candidates if math.hypot(w.x - 1.0, w.y) < 0.01]
+    assert [w.kind for w in at_spot] == [Kind.DWELL]
+    assert abs(at_spot[0].yaw - math.pi) < CFG.min_turn_rad  # the heading is tracked to within θ
+
+
+def test_the_last_waypoint_takes_the_final_heading():
+    r = WaypointRecorder(CFG)
+    t = drive(r, straight(0, 0, 2.0, 0))
+    drive(r, [(2.0, 0.0, a) for a in np.linspace(0, 3.0, 20)], t0=t + 0.2)
+    r.finish()
+    last = r.waypoints()[-1]
+    assert (last.x, last.y) == (2.0, 0.0) and last.yaw == pytest.approx(3.0)
+    assert sum(1 for w in r.waypoints() if math.hypot(w.x - 2.0, w.y) < 0.01) == 1
 
 
 def test_a_short_stop_is_no_dwell():

@@ -21,6 +21,7 @@ DISPATCH = {"average_speed_mps": 0.25, "timeout_factor": 2.5, "timeout_margin_s"
             "pose_check_rate_hz": 5.0, "move_base_wait_s": 60.0}
 ZONE_1_END = (8.1, 2.7)
 BLOCK = [ZONE_1_END[0], ZONE_1_END[1], 0.0, 0.4, 0.4]  # a 40 cm box between the rack ends and the wall
+ROBOT_RADIUS_M = 0.25  # advanrobot_sim config/nav_standins.yaml, move_base robot_radius
 
 
 class MoveBaseTraffic:
@@ -121,7 +122,11 @@ def test_recognition_then_dispatch_with_blocked_waypoint_pass_and_twist(ros_clie
     assert math.dist(xy[0], (0.6, 1.1)) < 0.2 and math.dist(xy[-1], ZONE_1_END) < 0.2
     assert stopped.distance == pytest.approx(7.5 + 1.6, abs=0.8), saved.waypoints
     passed_index = aisle[0] + 2
-    blocked = [i for i, p in enumerate(xy) if math.dist(p, ZONE_1_END) < 0.3]
+    # waypoints the robot centre cannot reach once the box is there: within half the box + the robot radius
+    reach_limit_m = BLOCK[3] / 2 + ROBOT_RADIUS_M
+    blocked = [i for i, p in enumerate(xy)
+               if max(abs(p[0] - BLOCK[0]), abs(p[1] - BLOCK[1])) <= reach_limit_m]
+    assert blocked, f"no recorded waypoint under the box at {BLOCK[:2]}: {xy}"
 
     # --- back to the zone start through aisle 2, then block the zone end ---
     _wait_done(_operator(spawn, [[0.6, 2.7], [0.6, 1.1, 0.0]], "operator_back"), 150, "the drive back")

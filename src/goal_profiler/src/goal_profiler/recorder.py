@@ -194,10 +194,10 @@ class WaypointRecorder:
         turned = _angle_gap(yaw, self._ref[2]) >= self._cfg.min_turn_rad
         if turned or self._travel_since_ref >= self._cfg.min_distance_m:
             last = self._candidates[-1]
-            if (turned and last.kind is Kind.TURN
+            if (turned and last.kind in (Kind.TURN, Kind.DWELL)
                     and math.hypot(last.x - x, last.y - y) <= self._cfg.dwell_radius_m):
                 # turning on the spot: one waypoint there, holding the latest heading, not one per θ
-                self._candidates[-1] = RecordedWaypoint(last.x, last.y, yaw, Kind.TURN, True)
+                self._candidates[-1] = RecordedWaypoint(last.x, last.y, yaw, last.kind, True)
                 self._ref = (x, y, yaw)
                 self._travel_since_ref = 0.0
             else:
@@ -237,9 +237,10 @@ class WaypointRecorder:
         _t, x, y, yaw = self._prev
         last = self._candidates[-1]
         same_place = math.hypot(last.x - x, last.y - y) <= self._cfg.dwell_radius_m
-        if same_place and _angle_gap(last.yaw, yaw) < self._cfg.min_turn_rad:
-            if not last.protected:
-                self._candidates[-1] = RecordedWaypoint(last.x, last.y, last.yaw, Kind.END, True)
+        if same_place and (_angle_gap(last.yaw, yaw) < self._cfg.min_turn_rad or last.kind in (Kind.TURN, Kind.DWELL)):
+            # the robot ends where the last waypoint is: that one takes the final heading
+            kind = last.kind if last.protected else Kind.END
+            self._candidates[-1] = RecordedWaypoint(last.x, last.y, yaw, kind, True)
             return
         self._candidates.append(RecordedWaypoint(x, y, yaw, Kind.END, True))
 
