@@ -69,7 +69,7 @@ def test_cmd_vel_moves_the_ground_truth(ros_client, sim_launch):
     from geometry_msgs.msg import Twist
     from nav_msgs.msg import Odometry
 
-    sim_launch(world="demo_store")
+    sim_launch(world="demo_store", readers="reader_1", laser_rate=10)   # one reader: a faster run
     truth = Topic(ros_client, "/sim/ground_truth", Odometry)
     wait_for(lambda: truth.last is not None, 20, what="/sim/ground_truth")
     start = truth.last.pose.pose.position
@@ -100,7 +100,7 @@ def test_camera_at_the_zone_start_decodes_to_the_zone_payload(ros_client, sim_la
 
     from advanrobot_sim.conversions import image_array
 
-    sim_launch(world="demo_store", camera_rate=4)
+    sim_launch(world="demo_store", camera_rate=4, readers="reader_1", laser_rate=10)
     image = Topic(ros_client, "/camera/color/image_raw", Image, keep=3)
     info = Topic(ros_client, "/camera/color/camera_info", CameraInfo, keep=3)
     wait_for(lambda: image.count > 1 and info.count > 0, 30, what="camera images")
