@@ -73,6 +73,7 @@ def _wait_sim(clock, seconds):
     wait_for(lambda: clock.last.clock.to_sec() - t0 >= seconds, 60, what=f"{seconds} s of sim time")
 
 
+@pytest.mark.slow
 def test_stops_and_twists_read_more_tags_than_cruising(ros_client, sim_launch, aisle_epcs):
     # Run A: one goal to the end of the aisle at cruise speed.
     proc, client, clock = _start_nav(ros_client, sim_launch)
@@ -93,7 +94,7 @@ def test_stops_and_twists_read_more_tags_than_cruising(ros_client, sim_launch, a
         for yaw in (0.0, 0.5, -0.5, 0.0):
             state, status = _go(ros_client, client, x, 0.0, yaw)
             assert state == status.SUCCEEDED, f"goal ({x}, 0, {yaw}) ended in state {state}"
-        _wait_sim(clock, 2.0)
+        _wait_sim(clock, 1.0)
     stop_twist = inv.epcs & aisle_epcs
     inv.close()
     print(f"library_aisle: cruise {len(cruise)} / {len(aisle_epcs)} aisle tags in {cruise_sim_s:.0f} s sim; "
