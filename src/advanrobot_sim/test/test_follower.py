@@ -14,7 +14,7 @@ def _drive(follower, start, dt=0.05, max_steps=3000, clearance_fn=None):
     for _ in range(max_steps):
         x, y, yaw = base.truth
         clearance = clearance_fn(x, y) if clearance_fn else math.inf
-        v, w = follower.step(x, y, yaw, dt, clearance)
+        v, w = follower.step(x, y, yaw, dt, clearance, (base.v, base.w))
         log.append((x, y, yaw, v, w))
         if follower.state == DONE:
             break
@@ -79,3 +79,13 @@ def test_slows_and_stops_near_an_obstacle_ahead():
 def test_bad_follower_parameter_is_named():
     with pytest.raises(ValueError, match="max_vel_x"):
         FollowerConfig(max_vel_x=0).validate()
+
+
+def test_goal_is_reached_only_once_the_robot_has_stopped():
+    f = PathFollower([(0.0, 0.0), (0.05, 0.0)], goal_yaw=0.1)
+    f.reset_velocity(0.0, 0.5)  # turning when the pose comes within the tolerances
+    v, w = f.step(0.0, 0.0, 0.05, 0.1, measured_velocity=(0.0, 0.5))
+    assert f.state != DONE and v == 0.0 and 0 <= w < 0.5  # brakes first
+    for _ in range(10):
+        v, w = f.step(0.0, 0.0, 0.05, 0.1, measured_velocity=(0.0, w))
+    assert f.state == DONE and (v, w) == (0.0, 0.0)

@@ -28,7 +28,7 @@ def _run(core, world, start, goal, sim_s=120.0, dt=0.1):
         angles = -FOV / 2 + FOV / (N_BEAMS - 1) * np.arange(N_BEAMS)
         ranges = raycast(segs, lp[0], lp[1], lp[2] + angles, 10.0)
         core.on_scan(base.truth, lp, ranges, -FOV / 2, FOV / (N_BEAMS - 1), 10.0)
-        res = core.step(base.truth, t, dt)
+        res = core.step(base.truth, t, dt, (base.v, base.w))
         plans += res.new_plan is not None
         if res.status != ACTIVE:
             return res, base.truth, plans, vmax

@@ -33,6 +33,8 @@ class FollowerConfig:
     xy_goal_tolerance: float = 0.15   # [m]
     yaw_goal_tolerance: float = 0.15  # [rad]
     latch_xy_goal_tolerance: bool = False
+    trans_stopped_vel: float = 0.01   # [m/s] below this the robot counts as stopped (base_local_planner)
+    rot_stopped_vel: float = 0.01     # [rad/s]
     max_control_dt: float = 0.2       # [s] longest step the ramps assume (a late cycle must not allow a jump)
     slowdown_distance: float = 0.8    # [m] clearance below which the speed is reduced
     stop_distance: float = 0.30       # [m] clearance (base centre to obstacle ahead) at which it stops
@@ -77,10 +79,14 @@ class PathFollower:
     def remaining_path(self):
         return self.path[self._progress:]
 
-    def step(self, x, y, yaw, dt, clearance=math.inf):
+    def step(self, x, y, yaw, dt, clearance=math.inf, measured_velocity=None):
         """Next (v, w) for the robot at (x, y, yaw) [map frame].
 
         `clearance` [m]: distance from the base centre to the nearest obstacle ahead.
+        `measured_velocity` (v [m/s], w [rad/s]) from odometry: like base_local_planner, the goal is
+        reached only once the robot has stopped inside the tolerances, so a pose that lags the robot
+        (a loaded machine at a high real-time factor) cannot end the goal while it is still turning.
+        Without it, the last command must have been zero.
         """
         cfg = self.config
         dt = min(dt, cfg.max_control_dt)
@@ -94,9 +100,11 @@ class PathFollower:
         if self.state == ROTATING:
             err = wrap_angle(self.goal_yaw - yaw)
             if abs(err) <= cfg.yaw_goal_tolerance:
-                self.state = DONE
-                self._v = self._w = 0.0
-                return 0.0, 0.0
+                if self._stopped(measured_velocity):
+                    self.state = DONE
+                    self._v = self._w = 0.0
+                    return 0.0, 0.0
+                return self._limit(0.0, 0.0, dt)
             w = math.copysign(max(cfg.min_in_place_vel_theta, min(cfg.max_rot_vel, cfg.heading_gain * abs(err))), err)
             # never overshoot in one step
             w = math.copysign(min(abs(w), abs(err) / max(dt, 1e-3)), err)
@@ -130,6 +138,13 @@ class PathFollower:
         if v == 0.0:
             w = math.copysign(min(cfg.max_rot_vel, cfg.heading_gain * abs(heading_err)), heading_err)
         return self._limit(v, w, dt)
+
+    def _stopped(self, measured_velocity):
+        cfg = self.config
+        if measured_velocity is None:
+            return self._v == 0.0 and self._w == 0.0
+        v, w = measured_velocity
+        return abs(v) <= cfg.trans_stopped_vel and abs(w) <= cfg.rot_stopped_vel and self._v == 0.0 and self._w == 0.0
 
     def _lookahead_point(self, x, y):
         p = self.path

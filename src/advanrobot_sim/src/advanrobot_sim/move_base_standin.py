@@ -159,8 +159,11 @@ class MoveBaseCore:
             raise PlanningError("no map received yet", "off_map")
         return plan_path(self.costmap, start_xy, goal_xy, cost_weight=self.config.cost_weight)
 
-    def step(self, robot_pose, now_s, dt):
-        """One controller cycle for the robot at robot_pose (x, y, yaw) in the map frame."""
+    def step(self, robot_pose, now_s, dt, measured_velocity=None):
+        """One controller cycle for the robot at robot_pose (x, y, yaw) in the map frame.
+
+        `measured_velocity`: (v, w) of the base from /odom, None when unknown.
+        """
         if self.goal is None:
             return StepResult((0.0, 0.0), ABORTED, "no active goal")
         if self.costmap is None:
@@ -190,7 +193,7 @@ class MoveBaseCore:
         if self._oscillating(robot_pose, now_s):
             return self._abort(f"the robot moved less than {cfg.oscillation_distance} m in "
                                f"{cfg.oscillation_timeout} s (oscillation): aborting")
-        v, w = self.follower.step(robot_pose[0], robot_pose[1], robot_pose[2], dt, self.clearance)
+        v, w = self.follower.step(robot_pose[0], robot_pose[1], robot_pose[2], dt, self.clearance, measured_velocity)
         if self.follower.state == DONE:
             self.goal = None
             return StepResult((0.0, 0.0), SUCCEEDED, "goal reached", new_plan)

@@ -235,15 +235,14 @@ class AmclNode:
             self._publish_cloud(pose, cov, stamp)
 
     def _odom_to_base(self, stamp):
-        for at in (stamp, rospy.Time(0)):
-            try:
-                t = self.tf_buffer.lookup_transform(self.odom_frame, self.base_frame, at)
-                return conv.transform_to_tuple(t)
-            except (tf2_ros.LookupException, tf2_ros.ExtrapolationException, tf2_ros.ConnectivityException):
-                continue
-        rospy.logwarn_throttle(5.0, f"amcl stand-in: no tf {self.odom_frame}→{self.base_frame} yet "
-                                    "(is the simulator running?)")
-        return None
+        """odom→base at the truth's stamp: mixing two times would put the robot's motion into map→odom."""
+        try:
+            t = self.tf_buffer.lookup_transform(self.odom_frame, self.base_frame, stamp, rospy.Duration(0.1))
+            return conv.transform_to_tuple(t)
+        except (tf2_ros.LookupException, tf2_ros.ExtrapolationException, tf2_ros.ConnectivityException) as e:
+            rospy.logwarn_throttle(5.0, f"amcl stand-in: no tf {self.odom_frame}→{self.base_frame} at the ground "
+                                        f"truth's stamp (is the simulator running?): {e}")
+            return None
 
     def _publish_cloud(self, pose, cov, stamp):
         if self.particles <= 0 or self.cloud_pub.get_num_connections() == 0:
@@ -303,6 +302,7 @@ class MoveBaseNode:
         self.core = None
         self._last_scan_s = None
         self._base_to_laser = {}
+        self._velocity = None  # (v, w) from /odom
 
     def setup(self):
         p = rospy.get_param
@@ -323,6 +323,7 @@ class MoveBaseNode:
         self.action_goal_pub = rospy.Publisher("move_base/goal", MoveBaseActionGoal, queue_size=1)
         rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=1)
         rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=1)
+        rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=1)
         rospy.Subscriber("move_base_simple/goal", PoseStamped, self._on_simple_goal, queue_size=1)
         rospy.Service("~make_plan", GetPlan, self._on_make_plan)
         rospy.Service("~clear_costmaps", Empty, self._on_clear)
@@ -338,6 +339,9 @@ class MoveBaseNode:
                 self.core.set_map(occ)
         except ValueError as e:
             rospy.logerr_throttle(10.0, f"move_base stand-in: map refused: {e}")
+
+    def _on_odom(self, msg):
+        self._velocity = (msg.twist.twist.linear.x, msg.twist.twist.angular.z)
 
     def _lookup(self, target, source, stamp):
         t = self.tf_buffer.lookup_transform(target, source, stamp, rospy.Duration(self.tf_timeout))
@@ -464,7 +468,7 @@ class MoveBaseNode:
                 self._sleep(rate)
                 continue
             with self._lock:
-                res = self.core.step(robot, now_s, dt)
+                res = self.core.step(robot, now_s, dt, self._velocity)
             if res.new_plan is not None:
                 path = conv.path_msg(res.new_plan, self._goal_yaw, self.global_frame, rospy.Time.now())
                 for pub in self.plan_pubs:
