@@ -5,5 +5,5 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
 
-catkin_install_python(PROGRAMS nodes/rfid_location
+catkin_install_python(PROGRAMS nodes/${PROJECT_NAME}
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

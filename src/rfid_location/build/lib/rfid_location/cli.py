@@ -1,0 +1,449 @@
+"""The `rfid-location` command: import-csv, cluster, sweep, train, locate, evaluate, plot.
+
+Every subcommand writes CSV and JSON (through a temp file renamed at the end) into --out-dir, prints a short
+summary and exits non-zero with a one-line message on bad input.
+"""
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import os
+import sys
+import time
+
+import numpy as np
+from tqdm import tqdm
+
+from . import bayes, clustering, csv_import, plots
+from .bag import POSE_SOURCES, read_run
+from .data import LocationError, load_ground_truth, write_csv, write_json
+from .similarity import COEFFICIENTS, condensed_distances
+from .streams import bin_streams
+
+TABLE_6_5_BIN_WIDTHS = (0.5, 1, 3, 5, 9, 12, 15, 18, 21)
+
+
+def _floats(text):
+    return [float(v) for v in text.split(",") if v]
+
+
+def _ints(text):
+    return [int(v) for v in text.split(",") if v]
+
+
+def _words(text):
+    return [v for v in text.split(",") if v]
+
+
+def _bag_args(p):
+    p.add_argument("bag", help="ROS 1 bag with /rfid/reads, /tf_static and /tf (or /amcl_pose)")
+    p.add_argument("--pose-source", choices=POSE_SOURCES, default="tf",
+                   help="robot pose from /tf (map->odom->base_footprint) or /amcl_pose (default: tf)")
+    p.add_argument("--max-gap", type=float, default=1.0, help="longest gap between poses to interpolate [s]")
+    p.add_argument("--out-dir", default="out/location", help="directory for results (default: out/location)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
+def _run(args):
+    run = read_run(args.bag, pose_source=args.pose_source, max_gap_s=args.max_gap, progress=not args.quiet)
+    s = run.summary()
+    print(f"{args.bag}: {s['reads']} reads of {s['tags']} tags on {len(s['antennas'])} antennas"
+          + (f"; skipped {s['skipped_total']} reads without a pose: {s['skipped_reads']}" if s["skipped_total"]
+             else ""))
+    return run
+
+
+def _gt_for(gt, epcs):
+    row = gt.lookup(epcs)
+    return row
+
+
+# ------------------------------------------------------------------------------------------- import-csv
+def cmd_import_csv(args):
+    s = csv_import.import_csv(args.reads, args.poses, args.transforms, args.items, args.bag, args.ground_truth)
+    print(json.dumps(s))
+    return 0
+
+
+# ------------------------------------------------------------------------------------------- cluster
+def _select(streams_epcs, gt, max_blocks, seed, only_known=True):
+    row = gt.lookup(streams_epcs)
+    keep = row >= 0 if only_known else np.ones(len(row), dtype=bool)
+    keep &= np.array([bool(b) for b in gt.block[np.maximum(row, 0)]]) | ~keep
+    if max_blocks:
+        blocks = sorted(set(gt.block[row[keep]].tolist()))
+        rng = np.random.default_rng(seed)
+        chosen = set(rng.choice(blocks, size=min(max_blocks, len(blocks)), replace=False).tolist())
+        keep &= np.isin(gt.block[np.maximum(row, 0)], list(chosen))
+    return keep
+
+
+def cluster_once(run, gt, coefficient, bin_width_s, method, k=None, max_blocks=0, seed=0):
+    """Cluster the tags of a run; returns a dict with epcs, labels, linkage, blocks and scores."""
+    epcs = np.unique(run.reads.epc)
+    keep = _select(epcs, gt, max_blocks, seed)
+    epcs = epcs[keep]
+    st = bin_streams(run.reads, bin_width_s, epcs=epcs)
+    blocks = gt.block[gt.lookup(epcs)]
+    k = k or len(set(blocks.tolist()))
+    d = condensed_distances(st.counts, coefficient)
+    labels, Z = clustering.cluster(d, k, method)
+    scores = clustering.evaluate_memberships(blocks, labels)
+    return {"epcs": epcs, "labels": labels, "Z": Z, "blocks": blocks, "k": k, "scores": scores}
+
+
+def cmd_cluster(args):
+    run = _run(args)
+    gt = load_ground_truth(args.ground_truth)
+    t = time.time()
+    res = cluster_once(run, gt, args.coefficient, args.bin_width, args.method, args.k, args.max_blocks, args.seed)
+    elapsed = time.time() - t
+    loc = {r[0]: r for r in clustering.locate_from_references(res["labels"], res["epcs"], gt)}
+    pseudo = {r[0]: r for r in clustering.pseudo_location(res["labels"], res["epcs"], args.sku_prefix_digits)}
+    row = gt.lookup(res["epcs"])
+    rows, errs = [], []
+    for e, lab, b, rw in zip(res["epcs"], res["labels"], res["blocks"], row, strict=True):
+        lo, p = loc[e], pseudo[e]
+        err = float(np.linalg.norm(np.array(lo[2:5]) - gt.position[rw])) if np.isfinite(lo[2]) else float("nan")
+        errs.append(err)
+        rows.append([e, int(lab), b, lo[5], f"{lo[2]:.3f}", f"{lo[3]:.3f}", f"{lo[4]:.3f}", f"{err:.3f}", p[2], p[3],
+                     int(p[5])])
+    os.makedirs(args.out_dir, exist_ok=True)
+    write_csv(os.path.join(args.out_dir, "clusters.csv"),
+              ["epc", "cluster", "true_block", "located_block", "x", "y", "z", "error_m", "sku", "cluster_sku",
+               "flagged_misplaced"], rows)
+    errs = np.array(errs)
+    summary = {"bag": args.bag, "coefficient": args.coefficient, "bin_width_s": args.bin_width,
+               "method": clustering.method_name(args.method), "k": res["k"], "tags": len(res["epcs"]),
+               "scores": res["scores"], "seconds": round(elapsed, 3),
+               "location_from_references": {"located": int(np.isfinite(errs).sum()),
+                                            **bayes.error_summary(errs)},
+               "flagged_misplaced": int(sum(r[-1] for r in rows)), "skipped_reads": run.skipped}
+    write_json(summary, os.path.join(args.out_dir, "cluster.json"))
+    if args.dendrogram:
+        plots.dendrogram(res["Z"], res["epcs"], res["blocks"], res["k"], os.path.join(args.out_dir,
+                                                                                      "dendrogram.png"))
+    for m, s in res["scores"].items():
+        print(f"membership {m:6s}: F1 {s['f1']:.3f}  P {s['precision']:.3f}  R {s['recall']:.3f}  "
+              f"purity {s['purity']:.3f}")
+    print(f"results in {args.out_dir}/clusters.csv, cluster.json")
+    return 0
+
+
+# ------------------------------------------------------------------------------------------- sweep
+def cmd_sweep(args):
+    run = _run(args)
+    gt = load_ground_truth(args.ground_truth)
+    epcs = np.unique(run.reads.epc)
+    epcs = epcs[_select(epcs, gt, args.max_blocks, args.seed)]
+    blocks = gt.block[gt.lookup(epcs)]
+    k = args.k or len(set(blocks.tolist()))
+    combos = list(itertools.product(_floats(args.bin_widths), _words(args.coefficients)))
+    methods = _words(args.methods)
+    rows = []
+    bar = tqdm(total=len(combos) * len(methods), desc="sweep", disable=args.quiet)
+    for bw, coef in combos:
+        st = bin_streams(run.reads, bw, epcs=epcs)
+        d = condensed_distances(st.counts, coef)
+        for m in methods:
+            labels, _ = clustering.cluster(d, k, m)
+            for mem, s in clustering.evaluate_memberships(blocks, labels).items():
+                rows.append([coef, bw, clustering.method_name(m), mem, round(s["precision"], 4),
+                             round(s["recall"], 4), round(s["f1"], 4), round(s["purity"], 4)])
+            bar.update()
+    bar.close()
+    header = ["coefficient", "bin_width_s", "method", "membership", "precision", "recall", "f1", "purity"]
+    os.makedirs(args.out_dir, exist_ok=True)
+    write_csv(os.path.join(args.out_dir, "sweep.csv"), header, rows)
+    best = {}
+    for mem in clustering.MEMBERSHIPS:
+        r = sorted([x for x in rows if x[3] == mem], key=lambda x: (-x[6], -x[7]))[: args.top]
+        best[mem] = [dict(zip(header, x, strict=True)) for x in r]
+        print(f"best for membership {mem}:")
+        for x in r:
+            print(f"  {x[0]:6s} bin {x[1]:5g} s  {x[2]:8s}  F1 {x[6]:.3f}  purity {x[7]:.3f}")
+    write_json({"bag": args.bag, "k": k, "tags": len(epcs), "best": best}, os.path.join(args.out_dir,
+                                                                                        "sweep.json"))
+    return 0
+
+
+# ------------------------------------------------------------------------------------------- train / locate
+def _model_config(args):
+    return bayes.ModelConfig(resolution_m=args.resolution, k_min=args.k_min, d_max_m=args.d_max,
+                             slot_s=args.slot).validate()
+
+
+def cmd_train(args):
+    run = _run(args)
+    gt = load_ground_truth(args.ground_truth)
+    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference, strict=True) if r}
+    if not refs:
+        raise LocationError(f"no reference tags in '{args.ground_truth}': set reference=1 on the training items")
+    model = bayes.train(run.reads, refs, _model_config(args), tf=run.tf, progress=not args.quiet)
+    os.makedirs(os.path.dirname(os.path.abspath(args.model)), exist_ok=True)
+    tmp = args.model + ".part.npz"
+    model.save(tmp)
+    os.replace(tmp, args.model)
+    s = {"model": args.model, "references": len(refs), "antennas": model.antennas,
+         "reference_reads": int(model.count.sum()), "grid_shape": list(model.grid.shape),
+         "informed_share": float(model.informed.mean())}
+    print(json.dumps(s))
+    return 0
+
+
+def _test_epcs(run, gt, exclude_references, max_tags, seed):
+    epcs = np.unique(run.reads.epc)
+    row = gt.lookup(epcs)
+    if exclude_references:
+        epcs = epcs[~((row >= 0) & gt.reference[np.maximum(row, 0)])]
+    if max_tags and len(epcs) > max_tags:
+        epcs = np.sort(np.random.default_rng(seed).choice(epcs, size=max_tags, replace=False))
+    return epcs
+
+
+def cmd_locate(args):
+    run = _run(args)
+    gt = load_ground_truth(args.ground_truth)
+    model = bayes.DetectionModel.load(args.model).impute(args.k_min, args.d_max)
+    cands = bayes.candidate_cells(gt.position, args.candidate_resolution or model.grid.resolution)
+    epcs = _test_epcs(run, gt, not args.include_references, args.max_tags, args.seed)
+    cfg = bayes.LocateConfig(likelihood=args.likelihood, strongest=args.strongest, negative=args.negative)
+    t = time.time()
+    est = bayes.locate(model, run.reads, cands, epcs, cfg, tf=run.tf, progress=not args.quiet)
+    elapsed = time.time() - t
+    _write_estimates(args.out_dir, est, gt, {"bag": args.bag, "model": args.model, "likelihood": args.likelihood,
+                                             "strongest": args.strongest, "negative": args.negative,
+                                             "k_min": args.k_min, "d_max_m": args.d_max,
+                                             "candidates": len(cands), "seconds": round(elapsed, 3)})
+    return 0
+
+
+def _write_estimates(out_dir, est, gt, meta, name="estimates"):
+    os.makedirs(out_dir, exist_ok=True)
+    err_map = bayes.errors(est, gt, "map")
+    err_mean = bayes.errors(est, gt, "mean")
+    write_csv(os.path.join(out_dir, f"{name}.csv"),
+              ["epc", "map_x", "map_y", "map_z", "mean_x", "mean_y", "mean_z", "spread_m", "map_prob", "reads",
+               "error_map_m", "error_mean_m"],
+              [[e.epc, *np.round(e.map_xyz, 3), *np.round(e.mean_xyz, 3), round(e.spread_m, 3),
+                round(e.map_prob, 4), e.n_reads, round(a, 3), round(b, 3)]
+               for e, a, b in zip(est, err_map, err_mean, strict=True)])
+    summary = dict(meta, tags=len(est), error_map=bayes.error_summary(err_map),
+                   error_mean=bayes.error_summary(err_mean))
+    write_json(summary, os.path.join(out_dir, f"{name}.json"))
+    em, en = summary["error_map"], summary["error_mean"]
+    if em.get("n"):
+        print(f"{len(est)} tags: MAP error mean {em['mean_m']:.3f} m, p95 {em['p95_m']:.3f} m; posterior mean "
+              f"error mean {en['mean_m']:.3f} m, p95 {en['p95_m']:.3f} m")
+    print(f"results in {out_dir}/{name}.csv, {name}.json")
+    return summary
+
+
+# ------------------------------------------------------------------------------------------- evaluate
+def cmd_evaluate(args):
+    """The Bayesian parameter grid (Figs 6.17, 6.18): K x Dmax x likelihood on one test set."""
+    run = _run(args)
+    gt = load_ground_truth(args.ground_truth)
+    train_run = read_run(args.train_bag, pose_source=args.pose_source, progress=not args.quiet) \
+        if args.train_bag else run
+    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference, strict=True) if r}
+    base = bayes.train(train_run.reads, refs, _model_config(args), tf=train_run.tf, progress=not args.quiet)
+    cands = bayes.candidate_cells(gt.position, base.grid.resolution)
+    epcs = _test_epcs(run, gt, True, args.max_tags, args.seed)
+    results, panels = [], {}
+    variants = [(lik, k, dm, False) for lik in _words(args.likelihoods) for k in _ints(args.k_values)
+                for dm in _floats(args.d_max_values)]
+    if args.negative:
+        variants += [(lik, k, dm, True) for lik, k, dm, _ in variants]
+    for lik, k, dm, neg in tqdm(variants, desc="evaluate", disable=args.quiet):
+        base.impute(k, dm)
+        t = time.time()
+        est = bayes.locate(base, run.reads, cands, epcs, bayes.LocateConfig(likelihood=lik, strongest=args.strongest,
+                                                                            negative=neg),
+                           tf=run.tf, progress=False)
+        err = bayes.errors(est, gt, "map")
+        s = bayes.error_summary(err)
+        sm = bayes.error_summary(bayes.errors(est, gt, "mean"))
+        results.append({"likelihood": lik, "k_min": k, "d_max_m": dm, "negative": neg, "strongest": args.strongest,
+                        "seconds": round(time.time() - t, 3), "error_map": s, "error_mean": sm})
+        panels.setdefault((lik, neg), []).append((f"{lik}{' +neg' if neg else ''} K={k} Dmax={dm * 100:.0f} cm",
+                                                  err))
+        print(f"{lik:8s} K={k:2d} Dmax={dm:.2f} m neg={int(neg)}: MAP mean {s.get('mean_m', float('nan')):.3f} m "
+              f"p95 {s.get('p95_m', float('nan')):.3f} m | posterior mean {sm.get('mean_m', float('nan')):.3f} m")
+    os.makedirs(args.out_dir, exist_ok=True)
+    write_json({"bag": args.bag, "train_bag": args.train_bag or args.bag, "tags": len(epcs), "results": results},
+               os.path.join(args.out_dir, "evaluate.json"))
+    write_csv(os.path.join(args.out_dir, "evaluate.csv"),
+              ["likelihood", "k_min", "d_max_m", "negative", "strongest", "mean_m", "median_m", "p95_m",
+               "posterior_mean_mean_m", "posterior_mean_p95_m"],
+              [[r["likelihood"], r["k_min"], r["d_max_m"], int(r["negative"]), r["strongest"],
+                r["error_map"].get("mean_m"), r["error_map"].get("median_m"), r["error_map"].get("p95_m"),
+                r["error_mean"].get("mean_m"), r["error_mean"].get("p95_m")] for r in results])
+    for (lik, neg), pan in panels.items():
+        plots.error_histograms(pan, os.path.join(args.out_dir, f"errors_{lik}{'_neg' if neg else ''}.png"))
+    print(f"results in {args.out_dir}/evaluate.csv, evaluate.json, errors_*.png")
+    return 0
+
+
+# ------------------------------------------------------------------------------------------- plot
+def cmd_plot(args):
+    os.makedirs(args.out_dir, exist_ok=True)
+    if args.kind == "model":
+        if not args.model:
+            raise LocationError("plot model needs --model MODEL.npz (from `rfid-location train`)")
+        model = bayes.DetectionModel.load(args.model)
+        for k, dm in itertools.product(_ints(args.k_values), _floats(args.d_max_values)):
+            model.impute(k, dm)
+            ant = args.antenna or model.antennas[0]
+            print(plots.model_slices(model, ant, args.z, os.path.join(args.out_dir,
+                                                                      f"model_{ant}_K{k}_D{dm * 100:.0f}.png")))
+        return 0
+    if not args.bag or not args.ground_truth:
+        raise LocationError(f"plot {args.kind} needs BAG and --ground-truth")
+    run = read_run(args.bag, pose_source=args.pose_source, progress=not args.quiet)
+    gt = load_ground_truth(args.ground_truth)
+    if args.kind == "errors":
+        if not args.estimates:
+            raise LocationError("plot errors needs --estimates estimates.csv (from `rfid-location locate`)")
+        import csv
+
+        with open(args.estimates, newline="") as f:
+            err = np.array([float(r["error_map_m"]) for r in csv.DictReader(f)])
+        print(plots.error_histograms([("MAP 3D error", err)], os.path.join(args.out_dir, "errors.png")))
+        return 0
+    epcs = np.unique(run.reads.epc)
+    epcs = epcs[_select(epcs, gt, args.max_blocks, args.seed)]
+    blocks = gt.block[gt.lookup(epcs)]
+    if args.kind == "streams":
+        ants = _words(args.antennas) if args.antennas else run.reads.antennas()[:2]
+        print(plots.streams(run.reads, epcs, blocks, ants, os.path.join(args.out_dir, "streams.png"),
+                            args.bin_width))
+    else:  # dendrogram
+        res = cluster_once(run, gt, args.coefficient, args.bin_width, args.method, None, args.max_blocks, args.seed)
+        print(plots.dendrogram(res["Z"], res["epcs"], res["blocks"], res["k"],
+                               os.path.join(args.out_dir, "dendrogram.png"),
+                               f"{args.coefficient}, {args.bin_width} s, {args.method}"))
+    return 0
+
+
+# ------------------------------------------------------------------------------------------- parser
+def _model_args(p, defaults=True):
+    p.add_argument("--resolution", type=float, default=0.30, help="voxel edge of the detection model [m]")
+    p.add_argument("--k-min", type=int, default=5, help="K of Algorithm 3: minimum samples per voxel")
+    p.add_argument("--d-max", type=float, default=1.20, help="Dmax of Algorithm 3: maximum expansion [m]")
+    p.add_argument("--slot", type=float, default=1.0, help="time slot of the negative information [s]")
+
+
+def build_parser():
+    ap = argparse.ArgumentParser(prog="rfid-location", description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("import-csv", help="convert the thesis dataset layout (Table 6.2) into a bag + ground truth")
+    p.add_argument("--reads", required=True, help="identifications CSV (timestamp [us], epc, antenna, rssi, "
+                                                  "phase [deg], frequency)")
+    p.add_argument("--poses", required=True, help="robot poses CSV (timestamp [us], x, y, z, qx, qy, qz, qw)")
+    p.add_argument("--transforms", required=True, help="fixed transforms CSV (parent, child, x, y, z, qx..qw)")
+    p.add_argument("--items", required=True, help="item locations CSV (id, x, y, z[, block, reference])")
+    p.add_argument("--bag", required=True, help="output bag")
+    p.add_argument("--ground-truth", required=True, help="output ground-truth CSV")
+    p.set_defaults(func=cmd_import_csv)
+
+    def cluster_args(p):
+        p.add_argument("--ground-truth", required=True, help="CSV epc,x,y,z,block,reference")
+        p.add_argument("--k", type=int, default=0, help="clusters to cut at (default: the number of blocks)")
+        p.add_argument("--max-blocks", type=int, default=0, help="cluster only N random blocks (0: all)")
+        p.add_argument("--seed", type=int, default=0, help="seed of the random block choice")
+
+    p = sub.add_parser("cluster", help="cluster identification streams (§6.2), evaluate and locate from references")
+    _bag_args(p)
+    cluster_args(p)
+    p.add_argument("--coefficient", choices=COEFFICIENTS, default="SMC")
+    p.add_argument("--bin-width", type=float, default=9.0, help="time bin width T [s] (eq. 6.6)")
+    p.add_argument("--method", default="average", help="linkage: single, complete, average, weighted (mcquitty), "
+                                                       "centroid, median, ward (ward.D2)")
+    p.add_argument("--sku-prefix-digits", type=int, default=16, help="SKU of non-SGTIN EPCs: first N hex digits")
+    p.add_argument("--dendrogram", action="store_true", help="also write dendrogram.png")
+    p.set_defaults(func=cmd_cluster)
+
+    p = sub.add_parser("sweep", help="clustering over coefficients x bin widths x methods (Table 6.5)")
+    _bag_args(p)
+    cluster_args(p)
+    p.add_argument("--coefficients", default=",".join(COEFFICIENTS))
+    p.add_argument("--bin-widths", default=",".join(f"{b:g}" for b in TABLE_6_5_BIN_WIDTHS), help="[s]")
+    p.add_argument("--methods", default=",".join(clustering.METHODS))
+    p.add_argument("--top", type=int, default=5, help="best combinations to print per membership")
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("train", help="learn the detection model from reference tags (§6.3.1)")
+    _bag_args(p)
+    _model_args(p)
+    p.add_argument("--ground-truth", required=True, help="CSV with reference=1 on the training tags")
+    p.add_argument("--model", required=True, help="output model (.npz)")
+    p.set_defaults(func=cmd_train)
+
+    def locate_args(p):
+        p.add_argument("--ground-truth", required=True, help="CSV epc,x,y,z,...: candidate cells and errors")
+        p.add_argument("--likelihood", choices=bayes.LIKELIHOODS, default="uniform")
+        p.add_argument("--strongest", type=int, default=0, help="use only the N strongest reads per tag (0: all)")
+        p.add_argument("--negative", action="store_true", help="also use slots where the tag was not read")
+        p.add_argument("--max-tags", type=int, default=1000, help="locate N random tags (0: all)")
+        p.add_argument("--seed", type=int, default=0)
+
+    p = sub.add_parser("locate", help="recursive Bayesian location (§6.3) with a trained model")
+    _bag_args(p)
+    locate_args(p)
+    p.add_argument("--model", required=True, help="model from `rfid-location train`")
+    p.add_argument("--k-min", type=int, default=None, help="re-impute with this K")
+    p.add_argument("--d-max", type=float, default=None, help="re-impute with this Dmax [m]")
+    p.add_argument("--candidate-resolution", type=float, default=0.0, help="candidate cell edge [m] (default: model's)")
+    p.add_argument("--include-references", action="store_true", help="also locate the reference tags")
+    p.set_defaults(func=cmd_locate)
+
+    p = sub.add_parser("evaluate", help="Bayesian parameter grid K x Dmax x likelihood (Figs 6.17, 6.18)")
+    _bag_args(p)
+    _model_args(p)
+    locate_args(p)
+    p.add_argument("--train-bag", default="", help="bag of the training round (default: the test bag)")
+    p.add_argument("--k-values", default="1,5,10")
+    p.add_argument("--d-max-values", default="0.6,1.2,1.8", help="[m]")
+    p.add_argument("--likelihoods", default="uniform,gaussian")
+    p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("plot", help="figures: streams, dendrogram, model slices, error histogram (PNG)")
+    p.add_argument("kind", choices=("streams", "dendrogram", "model", "errors"))
+    p.add_argument("bag", nargs="?", default="", help="bag (streams, dendrogram, errors)")
+    p.add_argument("--pose-source", choices=POSE_SOURCES, default="tf")
+    p.add_argument("--ground-truth", default="")
+    p.add_argument("--out-dir", default="out/location")
+    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--max-blocks", type=int, default=5, help="blocks to show (streams, dendrogram)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--antennas", default="", help="antenna frames for streams (default: the first two)")
+    p.add_argument("--bin-width", type=float, default=1.0, help="[s]")
+    p.add_argument("--coefficient", choices=COEFFICIENTS, default="WwSMC")
+    p.add_argument("--method", default="ward")
+    p.add_argument("--model", default="", help="model .npz (model)")
+    p.add_argument("--antenna", default="", help="antenna of the model slice")
+    p.add_argument("--z", type=float, default=-0.11, help="relative height of the model slice [m]")
+    p.add_argument("--k-values", default="1,5,10")
+    p.add_argument("--d-max-values", default="0.6,1.2,1.8")
+    p.add_argument("--estimates", default="", help="estimates.csv (errors)")
+    p.set_defaults(func=cmd_plot)
+    return ap
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except LocationError as e:
+        print(f"rfid-location {args.command}: {e}", file=sys.stderr)
+        return 2
+    except ValueError as e:
+        print(f"rfid-location {args.command}: bad value: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
