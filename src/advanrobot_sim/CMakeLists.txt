@@ -9,5 +9,5 @@ catkin_install_python(PROGRAMS
   nodes/simulator
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-install(DIRECTORY config launch worlds
+install(DIRECTORY config launch maps sites worlds
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
