@@ -10,6 +10,7 @@ import socket
 import subprocess
 import tempfile
 import time
+import uuid
 import xmlrpc.client
 
 
@@ -120,6 +121,9 @@ class PrivateMaster:
                     last_error = f"rosmaster exited: {self._proc.log_tail()}"
                     break
                 if self.alive():
+                    # as roscore does: one run id for every roslaunch against this master (a second
+                    # roslaunch otherwise declares its own and refuses to start)
+                    xmlrpc.client.ServerProxy(self.uri).setParam("/harness", "/run_id", str(uuid.uuid1()))
                     return self
                 time.sleep(0.1)
             else:

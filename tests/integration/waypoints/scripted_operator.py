@@ -13,40 +13,7 @@ import math
 import sys
 import time
 
-LINEAR_MPS = 0.3        # cruise speed [m/s]
-ANGULAR_RPS = 0.8       # max turn rate [rad/s]
-XY_TOLERANCE_M = 0.08
-YAW_TOLERANCE_RAD = 0.05
-TURN_FIRST_RAD = 0.3    # heading error above which the operator turns on the spot before driving
-
-
-def _wrap(a):
-    return math.atan2(math.sin(a), math.cos(a))
-
-
-def command(pose, step):
-    """(linear [m/s], angular [rad/s], done) towards one route step from pose (x, y, yaw).
-
-    The speed falls with the distance left, so the lag of tf under a fast sim clock cannot make the
-    robot overshoot far; a target just behind (an overshoot) is backed onto rather than turned to.
-    """
-    x, y, yaw = pose
-    tx, ty = step[0], step[1]
-    dist = math.hypot(tx - x, ty - y)
-    if dist > XY_TOLERANCE_M:
-        err = _wrap(math.atan2(ty - y, tx - x) - yaw)
-        speed = max(0.04, min(LINEAR_MPS, 0.8 * dist))
-        if dist < 0.3 and abs(err) > math.pi / 2:
-            return -speed, max(-ANGULAR_RPS, min(ANGULAR_RPS, 2.0 * _wrap(err - math.pi))), False
-        angular = max(-ANGULAR_RPS, min(ANGULAR_RPS, 2.0 * err))
-        if abs(err) > TURN_FIRST_RAD:
-            return 0.0, angular, False
-        return speed, angular, False
-    if len(step) == 3:
-        err = _wrap(step[2] - yaw)
-        if abs(err) > YAW_TOLERANCE_RAD:
-            return 0.0, math.copysign(max(0.1, min(ANGULAR_RPS, 1.5 * abs(err))), err), False
-    return 0.0, 0.0, True
+from advanrobot_sim.operator import steer as command  # the simulated operator's steering (shared with make demo)
 
 
 def main():
