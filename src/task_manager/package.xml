@@ -16,6 +16,7 @@
   <exec_depend>diagnostic_updater</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>rosbag</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>

@@ -6,6 +6,9 @@ settle_s: 1.0
 cross_timeout_s: 300.0
 goto_end_after_dispatch: true
 remap_skip_fraction: 0.3
+remap_scan_fraction: 0.25
+layout_tolerance_m: 0.3
+layout_scan_period_s: 1.0
 recognition_poll_s: 0.5
 server_timeout_s: 10.0
 initial_pose_std_xy_m: 0.1

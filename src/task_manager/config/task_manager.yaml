@@ -4,7 +4,7 @@ sim: false
 allow_power_commands: false
 halt_cmd: "sudo systemctl poweroff"
 reboot_cmd: "sudo systemctl reboot"
-bag_cmd: "rosbag record"
+bag_cmd: "rosrun rosbag record"   # the recorder binary itself (the rosbag wrapper exits before the bag is closed)
 timezone: "UTC"
 server_timeout_s: 10.0
 status_period_s: 1.0

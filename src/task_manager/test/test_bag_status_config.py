@@ -44,6 +44,28 @@ def test_bag_recorder_records_the_four_topics_and_stops_with_sigint(tmp_path):
     assert procs[0].signals == [signal.SIGINT]
 
 
+def test_stop_waits_for_a_wrapper_that_exits_before_the_bag_is_closed(tmp_path):
+    path = str(tmp_path / "task.bag")
+    clock = {"t": 0.0}
+
+    class WrapperProc(FakeProc):
+        def send_signal(self, sig):
+            self.signals.append(sig)
+            with open(path + ".active", "w") as f:
+                f.write("bag")
+            self._rc = 0   # the wrapper is gone; its child renames the file a little later
+
+    def sleep(dt):
+        clock["t"] += dt
+        if clock["t"] >= 0.5:
+            (tmp_path / "task.bag.active").rename(path)
+
+    bag = BagRecorder(("rosbag", "record"), popen=lambda argv, **kw: WrapperProc(argv, path),
+                      clock=lambda: clock["t"], sleep=sleep)
+    bag.start(path)
+    assert bag.stop(timeout_s=5.0) == path and clock["t"] >= 0.5
+
+
 def test_bag_recorder_reports_a_missing_command(tmp_path):
     from task_manager.bag import BagError
 
@@ -66,7 +88,8 @@ def _params(**over):
 
 def test_config_defaults_and_refusals(tmp_path):
     cfg = TaskManagerConfig.from_params(_params(), str(tmp_path))
-    assert cfg.db_path == str(tmp_path / "advanrobot" / "tasks.sqlite") and cfg.bag_cmd == ("rosbag", "record")
+    assert cfg.db_path == str(tmp_path / "advanrobot" / "tasks.sqlite")
+    assert cfg.bag_cmd == ("rosrun", "rosbag", "record")
     assert not cfg.sim and not cfg.allow_power_commands and cfg.low_battery_fraction == 0.2
     with pytest.raises(ConfigError, match="~low_battery_fraction"):
         TaskManagerConfig.from_params(_params(low_battery_fraction=1.5), str(tmp_path))

@@ -278,9 +278,10 @@ class MissionManagerNode:
             return
         self._last_layout_scan = now
         try:
-            t = self.tf_buffer.lookup_transform("map", msg.header.frame_id, msg.header.stamp, rospy.Duration(0.2))
+            t = self.tf_buffer.lookup_transform("map", msg.header.frame_id, msg.header.stamp, rospy.Duration(0.5))
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as err:
-            rospy.logwarn_throttle(30.0, f"mission_manager: no map->{msg.header.frame_id} for the layout check: {err}")
+            rospy.logwarn_throttle(60.0, f"mission_manager: scan skipped by the layout check, "
+                                         f"no map->{msg.header.frame_id}: {err}")
             return
         pose = (t.transform.translation.x, t.transform.translation.y,
                 conversions.quaternion_to_yaw(t.transform.rotation))

@@ -2,12 +2,13 @@
 
 The recorder stays in the task manager's process group, so whoever stops the task manager's group also stops
 the recorder; `stop()` sends SIGINT to the recorder alone, which makes rosbag close the bag properly
-(<name>.bag.active becomes <name>.bag). A bag left `.active` by a killed task manager can be repaired with
-`rosbag reindex`.
+(<name>.bag.active becomes <name>.bag), and waits for that. A bag left `.active` by a killed task manager can be
+repaired with `rosbag reindex`.
 """
 import os
 import signal
 import subprocess
+import time
 
 TOPICS = ("/rfid/reads", "/tf", "/tf_static", "/amcl_pose")
 
@@ -17,11 +18,14 @@ class BagError(RuntimeError):
 
 
 class BagRecorder:
-    def __init__(self, command, topics=TOPICS, popen=subprocess.Popen):
-        """command: argv of the recorder, e.g. ("rosbag", "record"); popen injected for tests."""
+    def __init__(self, command, topics=TOPICS, popen=subprocess.Popen, clock=time.monotonic, sleep=time.sleep):
+        """command: argv of the recorder, e.g. ("rosrun", "rosbag", "record"); popen, clock and sleep injected for
+        tests."""
         self._command = tuple(command)
         self._topics = tuple(topics)
         self._popen = popen
+        self._clock = clock
+        self._sleep = sleep
         self._proc = None
         self.path = ""
         self.node_name = ""
@@ -57,6 +61,11 @@ class BagRecorder:
                     self._proc.kill()
                     self._proc.wait()
         self._proc = None
+        # `rosbag record` (the Python wrapper) exits on SIGINT before its recorder child has closed the bag: wait
+        # for the rename of <path>.active to <path>. `rosrun rosbag record` (the default) is the recorder itself.
+        deadline = self._clock() + timeout_s
+        while os.path.isfile(self.path + ".active") and self._clock() < deadline:
+            self._sleep(0.05)
         if os.path.isfile(self.path):
             return self.path
         return self.path + ".active" if os.path.isfile(self.path + ".active") else ""

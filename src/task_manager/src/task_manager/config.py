@@ -80,7 +80,7 @@ class TaskManagerConfig:
         return cls(
             db_path=os.path.abspath(os.path.expanduser(db_path)),
             bag_dir=os.path.abspath(os.path.expanduser(bag_dir)),
-            bag_cmd=_command(get, "bag_cmd", "rosbag record"),
+            bag_cmd=_command(get, "bag_cmd", "rosrun rosbag record"),
             low_battery_fraction=_number(get, "low_battery_fraction", 0.2, 0.0, 0.99),
             sim=_bool(get, "sim", False),
             allow_power_commands=_bool(get, "allow_power_commands", False),

@@ -97,7 +97,7 @@ class TaskManagerNode:
         self.server = actionlib.ActionServer("task_manager", TaskAction, self._on_goal, self._on_cancel,
                                              auto_start=False)
         self.server.start()
-        self._last_schedule_check = rospy.get_time()
+        self._last_schedule_check = None   # set at the first tick: under sim time the clock may not run yet
         rospy.Timer(rospy.Duration(self.cfg.status_period_s), self._on_status_timer)
         rospy.loginfo(f"task_manager: database {self.cfg.db_path}, bags in {self.cfg.bag_dir}, "
                       f"{len(self.scheduler.entries)} schedule entries")
@@ -168,6 +168,8 @@ class TaskManagerNode:
 
     def _check_schedule(self, now):
         previous, self._last_schedule_check = self._last_schedule_check, now
+        if previous is None or now < previous:   # first tick, or the clock went back (simulation restarted)
+            return
         for due_s, entry in self.scheduler.due(previous, now):
             with self._lock:
                 reason = skip_reason(self.machine)
