@@ -125,11 +125,13 @@ class DetectionModel:
     std: np.ndarray = field(default=None)
     informed: np.ndarray = field(default=None)
     p_detect: np.ndarray = field(default=None)
+    imputed_with: tuple = (None, None)  # (K, Dmax [m]) of the last imputation
 
     def impute(self, k_min=None, d_max_m=None):
         """Fill mean/std/informed (Algorithm 3) and p_detect for given K and Dmax (defaults: the config's)."""
         k = self.config.k_min if k_min is None else k_min
         d = self.config.d_max_m if d_max_m is None else d_max_m
+        self.imputed_with = (k, d)
         out = [impute(self.count[a], self.total[a], self.total_sq[a], k, d, self.grid.resolution)
                for a in range(len(self.antennas))]
         self.mean = np.stack([o[0] for o in out])

@@ -91,7 +91,8 @@ def model_slices(model, antenna, z_m, path):
     axes[0].set_title(f"{antenna}: reads per voxel, z = {g.lo[2] + (kz + 0.5) * g.resolution:.2f} m")
     mean = np.where(model.informed[a][:, :, kz], model.mean[a][:, :, kz], np.nan)
     im = axes[1].imshow(mean.T, origin="lower", extent=(xs[0], xs[-1], ys[0], ys[-1]), cmap="viridis")
-    axes[1].set_title(f"imputed mean RSSI (K={model.config.k_min}, Dmax={model.config.d_max_m:.2f} m)")
+    k, d = model.imputed_with
+    axes[1].set_title(f"imputed mean RSSI (K={k}, Dmax={d:.2f} m)")
     fig.colorbar(im, ax=axes[1], label="dBm")
     for ax in axes:
         ax.set_xlabel("x along boresight [m]")
