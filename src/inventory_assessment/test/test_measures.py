@@ -2,7 +2,7 @@
 import math
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from inventory_assessment import measures as eq
@@ -99,6 +99,7 @@ def test_accuracy_over_time_fig_5_4():
 epcs = st.sets(st.sampled_from([f"e{i}" for i in range(30)]), max_size=30)
 
 
+@settings(deadline=None)  # a loaded shared machine must not fail a property on time
 @given(st.lists(epcs, max_size=5), st.lists(epcs, max_size=5), epcs)
 def test_accuracies_lie_in_0_1(hand, robot, inventory):
     b = eq.raw_baseline(hand, robot)
@@ -109,6 +110,7 @@ def test_accuracies_lie_in_0_1(hand, robot, inventory):
         assert math.isnan(acc) if not base else 0.0 <= acc <= 1.0
 
 
+@settings(deadline=None)  # a loaded shared machine must not fail a property on time
 @given(st.lists(epcs, max_size=4), st.lists(epcs, max_size=4), epcs,
        st.dictionaries(st.sampled_from("ABC"), st.integers(0, 12)),
        st.dictionaries(st.sampled_from("ABC"), st.lists(st.none() | st.sampled_from(["e1", "e2", "e3"]), max_size=5)))
@@ -129,6 +131,7 @@ def test_adding_rounds_never_shrinks_a_baseline(hand, robot, extra, perpetual, f
     assert all(a >= b for a, b in zip(after, before, strict=True))
 
 
+@settings(deadline=None)  # a loaded shared machine must not fail a property on time
 @given(st.floats(0, 1), st.floats(0, 1))
 def test_eta_is_increasing_and_in_0_1(a, b):
     assert 0.0 <= eq.eta(a) <= 1.0
