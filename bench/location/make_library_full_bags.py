@@ -69,6 +69,7 @@ def trajectory(points, speed_mps, turn_rps, dt_s=0.05):
         dyaw = (pyaw - yaw[-1] + math.pi) % (2 * math.pi) - math.pi
         if abs(dyaw) > 1e-6:
             add(x[-1], y[-1], yaw[-1] + dyaw, abs(dyaw) / turn_rps)
+    add(x[-1], y[-1], yaw[-1], 1.0)  # hold the last pose so that the last reads have poses on both sides
     return np.array(t), np.array(x), np.array(y), np.array(yaw)
 
 
@@ -93,7 +94,7 @@ def record(world, robot, bag_path, seed, reverse, speed_mps, session, step_s, t0
             if k % 10 == 0:
                 w.write_amcl(t0_s + t, (xs[k], ys[k], 0.0), quat_from_yaw(yaws[k])[0])
         t = 0.0
-        end = ts[-1]
+        end = ts[-1] - 1.0
         while t < end:
             tm = t + step_s / 2
             px, py = np.interp(tm, ts, xs), np.interp(tm, ts, ys)
