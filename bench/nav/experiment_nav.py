@@ -199,7 +199,11 @@ def main():
         for label, params in configs.items():
             raw[label] = []
             for k in range(args.runs):
-                run = one_run(label, params, args.seed + k, args, work)
+                try:
+                    run = one_run(label, params, args.seed + k, args, work)
+                except (RuntimeError, subprocess.TimeoutExpired) as exc:  # e.g. devel/ rebuilt under the run
+                    print(f"{label} seed {args.seed + k}: failed, retrying once: {str(exc)[:300]}", flush=True)
+                    run = one_run(label, params, args.seed + k, args, work)
                 raw[label].append(run)
                 last = run["passes"][-1]
                 print(f"{label} seed {args.seed + k}: accuracy after {args.passes} passes {last['accuracy']:.2%}, "
