@@ -100,7 +100,10 @@ def test_stops_and_twists_read_more_tags_than_cruising(ros_client, sim_launch, a
     print(f"library_aisle: cruise {len(cruise)} / {len(aisle_epcs)} aisle tags in {cruise_sim_s:.0f} s sim; "
           f"stops and twists {len(stop_twist)} in {clock.last.clock.to_sec():.0f} s sim")
     assert len(stop_twist) > len(cruise)
-    assert len(stop_twist - cruise) > 0.02 * len(aisle_epcs)   # a real gain, not the odd extra tag
+    # Table 5.4: stopping and twisting (configuration C) recovers most of what a cruise pass (A) misses.
+    missed_by_cruise = aisle_epcs - cruise
+    recovered = (stop_twist - cruise) & missed_by_cruise
+    assert len(recovered) > 0.5 * len(missed_by_cruise), (len(recovered), len(missed_by_cruise))
 
     # A goal inside the rack L01 (its centre) cannot be reached.
     state, status = _go(ros_client, client, 2.5, -0.8625, 0.0, timeout_s=60)

@@ -117,7 +117,8 @@ def test_reader_disconnect_stops_its_reads_and_they_come_back(ros_client, sim_la
     from advanrobot_msgs.msg import TagReadArray
     from advanrobot_msgs.srv import InjectFault
 
-    sim_launch(world="demo_store")
+    # In the first aisle, between the racks S01 and S02: every reader's antennas face shelved items.
+    sim_launch(world="demo_store", start_pose="[2.5, 1.1, 0.0]", laser_rate=10)
     reads = Topic(ros_client, "/rfid/reads", TagReadArray, keep=300)
     ros_client.wait_for_service("sim/inject_fault", 20)
     inject = ros_client.ServiceProxy("sim/inject_fault", InjectFault)
@@ -140,6 +141,19 @@ def test_reader_disconnect_stops_its_reads_and_they_come_back(ros_client, sim_la
     bad = inject(fault="reader_disconnect", target="reader_9", enable=True, values=[])
     assert not bad.success and "reader_9" in bad.message and "reader_1" in bad.message
     reads.close()
+
+    # A localization jump goes out on /sim/localization_jump (the amcl stand-in adds it), then back.
+    from geometry_msgs.msg import Pose2D
+
+    jumps = Topic(ros_client, "/sim/localization_jump", Pose2D)
+    wait_for(lambda: jumps._sub.get_num_connections() > 0, 20, what="connection to /sim/localization_jump")
+    assert inject(fault="localization_jump", target="", enable=True, values=[0.5, -0.2, 0.1]).success
+    assert inject(fault="localization_jump", target="", enable=False, values=[]).success
+    wait_for(lambda: jumps.count >= 2, 20, what="two localization jumps")
+    first, second = jumps.messages()[:2]
+    assert (first.x, first.y, first.theta) == pytest.approx((0.5, -0.2, 0.1))
+    assert (second.x, second.y, second.theta) == pytest.approx((-0.5, 0.2, -0.1))
+    jumps.close()
 
 
 def _run_node(ros_master, name, *args):
