@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# The main job. The whole demo mission is delivered by its own issue; until then say so plainly.
-echo "make demo: the demo mission (recognition, inventory, assessment, location on demo_store) is not built yet." >&2
-echo "It is tracked as its own issue; 'make test' runs everything that exists today." >&2
-exit 3
+# The main job: `make demo [WORLD=<name>] [ZONES=a,b] [HRI=1]`. See src/advanrobot_bringup/README.md.
+set -uo pipefail
+args=(--world "${WORLD:-demo_store}")
+[ -n "${ZONES:-}" ] && args+=(--zones "$ZONES")
+[ "${HRI:-0}" = 1 ] && args+=(--hri)
+exec python -m advanrobot_bringup.demo "${args[@]}" "$@"

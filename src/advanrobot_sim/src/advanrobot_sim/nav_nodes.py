@@ -540,6 +540,7 @@ class SlamGmappingNode:
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tf_pub = tf2_ros.TransformBroadcaster()
+        self._last_tf_stamp = None
         self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
         self.meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)
         rospy.Subscriber(self.truth_topic, Odometry, self._on_truth, queue_size=5)
@@ -617,8 +618,11 @@ class SlamGmappingNode:
                 rospy.logwarn_throttle(5.0, f"slam_gmapping stand-in: no tf {self.odom_frame}→{self.base_frame}: {e}")
                 return
         m2o = compose(truth, inverse(odom))
-        self.tf_pub.sendTransform(conv.transform_msg(m2o, self.map_frame, self.odom_frame,
-                                                     rospy.Time.now() + rospy.Duration(0.1)))
+        out_stamp = rospy.Time.now() + rospy.Duration(0.1)
+        if self._last_tf_stamp is not None and out_stamp <= self._last_tf_stamp:
+            return  # the timer ran faster than /clock advanced: a repeated stamp makes tf2 complain
+        self._last_tf_stamp = out_stamp
+        self.tf_pub.sendTransform(conv.transform_msg(m2o, self.map_frame, self.odom_frame, out_stamp))
 
     def _on_dynamic_map(self, _req):
         with self._lock:

@@ -101,22 +101,34 @@ def _longest_run(mask):
 
 def _world_costmap(world):
     grid, origin = world.occupancy(resolution=0.05)
-    config = CostmapConfig(robot_radius=0.25, inflation_radius=0.3)
+    config = CostmapConfig(robot_radius=0.25, inflation_radius=0.6)  # keeps the route in the aisle centres
     return Costmap(grid.astype(np.int16), 0.05, origin, config)
 
 
-def connect(costmap, a, b, spacing_m=0.5):
-    """Via-points from a to b that avoid racks (A* on the world's costmap), about `spacing_m` apart."""
+def connect(costmap, a, b, world=None, clearance_m=0.38):
+    """Via-points from a to b that avoid racks: the A* path on the world's costmap, shortened where the
+    straight line stays `clearance_m` clear of everything (so corners are not cut)."""
     try:
         path = plan_path(costmap, a, b)
     except PlanningError:
         return [b]
-    pts, last = [], path[0]
-    for p in path[1:-1]:
-        if math.hypot(p[0] - last[0], p[1] - last[1]) >= spacing_m:
-            pts.append(p)
-            last = p
-    return [*pts, b]
+    if world is None:
+        return [*path[1:-1:10], b]
+    pts, i = [], 0
+    while i < len(path) - 1:
+        j = len(path) - 1
+        while j > i + 1 and not _clear(world, path[i], path[j], clearance_m):
+            j -= 1
+        pts.append(path[j])
+        i = j
+    pts[-1] = b
+    return pts
+
+
+def _clear(world, p, q, clearance_m, step_m=0.05):
+    n = max(2, int(math.hypot(q[0] - p[0], q[1] - p[1]) / step_m) + 1)
+    return all(world.is_free(p[0] + (q[0] - p[0]) * t, p[1] + (q[1] - p[1]) * t, clearance_m)
+               for t in np.linspace(0.0, 1.0, n))
 
 
 def zone_route(world, zone_name, start=None):
@@ -140,18 +152,18 @@ def zone_route(world, zone_name, start=None):
         a, b = lane.a, lane.b
         if math.hypot(b[0] - here[0], b[1] - here[1]) < math.hypot(a[0] - here[0], a[1] - here[1]):
             a, b = b, a
-        steps += [list(p) for p in connect(costmap, here, a)]
+        steps += [list(p) for p in connect(costmap, here, a, world)]
         steps.append(list(b))
         here = b
     end = (zone.end.x, zone.end.y)
-    steps += [list(p) for p in connect(costmap, here, end)]
+    steps += [list(p) for p in connect(costmap, here, end, world)]
     steps[-1] = [zone.end.x, zone.end.y, zone.end.yaw]
     return steps
 
 
 def route_between(world, a, b):
     """A collision-free route from pose a to pose b ([x, y, yaw]), ending with b's heading."""
-    steps = [list(p) for p in connect(_world_costmap(world), (a[0], a[1]), (b[0], b[1]))]
+    steps = [list(p) for p in connect(_world_costmap(world), (a[0], a[1]), (b[0], b[1]), world)]
     steps[-1] = [b[0], b[1], b[2]]
     return steps
 
@@ -162,7 +174,7 @@ class SteeringConfig:
     angular_rps: float = 0.8       # [rad/s]
     xy_tolerance_m: float = 0.08
     yaw_tolerance_rad: float = 0.05
-    turn_first_rad: float = 0.3    # heading error above which the operator turns on the spot first
+    turn_first_rad: float = 0.15   # heading error above which the operator turns on the spot first
 
 
 def steer(pose, step, config=SteeringConfig()):  # noqa: B008 - frozen dataclass, immutable default

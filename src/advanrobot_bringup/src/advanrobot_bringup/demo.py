@@ -1,0 +1,492 @@
+"""`make demo`: a whole simulated store inventory and location study, with its report.
+
+What a newcomer sees: a private ROS master and the simulator come up on a world with zones; a scripted
+operator drives the recognition of every zone (the task manager runs one RECOGNITION task per zone,
+exactly as the web interface would); the robot is put back at the first zone and an INVENTORY task over
+the selected zones runs autonomously (RFID-driven navigation control, configuration C of Table 5.3);
+the inventory is assessed against the world's ground truth (inventory_assessment) and the items are
+located from the task's bag (rfid_location, recursive Bayesian estimation trained on reference tags).
+Progress is printed as it goes, a summary at the end, and an HTML report is written under out/demo/.
+
+Everything runs against a private master on a free loopback port and is torn down at the end, also on
+failure; a failing stage stops the demo with a message naming it and a non-zero exit.
+"""
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import math
+import os
+import shutil
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[4]
+RECOGNITION, INVENTORY = 0, 1
+
+
+class DemoError(RuntimeError):
+    """A stage of the demo failed; the message says which and why."""
+
+
+def say(text):
+    print(f"[demo {time.strftime('%H:%M:%S')}] {text}", flush=True)
+
+
+# ----------------------------------------------------------------------------------------------- setup
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="make demo", description=__doc__.split("\n\n")[0])
+    p.add_argument("--world", default="demo_store", help="simulated world with zones (default demo_store)")
+    p.add_argument("--zones", default="", help="comma-separated zones to inventory (default: all)")
+    p.add_argument("--rtf", type=float, default=10.0, help="real-time factor of the simulation")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--out", default=str(ROOT / "out" / "demo"), help="output folder (report, database, bags)")
+    p.add_argument("--hri", action="store_true", help="keep the stack up at the end (the web interface is "
+                                                      "not built yet: says so)")
+    p.add_argument("--timeout", type=float, default=540.0, help="wall-clock budget of the whole run [s]")
+    args = p.parse_args(argv)
+    if args.rtf <= 0:
+        p.error("--rtf must be positive")
+    return args
+
+
+class Stack:
+    """The processes of the demo (roslaunch files) against one private master; always torn down."""
+
+    def __init__(self, out):
+        from tests.harness.master import PrivateMaster
+
+        self.out = out
+        self.master = PrivateMaster(str(out / "ros"))
+        self.procs = {}
+
+    def start(self):
+        import xmlrpc.client
+
+        self.master.start()
+        os.environ.update(self.master.env())
+        os.environ.pop("ROS_IP", None)
+        # before any node starts (this process's included): everything runs on the simulator's /clock
+        xmlrpc.client.ServerProxy(self.master.uri).setParam("/demo", "/use_sim_time", True)
+
+    def launch(self, name, *argv):
+        proc = self.master.spawn(["roslaunch", *argv], name=name)
+        self.procs[name] = proc
+        return proc
+
+    def check(self):
+        for name, proc in self.procs.items():
+            if not proc.running():
+                raise DemoError(f"{name} exited (code {proc.returncode()}); its log:\n{proc.log_tail(25)}")
+
+    def stop(self, name):
+        proc = self.procs.pop(name, None)
+        if proc:
+            proc.stop()
+
+    def close(self):
+        from tests.harness.master import processes_using_master
+
+        for name in list(self.procs)[::-1]:
+            self.stop(name)
+        self.master.stop()
+        time.sleep(0.3)
+        left = processes_using_master(self.master.uri)
+        for pid in left:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, 9)
+        return left
+
+
+# ------------------------------------------------------------------------------------------- operator
+class Operator:
+    """The scripted person with the control pad: drives /cmd_vel along routes, watching tf."""
+
+    def __init__(self, rospy, world):
+        import tf2_ros
+        from geometry_msgs.msg import Twist
+
+        self.rospy, self.world, self.Twist = rospy, world, Twist
+        self.tf2_ros = tf2_ros
+        self.buffer = tf2_ros.Buffer()
+        self.listener = tf2_ros.TransformListener(self.buffer)
+        self.pub = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
+
+    def pose(self):
+        t = self.buffer.lookup_transform("map", "base_footprint", self.rospy.Time(0), self.rospy.Duration(0.5))
+        q = t.transform.rotation
+        yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+        return t.transform.translation.x, t.transform.translation.y, yaw
+
+    def pose_when_ready(self, timeout_s=30.0):
+        deadline = time.monotonic() + timeout_s
+        while True:
+            try:
+                return self.pose()
+            except (self.tf2_ros.LookupException, self.tf2_ros.ConnectivityException,
+                    self.tf2_ros.ExtrapolationException) as e:
+                if time.monotonic() > deadline:
+                    raise DemoError(f"no robot pose (tf map -> base_footprint) within {timeout_s} s: {e}") from e
+                time.sleep(0.05)
+
+    def drive(self, route, sim_clock, step_timeout_s=240.0, stall_s=20.0):
+        from advanrobot_sim.operator import steer
+
+        for step in route:
+            started = sim_clock()
+            progress = (started, None)  # (sim time, pose) of the last real movement
+            while True:
+                now = sim_clock()
+                if now - started > step_timeout_s:
+                    self.pub.publish(self.Twist())
+                    raise DemoError(f"the scripted operator could not reach {step} within {step_timeout_s} s")
+                if progress[1] is not None and now - progress[0] > stall_s:
+                    self.pub.publish(self.Twist())
+                    raise DemoError(f"the robot has not moved for {stall_s:.0f} s at {progress[1]} on the way to "
+                                    f"{step} (a collision? see the simulator's log under out/demo/ros)")
+                try:
+                    pose = self.pose()
+                    if progress[1] is None or math.dist(pose[:2], progress[1][:2]) > 0.01 or \
+                            abs(pose[2] - progress[1][2]) > 0.02:
+                        progress = (now, tuple(round(v, 2) for v in pose))
+                    linear, angular, done = steer(pose, step)
+                except (self.tf2_ros.LookupException, self.tf2_ros.ConnectivityException,
+                        self.tf2_ros.ExtrapolationException):
+                    time.sleep(0.02)
+                    continue
+                cmd = self.Twist()
+                cmd.linear.x, cmd.angular.z = linear, angular
+                self.pub.publish(cmd)
+                if done:
+                    break
+                time.sleep(0.01)
+        for _ in range(3):
+            self.pub.publish(self.Twist())
+            time.sleep(0.02)
+
+
+# ---------------------------------------------------------------------------------------------- stages
+def _task_client(rospy, stack, timeout_s=180):
+    """The task manager's action client, waited for on wall time (sim time runs rtf times faster)."""
+    import actionlib
+
+    from advanrobot_msgs.msg import TaskAction
+
+    client = actionlib.SimpleActionClient("task_manager", TaskAction)
+    deadline = time.monotonic() + timeout_s
+    while not client.wait_for_server(rospy.Duration(0.5)):
+        stack.check()
+        if time.monotonic() > deadline:
+            raise DemoError(f"the task manager's action server 'task_manager' did not come up within {timeout_s} s")
+    return client
+
+
+def _sim_clock(rospy):
+    return lambda: rospy.get_time()
+
+
+def recognition(rospy, stack, world, site, zones, op, args):
+    from advanrobot_msgs.msg import TaskGoal
+    from advanrobot_sim.operator import zone_route
+
+    stack.launch("recognition", "advanrobot_bringup", "recognition.launch", "sim:=true", f"site_dir:={site}",
+                 f"db_path:={args.out_dir / 'tasks.sqlite'}", f"bag_dir:={args.out_dir / 'bags'}")
+    client = _task_client(rospy, stack)
+    rospy.wait_for_service("/goal_profiler/recording", timeout=180)
+    clock = _sim_clock(rospy)
+    for i, zone in enumerate(zones):
+        say(f"recognition of {zone}: the operator drives it (task RECOGNITION)")
+        client.send_goal(TaskGoal(type=RECOGNITION, start_zone=zone, zones=[zone], requested_by="demo operator"))
+        _wait_state(client, rospy, "recognition running", lambda c: c.get_state() == 1, 60)  # ACTIVE
+        time.sleep(1.0)
+        op.drive(zone_route(world, zone), clock)
+        last = i == len(zones) - 1
+        if last:  # no next zone's code to close the last zone: the operator finishes it
+            time.sleep(1.0)
+            client.cancel_goal()
+        _wait_result(client, rospy, stack, 300, f"the end of the recognition of {zone}")
+        result = client.get_result()
+        if result is None or result.outcome != "SUCCEEDED":
+            raise DemoError(f"the recognition of {zone} failed: {getattr(result, 'message', 'no result')}")
+        say(f"  {result.message}")
+        stack.check()
+    # back to the first zone's start while the mapping still localises the robot
+    from advanrobot_sim.operator import route_between
+
+    say(f"the operator puts the robot back at the start of {zones[0]}")
+    op.drive(route_between(world, op.pose_when_ready(), world.zone(zones[0]).start.as_list()), clock)
+    stack.stop("recognition")
+
+
+def _wait_result(client, rospy, stack, timeout_s, what):
+    """Wait for an action's result on wall time, watching that the stack stays up."""
+    deadline = time.monotonic() + timeout_s
+    while not client.wait_for_result(rospy.Duration(0.5)):
+        stack.check()
+        if time.monotonic() > deadline:
+            raise DemoError(f"timed out after {timeout_s} s waiting for {what}")
+
+
+def _wait_state(client, rospy, what, predicate, timeout_s):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate(client):
+            return
+        time.sleep(0.05)
+    raise DemoError(f"timed out waiting for {what}")
+
+
+def inventory(rospy, stack, site, start_zone, zones, args):
+    import actionlib
+
+    from advanrobot_msgs.msg import TaskGoal
+
+    stack.launch("inventory", "advanrobot_bringup", "inventory.launch", "sim:=true", f"site_dir:={site}",
+                 f"map_file:={site / 'zones' / start_zone / 'map.yaml'}", f"db_path:={args.out_dir / 'tasks.sqlite'}",
+                 f"bag_dir:={args.out_dir / 'bags'}", f"store_dir:={args.out_dir / 'live_inventory'}")
+    client = _task_client(rospy, stack)
+    for service in ("/change_map", "/rfid_driven_nav/enable", "/rfid_driven_nav/reset"):
+        rospy.wait_for_service(service, timeout=180)
+    say(f"inventory of {', '.join(zones)} from {start_zone} (task INVENTORY, RFID-driven navigation C)")
+    last = {"text": ""}
+
+    def on_feedback(fb):
+        text = f"  {fb.state}: {fb.message} - {fb.items} items ({100 * fb.progress:.0f} %)"
+        if text != last["text"]:
+            last["text"] = text
+            say(text)
+
+    started = time.monotonic()
+    client.send_goal(TaskGoal(type=INVENTORY, start_zone=start_zone, zones=list(zones), requested_by="demo"),
+                     feedback_cb=on_feedback)
+    while not client.wait_for_result(rospy.Duration(2.0)):
+        stack.check()
+        if time.monotonic() - started > args.timeout:
+            client.cancel_goal()
+            raise DemoError("the inventory mission did not finish within the demo's time budget")
+    result = client.get_result()
+    if client.get_state() != actionlib.GoalStatus.SUCCEEDED or result.outcome != "SUCCEEDED":
+        raise DemoError(f"the inventory task ended {getattr(result, 'outcome', '?')}: "
+                        f"{getattr(result, 'message', '')}")
+    say(f"  inventory done: {result.items} items in {result.duration:.0f} s (sim), {result.distance:.1f} m")
+    stack.stop("inventory")
+    return result
+
+
+# ------------------------------------------------------------------------------------------ analysis
+def ground_truth_files(world, out_dir, reference_share, seed):
+    """Ground truth of the world: a zone CSV for the assessment, a location CSV with reference tags marked.
+
+    The demo worlds have no reference tags of their own, so a seeded share of the items is marked as
+    references (their positions known, as the thesis' 24 reference books) to train the detection model.
+    """
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    refs = {i.epc for i in world.items if i.reference}
+    if not refs:
+        chosen = rng.random(len(world.items)) < reference_share
+        refs = {i.epc for i, c in zip(world.items, chosen, strict=True) if c}
+    zone_csv = out_dir / "ground_truth_zones.csv"
+    loc_csv = out_dir / "ground_truth_location.csv"
+    with open(zone_csv, "w") as f:
+        f.write("epc,zone,x,y,z\n")
+        for i in world.items:
+            f.write(f"{i.epc},{i.zone},{i.x:.4f},{i.y:.4f},{i.z:.4f}\n")
+    with open(loc_csv, "w") as f:
+        f.write("epc,x,y,z,block,reference\n")
+        for i in world.items:
+            f.write(f"{i.epc},{i.x:.4f},{i.y:.4f},{i.z:.4f},{i.block},{int(i.epc in refs)}\n")
+    return zone_csv, loc_csv, refs
+
+
+def assess(rows, zone_csv, zones):
+    """Accuracy of the mission's inventory per zone: the zone's ground-truth items found anywhere in the task.
+
+    The robot reads neighbouring zones too (§5.1.1): an item first seen from the next aisle still counts.
+    """
+    from inventory_assessment.assessment import ground_truth_accuracy
+
+    epcs = {r["epc"] for r in rows}
+    return {zone: ground_truth_accuracy(epcs, str(zone_csv), zone) for zone in zones}
+
+
+def locate(bag, loc_csv, out_dir, max_tags=300):
+    """Train the detection model on the reference tags of the bag and locate the others (rfid_location CLI)."""
+    model = out_dir / "location" / "model.npz"
+    base = [sys.executable, "-m", "rfid_location.cli"]
+    for argv in (["train", str(bag), "--ground-truth", str(loc_csv), "--model", str(model), "--quiet"],
+                 ["locate", str(bag), "--ground-truth", str(loc_csv), "--model", str(model), "--out-dir",
+                  str(out_dir / "location"), "--max-tags", str(max_tags), "--quiet"]):
+        run = subprocess.run([*base, *argv], capture_output=True, text=True, timeout=600)
+        if run.returncode != 0:
+            raise DemoError(f"rfid-location {argv[0]} failed:\n{run.stdout[-2000:]}\n{run.stderr[-2000:]}")
+    with open(out_dir / "location" / "estimates.json") as f:
+        return json.load(f)
+
+
+def inventory_rows(db_path, task_id):
+    with sqlite3.connect(db_path) as db:
+        db.row_factory = sqlite3.Row
+        return [dict(r) for r in db.execute("SELECT * FROM inventories WHERE task_id = ? ORDER BY first_seen",
+                                            (task_id,))]
+
+
+def write_report(out_dir, world, result, accuracy, location, rows, durations):
+    """An HTML page with the summary table and two plots (items over time, per-zone accuracy)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t0 = rows[0]["first_seen"] if rows else 0.0
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    ax.plot([r["first_seen"] - t0 for r in rows], range(1, len(rows) + 1))
+    ax.set_xlabel("time since the first identification [s]")
+    ax.set_ylabel("items identified")
+    ax.set_title("Inventory progress (cf. Fig. 5.4)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "items_over_time.png", dpi=110)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    names = list(accuracy)
+    ax.bar(names, [100 * (accuracy[z].accuracy or 0) for z in names])
+    ax.axhline(99, ls=":", c="k")
+    ax.set_ylim(min(90, min(100 * (accuracy[z].accuracy or 0) for z in names) - 1), 100.5)
+    ax.set_ylabel("accuracy vs ground truth [%]")
+    ax.set_title("Accuracy per inventoried zone")
+    fig.tight_layout()
+    fig.savefig(out_dir / "accuracy_per_zone.png", dpi=110)
+    plt.close(fig)
+    em = location.get("error_mean", {}) if location else {}
+    zone_rows = "".join(
+        f"<tr><td>{z}</td><td>{a.ground_truth}</td><td>{a.identified}</td><td>{100 * (a.accuracy or 0):.2f} %</td>"
+        f"<td>{len(a.missed)}</td></tr>" for z, a in accuracy.items())
+    loc = (f"<p>Location of {location.get('tags', 0)} items not used for training (posterior mean): mean 3D error "
+           f"{em.get('mean_m', float('nan')):.2f} m, 95th percentile {em.get('p95_m', float('nan')):.2f} m.</p>"
+           if em.get("n") else "<p>Location: no estimate.</p>")
+    html = f"""<!doctype html><html><head><meta charset="utf-8"><title>advanrobot demo: {world.name}</title>
+<style>body{{font-family:sans-serif;max-width:52em;margin:2em auto}}
+td,th{{padding:.2em .8em;border-bottom:1px solid #ccc}}</style>
+</head><body><h1>advanrobot demo: {world.name}</h1>
+<h2 id="summary">Summary</h2>
+<table><tr><th>zone</th><th>items (ground truth)</th><th>identified</th><th>accuracy</th><th>missed</th></tr>
+{zone_rows}</table>
+<p>Inventory task {result.task_id}: {result.items} items in {result.duration:.0f} s of simulated time,
+{result.distance:.1f} m travelled; effective speed {durations['v_eff']:.3f} m/s (eq. 5.18).
+Recognition took {durations['recognition_wall_s']:.0f} s and the whole demo {durations['total_wall_s']:.0f} s
+of wall time.</p>
+{loc}
+<img src="items_over_time.png" alt="items over time"> <img src="accuracy_per_zone.png" alt="accuracy per zone">
+<p>Files: tasks.sqlite (history and inventories), bags/ (the inventory bag), location/ (estimates.csv),
+summary.json.</p></body></html>"""
+    (out_dir / "report.html").write_text(html)
+    return out_dir / "report.html"
+
+
+# ------------------------------------------------------------------------------------------------ main
+def run(args):
+    from advanrobot_sim.world import WorldError, load_world
+
+    try:
+        world = load_world(args.world)
+    except WorldError as e:
+        raise DemoError(str(e)) from e
+    site_src = ROOT / "src" / "advanrobot_sim" / "sites" / world.name / "site.yaml"
+    if not world.zones or not site_src.is_file():
+        raise DemoError(f"world '{world.name}' has no zones/site file ({site_src}); the demo needs a site")
+    zones = [z.name for z in world.zones]
+    selected = [z for z in args.zones.split(",") if z] or zones
+    unknown = sorted(set(selected) - set(zones))
+    if unknown:
+        raise DemoError(f"unknown zones {unknown}; the zones of {world.name} are {zones}")
+    out = args.out_dir
+    if out.exists():
+        shutil.rmtree(out)
+    (out / "site").mkdir(parents=True)
+    shutil.copy(site_src, out / "site" / "site.yaml")
+    t_start = time.monotonic()
+    stack = Stack(out)
+    try:
+        say(f"private ROS master and the simulator on {world.name} ({len(world.items)} tagged items, "
+            f"{len(zones)} zones), {args.rtf:g}x real time")
+        stack.start()
+        import rospy
+
+        rospy.init_node("demo", disable_signals=True)
+        stack.launch("robot", "advanrobot_bringup", "robot.launch", "sim:=true", f"world:={world.name}",
+                     f"rtf:={args.rtf}", f"seed:={args.seed}", "laser_rate:=10", "camera_rate:=2")
+        deadline = time.monotonic() + 180
+        while rospy.get_time() == 0.0:
+            stack.check()
+            if time.monotonic() > deadline:
+                raise DemoError("the simulator published no /clock within 180 s")
+            time.sleep(0.1)
+        op = Operator(rospy, world)
+        t_rec = time.monotonic()
+        recognition(rospy, stack, world, out / "site", zones, op, args)
+        recognition_wall_s = time.monotonic() - t_rec
+        start_zone = world.zone(zones[0])
+        result = inventory(rospy, stack, out / "site", start_zone.name, selected, args)
+        stack.check()
+    finally:
+        left = stack.close()
+        if left:
+            say(f"warning: {len(left)} processes outlived the stack and were killed")
+    say("assessing the inventory against the world's ground truth")
+    zone_csv, loc_csv, refs = ground_truth_files(world, out, 0.1, args.seed)
+    rows = inventory_rows(out / "tasks.sqlite", result.task_id)
+    if not rows:
+        raise DemoError(f"the task database holds no inventory for task {result.task_id}")
+    accuracy = assess(rows, zone_csv, selected)
+    for z, a in accuracy.items():
+        say(f"  {z}: {a.identified}/{a.ground_truth} items, accuracy {100 * (a.accuracy or 0):.2f} %")
+    say(f"locating the items from the bag {Path(result.bag_file).name} ({len(refs)} reference tags for training)")
+    location = locate(Path(result.bag_file), loc_csv, out)
+    acc_total = sum(a.identified for a in accuracy.values()) / max(1, sum(a.ground_truth for a in accuracy.values()))
+    # eq. 5.14-5.18: effective speed = aisle length x eta(Acc) / duration, with eta(Acc) = 2^Acc - 1
+    from inventory_assessment import measures
+
+    aisles_m = result.distance  # the travelled distance stands in for L_aisles (the demo has no layout file)
+    v_eff = aisles_m * measures.eta(acc_total) / max(result.duration, 1e-9)
+    durations = {"recognition_wall_s": recognition_wall_s, "total_wall_s": time.monotonic() - t_start,
+                 "v_eff": v_eff}
+    report = write_report(out, world, result, accuracy, location, rows, durations)
+    summary = {"world": world.name, "zones": selected, "task_id": result.task_id, "items": result.items,
+               "duration_sim_s": result.duration, "distance_m": result.distance, "effective_speed_mps": v_eff,
+               "accuracy": {z: a.accuracy for z, a in accuracy.items()}, "accuracy_total": acc_total,
+               "location": {k: location.get(k) for k in ("tags", "error_mean", "error_map")},
+               "wall_s": durations["total_wall_s"]}
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
+    print()
+    print(f"== advanrobot demo on {world.name}: summary")
+    print(f"{'zone':<12}{'items':>8}{'found':>8}{'accuracy':>10}")
+    for z, a in accuracy.items():
+        print(f"{z:<12}{a.ground_truth:>8}{a.identified:>8}{100 * (a.accuracy or 0):>9.2f}%")
+    em = location.get("error_mean", {})
+    print(f"duration {result.duration:.0f} s (sim), distance {result.distance:.1f} m, effective speed {v_eff:.3f} m/s")
+    if em.get("n"):
+        print(f"location of {location['tags']} items: mean error {em['mean_m']:.2f} m, p95 {em['p95_m']:.2f} m")
+    print(f"wall time {durations['total_wall_s']:.0f} s; report: {report}")
+    if args.hri:
+        print("HRI=1: the web interface (advanrobot_hri) is not built yet; nothing is kept running.")
+    return summary
+
+
+def main(argv=None):
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    args.out_dir = Path(args.out).resolve()
+    try:
+        run(args)
+        return 0
+    except DemoError as e:
+        print(f"\nmake demo: FAILED: {e}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
