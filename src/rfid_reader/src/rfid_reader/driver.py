@@ -1,0 +1,253 @@
+"""LLRP reader driver on sllurp: connect, configure, inventory, stamp reads, reconnect with backoff. No rospy.
+
+sllurp's `LLRPReaderClient` runs the LLRP client state machine in its own socket thread (READER_EVENT_NOTIFICATION
+-> GET_READER_CAPABILITIES -> GET_READER_CONFIG -> SET_READER_CONFIG -> DELETE_ACCESSSPEC/DELETE_ROSPEC ->
+ADD_ROSPEC -> ENABLE_ROSPEC -> RO_ACCESS_REPORTs). This class adds what a robot needs around it:
+- every antenna port in the AISpec and in its own AntennaConfiguration (sllurp does both from `antennas`);
+- one report per singulation: the ROReportSpec is rewritten to `Upon_N_Tags_Or_End_Of_AISpec` with N = 1,
+  and the TagReportContentSelector enables AntennaID, PeakRSSI, ChannelIndex, FirstSeenTimestamp and
+  TagSeenCount (sllurp's defaults report per tag with the last-seen stamp only);
+- its own reconnect loop with exponential backoff (sllurp's waits a fixed 60 s), a fresh client per attempt;
+- the reader clock turned into local time (conversions.ReaderClockSync), and counters for /diagnostics.
+"""
+import collections
+import logging
+import threading
+from dataclasses import dataclass
+
+from sllurp.llrp import LLRPReaderClient, LLRPReaderConfig, LLRPReaderState
+from sllurp.llrp_errors import LLRPError, ReaderConfigurationError
+
+from rfid_reader.conversions import (
+    ReaderClockSync,
+    antenna_frame,
+    frequency_khz,
+    frequency_table_from_capabilities,
+    raw_reads_from_reports,
+)
+
+RATE_WINDOW_S = 5.0
+
+
+@dataclass(frozen=True)
+class StampedRead:
+    """One read ready to publish: stamp in local time [s], RSSI [dBm], phase [rad], frequency [kHz]."""
+
+    stamp_s: float
+    epc: str
+    reader: str
+    antenna: int
+    antenna_frame: str
+    rssi_dbm: float
+    phase_rad: float
+    frequency_khz: int
+    seen_count: int
+
+
+def sllurp_config(config):
+    """ReaderConfig -> sllurp LLRPReaderConfig (all ports, per-singulation reports, our own reconnects)."""
+    antennas = list(config.antennas)
+    settings = {
+        "antennas": antennas,
+        "tx_power": 0,  # index 0 = the reader's maximum, unless tx_power_dbm picks the closest table entry
+        "session": config.session,
+        "mode_identifier": None if config.mode_identifier < 0 else config.mode_identifier,
+        "tag_population": config.tag_population,
+        "report_every_n_tags": None,  # AISpec runs until stopped; reports are driven by ROReportSpec N = 1
+        "tag_content_selector": {
+            "EnableROSpecID": False, "EnableSpecIndex": False, "EnableInventoryParameterSpecID": False,
+            "EnableAntennaID": True, "EnableChannelIndex": True, "EnablePeakRSSI": True,
+            "EnableFirstSeenTimestamp": True, "EnableLastSeenTimestamp": False, "EnableTagSeenCount": True,
+            "EnableAccessSpecID": False,
+        },
+        "keepalive_interval": config.keepalive_ms,
+        "reconnect": False,
+        "reset_on_connect": True,
+        "start_inventory": True,
+    }
+    if config.tx_power_dbm > 0.0:
+        settings["tx_power_dbm"] = {a: float(config.tx_power_dbm) for a in antennas}
+    if config.impinj_phase:
+        settings["impinj_tag_content_selector"] = {
+            "EnableRFPhaseAngle": True, "EnablePeakRSSI": True, "EnableRFDopplerFrequency": False}
+    return LLRPReaderConfig(settings)
+
+
+def per_singulation_rospec(llrp_client):
+    """Build the client's ROSpec now and make it report every singulation (ROReportSpec N = 1)."""
+    rospec = llrp_client.getROSpec(force_new=True)
+    rospec["ROReportSpec"]["ROReportTrigger"] = "Upon_N_Tags_Or_End_Of_AISpec"
+    rospec["ROReportSpec"]["N"] = 1
+    return rospec
+
+
+class LlrpDriver:
+    """One reader. `on_reads(list of StampedRead)` is called from sllurp's socket thread, once per report.
+
+    `now_s()` gives the local (ROS) time [s] the reads are stamped against. The constructor does not block;
+    `setup(timeout_s)` starts the connection loop and waits for the first inventory.
+    """
+
+    def __init__(self, config, on_reads, now_s, logger=None, client_factory=LLRPReaderClient):
+        self.config = config
+        self._on_reads = on_reads
+        self._now_s = now_s
+        self._log = logger or logging.getLogger(__name__)
+        self._client_factory = client_factory
+        self._clock = ReaderClockSync(config.trust_reader_clock, config.clock_smoothing)
+        self._frequencies_khz = tuple(config.frequency_table_khz)
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._inventorying = threading.Event()
+        self._thread = None
+        self._client = None
+        self._connected = False
+        self._sessions = 0
+        self._attempts = 0
+        self._reads_total = 0
+        self._reads_by_antenna = collections.Counter()
+        self._aggregated_reports = 0
+        self._bad_reports = 0
+        self._last_error = ""
+        self._recent = collections.deque()  # (receive time [s], reads)
+
+    # -- lifecycle ---------------------------------------------------------------------------------------
+    def setup(self, timeout_s):
+        """Start connecting; True once the reader inventories within `timeout_s`, else False (keeps trying)."""
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._supervise, name=f"llrp-{self.config.name}", daemon=True)
+            self._thread.start()
+        return self._inventorying.wait(timeout_s)
+
+    def shutdown(self, timeout_s=2.0):
+        """Stop the ROSpec politely (DELETE_ACCESSSPEC, DELETE_ROSPEC), close the connection, stop the loop."""
+        self._stop.set()
+        client = self._client
+        if client is not None and client.is_alive():
+            try:
+                client.disconnect(timeout=timeout_s)
+            except (OSError, LLRPError, ReaderConfigurationError) as err:
+                self._log.warning("reader %s: polite disconnect failed (%s); closing the socket", self.config.name,
+                                  err)
+            if client.is_alive():
+                client.hard_disconnect()
+        if self._thread is not None:
+            self._thread.join(timeout_s)
+
+    # -- state for /diagnostics -------------------------------------------------------------------------
+    def stats(self):
+        """A snapshot: connected, reads per second over the last 5 s, per-antenna counts, last error."""
+        now = self._now_s()
+        with self._lock:
+            self._trim(now)
+            rate = sum(n for _, n in self._recent) / RATE_WINDOW_S
+            return {
+                "connected": self._connected and self._inventorying.is_set(),
+                "reads_per_second": rate,
+                "reads_total": self._reads_total,
+                "reads_by_antenna": {a: self._reads_by_antenna.get(a, 0) for a in self.config.antennas},
+                "sessions": self._sessions,
+                "connection_attempts": self._attempts,
+                "aggregated_reports": self._aggregated_reports,
+                "bad_reports": self._bad_reports,
+                "last_error": self._last_error,
+                "clock_offset_s": self._clock.offset_s,
+            }
+
+    def _trim(self, now):
+        while self._recent and self._recent[0][0] < now - RATE_WINDOW_S:
+            self._recent.popleft()
+
+    def _error(self, text):
+        with self._lock:
+            self._last_error = text
+        self._log.warning("reader %s (%s:%d): %s", self.config.name, self.config.host, self.config.port, text)
+
+    # -- connection loop ---------------------------------------------------------------------------------
+    def _supervise(self):
+        delay_s = self.config.reconnect_initial_s
+        while not self._stop.is_set():
+            client = self._new_client()
+            with self._lock:
+                self._attempts += 1
+            try:
+                client.connect()
+            except (OSError, LLRPError, ReaderConfigurationError) as err:
+                self._error(f"cannot connect: {err}; retrying in {delay_s:.1f} s (check the reader's address "
+                            "and that no other client holds its LLRP connection)")
+            else:
+                self._client = client
+                with self._lock:
+                    self._connected = True
+                while client.is_alive() and not self._stop.is_set():
+                    client.join(0.1)
+                with self._lock:
+                    self._connected = False
+                if self._stop.is_set():
+                    return
+                self._inventorying.clear()
+                self._clock.reset()  # the reader may have rebooted: re-estimate its clock
+                if client_reached_inventory(client):
+                    delay_s = self.config.reconnect_initial_s
+                self._error(f"connection lost; reconnecting in {delay_s:.1f} s")
+            if self._stop.wait(delay_s):
+                return
+            delay_s = min(2.0 * delay_s, self.config.reconnect_max_s)
+
+    def _new_client(self):
+        client = self._client_factory(self.config.host, self.config.port, sllurp_config(self.config),
+                                      timeout=self.config.connect_timeout_s)
+        client.add_tag_report_callback(self._tag_report)
+        client.add_state_callback(LLRPReaderState.STATE_CONNECTED, self._capabilities_known)
+        client.add_state_callback(LLRPReaderState.STATE_SENT_SET_CONFIG, self._prepare_rospec)
+        client.add_state_callback(LLRPReaderState.STATE_INVENTORYING, self._inventory_started)
+        client.reached_inventory = False
+        return client
+
+    # -- sllurp callbacks (socket thread) ----------------------------------------------------------------
+    def _capabilities_known(self, client, _state):
+        if self.config.use_reader_frequency_table:
+            table = frequency_table_from_capabilities(client.llrp.capabilities)
+            if table:
+                self._frequencies_khz = table
+
+    def _prepare_rospec(self, client, _state):
+        per_singulation_rospec(client.llrp)
+
+    def _inventory_started(self, client, _state):
+        client.reached_inventory = True
+        with self._lock:
+            self._sessions += 1
+        self._inventorying.set()
+        self._log.info("reader %s: inventory started on ports %s", self.config.name, list(self.config.antennas))
+
+    def _tag_report(self, _client, reports):
+        receive_s = self._now_s()
+        raw_reads, errors = raw_reads_from_reports(reports)
+        if errors:
+            with self._lock:
+                self._bad_reports += len(errors)
+            self._error(f"dropped {len(errors)} tag report(s): {errors[0]}")
+        for raw in raw_reads:
+            self._clock.observe(raw.reader_time_us, receive_s)
+        reads = [
+            StampedRead(
+                stamp_s=self._clock.to_local_s(raw.reader_time_us), epc=raw.epc, reader=self.config.name,
+                antenna=raw.antenna,
+                antenna_frame=antenna_frame(self.config.antenna_frames, self.config.reader_index, raw.antenna),
+                rssi_dbm=raw.rssi_dbm, phase_rad=raw.phase_rad,
+                frequency_khz=frequency_khz(raw.channel_index, self._frequencies_khz), seen_count=raw.seen_count)
+            for raw in raw_reads
+        ]
+        with self._lock:
+            self._reads_total += len(reads)
+            self._reads_by_antenna.update(r.antenna for r in reads)
+            self._aggregated_reports += sum(1 for r in reads if r.seen_count > 1)
+            self._recent.append((receive_s, len(reads)))
+            self._trim(receive_s)
+        if reads:
+            self._on_reads(reads)
+
+
+def client_reached_inventory(client):
+    return bool(getattr(client, "reached_inventory", False))
