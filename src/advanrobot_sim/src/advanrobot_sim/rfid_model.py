@@ -52,11 +52,12 @@ def _default_detuning():
 
 
 _CHOICES = (("session", ("S1", "S2")), ("region", ("ETSI", "FCC")))
-_POSITIVE = ("antenna_hpbw_deg", "dwell_time_s", "max_singulation_rate_hz", "empty_slot_s", "collision_slot_s",
-             "s1_persistence_s", "s2_persistence_s", "fading_excess_path_m", "rssi_resolution_db",
+_POSITIVE = ("antenna_hpbw_deg", "brownout_margin_db", "dwell_time_s", "max_singulation_rate_hz", "empty_slot_s",
+             "collision_slot_s", "s1_persistence_s", "s2_persistence_s", "fading_excess_path_m", "rssi_resolution_db",
              "max_range_m", "geometry_update_m")
-_NON_NEGATIVE = ("cable_loss_db", "antenna_front_to_back_db", "polarisation_loss_db", "tag_sensitivity_spread_db",
-                 "backscatter_loss_db", "query_s", "rssi_noise_db", "rssi_skew_db", "phase_noise_rad")
+_NON_NEGATIVE = ("cable_loss_db", "detuning_spread_db", "antenna_front_to_back_db", "polarisation_loss_db",
+                 "tag_sensitivity_spread_db", "backscatter_loss_db", "query_s", "rssi_noise_db", "rssi_skew_db",
+                 "phase_noise_rad")
 
 
 @dataclass(frozen=True)
@@ -79,9 +80,11 @@ class RfidConfig:
     antenna_front_to_back_db: float = 20.0   # floor of the pattern behind the patch
     polarisation_loss_db: float = 3.0        # circular reader antenna, linear tag
     tag_gain_dbi: float = 2.0                # dipole-like tag, peak gain
-    tag_pattern_floor_db: float = -10.0      # tag pattern floor (depolarised scattering fills the dipole null)
+    tag_pattern_floor_db: float = -20.0      # depth of the tag dipole's null along its axis
     tag_sensitivity_dbm: float = -18.0       # mean chip+antenna activation threshold
     tag_sensitivity_spread_db: float = 1.5   # standard deviation of the threshold across tags
+    detuning_spread_db: float = 4.0          # mean of the exponential per-tag extra detuning
+    brownout_margin_db: float = 3.0          # scale of the reply probability above the activation threshold
     reader_sensitivity_dbm: float = -84.0
     backscatter_loss_db: float = 8.0         # modulation loss of the tag's reply
     dwell_time_s: float = 0.25               # time a reader stays on one port before switching
@@ -226,7 +229,13 @@ class RfidSimulator:
         n = len(items)
         self.positions = world.item_positions()
         materials = np.array([MATERIALS.index(it.material) for it in items], dtype=int)
-        self._detune_db = np.array([cfg.material_detuning_db[m] for m in MATERIALS])[materials] if n else np.zeros(0)
+        # detuning by the item: the material's mean plus an exponential spread (where on the item the label
+        # sits, how close its neighbours are), so some tags are much weaker than most
+        self._detune_db = ((np.array([cfg.material_detuning_db[m] for m in MATERIALS])[materials] if n
+                            else np.zeros(0)) + static.exponential(cfg.detuning_spread_db, n)
+                           if cfg.detuning_spread_db > 0 else
+                           (np.array([cfg.material_detuning_db[m] for m in MATERIALS])[materials] if n
+                            else np.zeros(0)))
         self._sens_dbm = cfg.tag_sensitivity_dbm + cfg.tag_sensitivity_spread_db * static.standard_normal(n)
         self._dipole = self._tag_dipoles(world, items, materials, static)
         self._tag_phase = static.uniform(0, 2 * np.pi, n)
@@ -241,7 +250,10 @@ class RfidSimulator:
         if m:
             amp *= np.sqrt(10 ** (-cfg.fading_k_factor_db / 10) / np.maximum((amp**2).sum(axis=1, keepdims=True), 1e-9))
         self._wave_amp = amp
-        self._wave_amp_sum = amp.sum(axis=1) if m else np.zeros(n)
+        # each scattered wave leaves the tag in its own direction: the tag pattern weights it (depolarising
+        # multipath fills the dipole's null, so a tag end-on to the antenna lives on scattered power)
+        self._wave_amp_t = amp * self._tag_pattern_amp(np.einsum("nmk,nk->nm", dirs, self._dipole))
+        self._wave_amp_sum = self._wave_amp_t.sum(axis=1) if m else np.zeros(n)
         self._wave_excess_m = static.exponential(cfg.fading_excess_path_m, (n, m))
         self._wave_phase = static.uniform(0, 2 * np.pi, (n, m))
         # antenna pattern exponent: cos(θ)^q is -3 dB at HPBW/2
@@ -306,6 +318,16 @@ class RfidSimulator:
         """EPCs read at least once since construction (ground-truth comparisons in tests and benches)."""
         return {self.epcs[i] for i in np.flatnonzero(self._ever_read)}
 
+    def forward_power_dbm(self, antenna_pose, channel_index=0):
+        """Power reaching each tag [dBm] from one antenna at `antenna_pose` (4x4) on a channel; -inf where the
+        tag is out of any possible reach. For diagnostics and tests; touches no reader or session state."""
+        probe = _ReaderState(name="probe", ports=[AntennaPort("probe", 1, "probe")], phase_offset_s=0.0,
+                             hop=np.zeros(1, dtype=int), port_phase_rad=np.zeros((1, len(self.config.channels_khz))))
+        cand, one_way, _ = self._link(probe, 0, int(channel_index), np.asarray(antenna_pose, dtype=float))
+        out = np.full(len(self.epcs), -np.inf)
+        out[cand] = self.config.tx_power_dbm + one_way
+        return out
+
     def step(self, t_s: float, dt_s: float, antenna_poses: dict[str, np.ndarray]) -> list[SimRead]:
         """Reads singulated in [t_s, t_s + dt_s), sorted by stamp; poses: antenna frame -> 4x4 antenna->world."""
         if not dt_s > 0:
@@ -343,15 +365,16 @@ class RfidSimulator:
         """Slowly varying terms of the active port's links, recomputed when the antenna moved geometry_update_m
         or turned more than _GEOMETRY_TURN_RAD.
 
-        Returns (cand, static_loss_db): the tags that can be energised from near this pose, and their
+        Returns (cand, static_loss_db, tag_amp): the tags that can be energised from near this pose, their
         losses that vary smoothly with the antenna position (items along the line of sight, detuning,
-        tag pattern, polarisation, cable, minus the antenna's peak gain).
+        polarisation, cable, minus the antenna's and the tag's peak gains), and the tag's amplitude
+        pattern towards the antenna.
         """
         cfg = self.config
         geo = rd.geometry.get(port_i)
         if (geo is not None and np.sum((geo[0] - pos_a) ** 2) < cfg.geometry_update_m**2
                 and float(geo[1] @ boresight) > math.cos(_GEOMETRY_TURN_RAD)):
-            return geo[2], geo[3]
+            return geo[2], geo[3], geo[4]
         if self._tree is None:
             cand = np.zeros(0, dtype=int)
         else:
@@ -360,25 +383,26 @@ class RfidSimulator:
         v = self.positions[cand] - pos_a
         d = np.sqrt(np.maximum(np.einsum("ij,ij->i", v, v), 1e-4))
         u = v / d[:, None]
-        cos_tag = np.abs(np.einsum("ij,ij->i", self._dipole[cand], u))
-        tag_db = cfg.tag_gain_dbi + np.maximum(10 * np.log10(np.maximum(1 - cos_tag**2, 1e-9)),
-                                                cfg.tag_pattern_floor_db)
-        static = self._detune_db[cand] - tag_db + cfg.polarisation_loss_db + cfg.cable_loss_db - cfg.antenna_gain_dbic
+        t_los = self._tag_pattern_amp(np.einsum("ij,ij->i", self._dipole[cand], u))
+        static = (self._detune_db[cand] - cfg.tag_gain_dbi + cfg.polarisation_loss_db + cfg.cable_loss_db
+                  - cfg.antenna_gain_dbic)
         # best case while this geometry holds: the boresight up to 2 x _GEOMETRY_TURN_RAD closer to the tag,
         # every scattered wave in phase, the antenna geometry_update_m closer
         theta = np.arccos(np.clip(u @ boresight, -1.0, 1.0))
         g_best = self._pattern_amp(np.cos(np.maximum(theta - 2 * _GEOMETRY_TURN_RAD, 0.0)))
         d_min = np.maximum(d - cfg.geometry_update_m, 0.01)
-        best = (cfg.tx_power_dbm - static + 20 * np.log10(g_best + np.sqrt(g_best) * self._wave_amp_sum[cand])
+        # (the tag pattern towards the antenna also changes a little within geometry_update_m: +1 dB)
+        best = (cfg.tx_power_dbm - static + 1.0
+                + 20 * np.log10(g_best * t_los + np.sqrt(g_best) * self._wave_amp_sum[cand])
                 - 20 * np.log10(4 * np.pi * d_min / self._lambda_min_m) + 0.5) - self._sens_dbm[cand]
         keep = best >= 0
-        cand, static, best = cand[keep], static[keep], best[keep]
+        cand, static, best, t_los = cand[keep], static[keep], best[keep], t_los[keep]
         # the items along the line of sight, only for the tags that free space alone leaves in reach
         ext = self._extinction.path_db(self.positions[cand], pos_a, self._reach_max_m)
         keep = best - ext >= 0
-        cand, static = cand[keep], static[keep] + ext[keep]
-        rd.geometry[port_i] = (pos_a.copy(), boresight.copy(), cand, static)
-        return cand, static
+        cand, static, t_los = cand[keep], static[keep] + ext[keep], t_los[keep]
+        rd.geometry[port_i] = (pos_a.copy(), boresight.copy(), cand, static, t_los)
+        return cand, static, t_los
 
     def _link(self, rd, port_i, ch_i, pose):
         """Energisable candidates of the active port, their one-way link gain [dB] and round-trip phase [rad]."""
@@ -388,7 +412,7 @@ class RfidSimulator:
         cfg = self.config
         pos_a = pose[:3, 3]
         boresight = pose[:3, 0]
-        cand, static = self._geometry(rd, port_i, pos_a, boresight)
+        cand, static, t_los = self._geometry(rd, port_i, pos_a, boresight)
         lam = SPEED_OF_LIGHT_M_S / (cfg.channels_khz[ch_i] * 1e3)
         k_wave = 2 * np.pi / lam
         rel = pos_a - self.positions[cand]                       # tag -> antenna
@@ -397,16 +421,17 @@ class RfidSimulator:
         fspl = 20 * np.log10(d) + 20 * np.log10(4 * np.pi / lam)
         # cull: even with every scattered wave in phase the tag would stay below its threshold
         bound = (cfg.tx_power_dbm - static - fspl
-                 + 20 * np.log10(g_los + np.sqrt(g_los) * self._wave_amp_sum[cand]))
+                 + 20 * np.log10(g_los * t_los + np.sqrt(g_los) * self._wave_amp_sum[cand]))
         keep = bound >= self._sens_dbm[cand]
         cand, static, rel, d, g_los, fspl = cand[keep], static[keep], rel[keep], d[keep], g_los[keep], fspl[keep]
+        t_los = t_los[keep]
         # fading: LOS plus scattered plane waves, each weighted by the pattern towards the tag and towards
         # its own arrival direction, evaluated at the antenna position (eq. in docs/rfid_model.md)
         wave_dir = self._wave_dir[cand]
         g_waves = self._pattern_amp(wave_dir @ boresight)
         psi = k_wave * (np.einsum("nmk,nk->nm", wave_dir, rel) + self._wave_excess_m[cand]) + self._wave_phase[cand]
-        scattered = np.sum(self._wave_amp[cand] * np.sqrt(g_los[:, None] * g_waves) * np.exp(-1j * psi), axis=1)
-        h = g_los * np.exp(-1j * k_wave * d) + scattered
+        scattered = np.sum(self._wave_amp_t[cand] * np.sqrt(g_los[:, None] * g_waves) * np.exp(-1j * psi), axis=1)
+        h = g_los * t_los * np.exp(-1j * k_wave * d) + scattered
         h_db = 20 * np.log10(np.abs(h) + 1e-9)
         one_way = h_db - static - fspl
         phase = -2 * np.angle(h)
@@ -414,6 +439,11 @@ class RfidSimulator:
         rd.cache_key = key
         rd.cache = (pose.copy(), res)
         return res
+
+    def _tag_pattern_amp(self, cos_axis):
+        """Amplitude pattern of the tag's dipole relative to its peak: sin(ψ) from its axis, floored."""
+        floor = 10 ** (self.config.tag_pattern_floor_db / 10)
+        return np.sqrt(np.maximum(1.0 - np.clip(cos_axis, -1.0, 1.0) ** 2, floor))
 
     def _pattern_amp(self, cos_theta):
         """Amplitude pattern of the patch relative to its peak: cos^q(θ) in power, floored behind the patch."""
@@ -444,14 +474,43 @@ class RfidSimulator:
             return []
         rssi_mean = (cfg.tx_power_dbm + 2 * one_way[powered] - cfg.backscatter_loss_db + self._tag_backscatter_db[idx])
         ph = phase[powered]
+        # a tag close to its threshold browns out during the reader's amplitude modulation and misses the
+        # round: it replies with probability 1 - exp(-margin / brownout_margin_db)
+        p_reply = 1.0 - np.exp(-(p_tag[powered] - self._sens_dbm[idx] + 0.05) / cfg.brownout_margin_db)
         reads = []
         t = t0
         t_succ = 1.0 / cfg.max_singulation_rate_hz
         rng = self._rng
         while True:
-            eligible = np.flatnonzero(~self._flagged[idx])
-            if eligible.size == 0 or t + cfg.query_s + t_succ > t1:
+            if t + cfg.query_s + t_succ > t1:
                 break
+            eligible = np.flatnonzero(~self._flagged[idx])
+            if eligible.size == 0:
+                break
+            replying = eligible[rng.random(eligible.size) < p_reply[eligible]]
+            if replying.size == 0:
+                # nobody answers: the reader repeats empty one-slot rounds; skip them in one go (geometric)
+                p_none = float(np.prod(1.0 - p_reply[eligible]))
+                if p_none > 1.0 - 1e-9:
+                    break
+                empty_round_s = cfg.query_s + cfg.empty_slot_s
+                skipped = int(rng.geometric(1.0 - p_none))
+                t_next = t + skipped * empty_round_s
+                n_done = skipped if t_next <= t1 else int((t1 - t) // empty_round_s)
+                rd.rounds += n_done
+                rd.slots_empty += n_done
+                rd.airtime_s += n_done * empty_round_s
+                rd.qfp = 0.0
+                if t_next > t1:
+                    break
+                t = t_next
+                for _ in range(64):
+                    replying = eligible[rng.random(eligible.size) < p_reply[eligible]]
+                    if replying.size:
+                        break
+                if replying.size == 0:
+                    continue
+            eligible = replying
             q = int(min(15, max(0, round(rd.qfp))))
             n_slots = 1 << q
             slot_of = rng.integers(0, n_slots, eligible.size)

@@ -16,6 +16,7 @@ import yaml
 
 from .rfid_model import AntennaPort, RfidSimulator
 
+TWIST_AMPLITUDE_RAD = math.radians(15.0)  # ±15° twists (§4.3.2)
 ROBOT_YAML = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "config", "robot.yaml"))
 
 
@@ -60,7 +61,7 @@ class DriveResult:
 
 
 def drive_passes(sim: RfidSimulator, mounts, x_from, x_to, y, passes=1, speed_m_s=0.3, dt_s=0.05,
-                 stop_and_twist=False, twist=True, twist_amplitude_rad=math.radians(15.0), twist_rate_rad_s=0.5,
+                 stop_and_twist=False, twist=True, twist_amplitude_rad=TWIST_AMPLITUDE_RAD, twist_rate_rad_s=0.5,
                  window_s=1.0, th_twist=1.0, th_journey=0.0, t0_s=0.0):
     """Drive back and forth along y = const between x_from and x_to, `passes` times; optionally stop (and twist).
 
