@@ -4,3 +4,7 @@ project(rfid_reader)
 find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
+
+catkin_install_python(PROGRAMS nodes/llrp_reader nodes/readers_launcher
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -2,14 +2,18 @@
 <package format="3">
   <name>rfid_reader</name>
   <version>0.1.0</version>
-  <description>RFID reader drivers (LLRP through sllurp) publishing advanrobot_msgs/TagReadArray.</description>
+  <description>RFID reader drivers (LLRP through sllurp) publishing advanrobot_msgs/TagReadArray.
+    Needs the Python package sllurp==3.0.5 (pip; no rosdep key).</description>
   <maintainer email="dev@advanrobot.invalid">advanrobot developers</maintainer>
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
   <buildtool_depend>python3-setuptools</buildtool_depend>
   <exec_depend>rospy</exec_depend>
+  <exec_depend>roslaunch</exec_depend>
   <exec_depend>advanrobot_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>diagnostic_updater</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

@@ -99,6 +99,7 @@ class LlrpDriver:
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._inventorying = threading.Event()
+        self._stop_lock = threading.Lock()
         self._thread = None
         self._client = None
         self._connected = False
@@ -125,7 +126,11 @@ class LlrpDriver:
         client = self._client
         if client is not None and client.is_alive():
             try:
-                client.disconnect(timeout=timeout_s)
+                # sllurp sends DELETE_ACCESSSPEC before it registers the handler of the response, from this
+                # thread while its socket thread handles replies: hold the response back until it is registered
+                with self._stop_lock:
+                    client.disconnect(timeout=0)
+                client.join(timeout_s)
             except (OSError, LLRPError, ReaderConfigurationError) as err:
                 self._log.warning("reader %s: polite disconnect failed (%s); closing the socket", self.config.name,
                                   err)
@@ -198,6 +203,8 @@ class LlrpDriver:
         client = self._client_factory(self.config.host, self.config.port, sllurp_config(self.config),
                                       timeout=self.config.connect_timeout_s)
         client.add_tag_report_callback(self._tag_report)
+        for response in ("DELETE_ACCESSSPEC_RESPONSE", "DELETE_ROSPEC_RESPONSE"):
+            client.add_message_callback(response, self._hold_while_stopping)
         client.add_state_callback(LLRPReaderState.STATE_CONNECTED, self._capabilities_known)
         client.add_state_callback(LLRPReaderState.STATE_SENT_SET_CONFIG, self._prepare_rospec)
         client.add_state_callback(LLRPReaderState.STATE_INVENTORYING, self._inventory_started)
@@ -210,6 +217,10 @@ class LlrpDriver:
             table = frequency_table_from_capabilities(client.llrp.capabilities)
             if table:
                 self._frequencies_khz = table
+
+    def _hold_while_stopping(self, _client, _message):
+        with self._stop_lock:  # runs before sllurp's state machine sees the response (see shutdown())
+            pass
 
     def _prepare_rospec(self, client, _state):
         per_singulation_rospec(client.llrp)

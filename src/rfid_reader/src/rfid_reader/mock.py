@@ -193,7 +193,7 @@ class LlrpEmulator:
         self.connections = 0
         self.rospecs = []  # parse_rospec() of every ADD_ROSPEC received
         self.received_types = []  # message types received, in order, all connections
-        self.reads_sent = []  # dicts: epc, antenna, rssi_dbm, reader_time_us, channel_index, phase_units
+        self.reads_sent = []  # dicts: epc, antenna, rssi_dbm, reader_time_us, channel_index, phase_units, connection
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._drop = threading.Event()
@@ -297,7 +297,7 @@ class LlrpEmulator:
                 message, sent = self._report(antennas, cycle)
                 conn.sendall(message)
                 with self._lock:
-                    self.reads_sent.extend(sent)
+                    self.reads_sent.extend(dict(read, connection=self.connections) for read in sent)
                 cycle += 1
                 next_cycle = time.monotonic() + self.cycle_period_s
 

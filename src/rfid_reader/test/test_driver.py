@@ -1,0 +1,136 @@
+"""The driver on sllurp against the emulated LLRP reader: handshake, ROSpec, reads, reconnect, shutdown."""
+import math
+import socket
+import threading
+import time
+
+import pytest
+
+from rfid_reader.config import config_from_params
+from rfid_reader.driver import LlrpDriver
+from rfid_reader.mock import DELETE_ACCESSSPEC, DELETE_ROSPEC, ETSI_FREQUENCIES_KHZ, emulated_rssi_dbm
+from tests.harness.plugin import wait_for
+
+EPCS = ["3034F4A2C000000000000001", "3034F4A2C000000000000002", "E20000172211010218905A3B"]
+
+
+class Collector:
+    def __init__(self):
+        self.reads = []
+        self._lock = threading.Lock()
+
+    def __call__(self, reads):
+        with self._lock:
+            self.reads.extend(reads)
+
+    def snapshot(self):
+        with self._lock:
+            return list(self.reads)
+
+
+@pytest.fixture
+def run_driver(emulator):
+    drivers = []
+
+    def _run(**params):
+        collector = Collector()
+        full = {"host": "127.0.0.1", "port": emulator.port, "name": "reader_2", "reconnect_initial_s": 0.05,
+                "reconnect_max_s": 0.2, "connect_timeout_s": 2.0}
+        full.update(params)
+        driver = LlrpDriver(config_from_params(full), collector, now_s=time.time)
+        drivers.append(driver)
+        assert driver.setup(10.0), f"no inventory: {driver.stats()}"
+        return driver, collector
+
+    yield _run
+    for driver in drivers:
+        driver.shutdown()
+
+
+def test_rospec_configures_every_port_and_reports_every_singulation(emulator, run_driver):
+    run_driver(session=1, tx_power_dbm=20.0)
+    spec = emulator.rospecs[-1]
+    assert spec["aispec_antennas"] == [1, 2, 3, 4]
+    assert sorted(spec["antenna_configs"]) == [1, 2, 3, 4]
+    assert all(c["session"] == 1 for c in spec["antenna_configs"].values())
+    assert all(c["tx_power_index"] == 2 for c in spec["antenna_configs"].values())  # 20 dBm in the power table
+    assert spec["report_trigger"] == 1 and spec["report_n"] == 1  # Upon_N_Tags_Or_End_Of_AISpec, N = 1
+
+
+def test_reads_arrive_with_epc_antenna_rssi_frequency_and_frame(emulator, run_driver):
+    driver, collector = run_driver()
+    wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 48, 10.0, what="48 reads")
+    received, sent = collector.snapshot(), emulator.reads_snapshot()
+    for got, expected in zip(received[:48], sent[:48], strict=True):
+        assert got.epc == expected["epc"]
+        assert got.antenna == expected["antenna"]
+        assert got.rssi_dbm == expected["rssi_dbm"] == emulated_rssi_dbm(EPCS.index(got.epc), got.antenna)
+        assert got.frequency_khz == ETSI_FREQUENCIES_KHZ[expected["channel_index"] - 1]
+        assert got.antenna_frame == f"antenna_2_{got.antenna}"
+        assert got.reader == "reader_2" and got.seen_count == 1 and math.isnan(got.phase_rad)
+    assert {r.antenna for r in received} == {1, 2, 3, 4}
+    stats = driver.stats()
+    assert all(stats["reads_by_antenna"][port] > 0 for port in (1, 2, 3, 4))
+    assert stats["connected"] and stats["aggregated_reports"] == 0
+
+
+def test_reader_clock_is_turned_into_local_time(emulator, run_driver):
+    _, collector = run_driver()
+    wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 24, 10.0, what="24 reads")
+    for got, expected in zip(collector.snapshot()[:24], emulator.reads_snapshot()[:24], strict=True):
+        true_local_s = expected["reader_time_us"] * 1e-6 - emulator.reader_clock_offset_s
+        assert got.stamp_s == pytest.approx(true_local_s, abs=0.5)  # the reader runs 1000 s ahead
+        assert got.stamp_s <= time.time()
+
+
+def test_trusted_reader_clock_keeps_reader_stamps(emulator, run_driver):
+    _, collector = run_driver(trust_reader_clock=True)
+    wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 12, 10.0, what="12 reads")
+    for got, expected in zip(collector.snapshot()[:12], emulator.reads_snapshot()[:12], strict=True):
+        assert got.stamp_s == pytest.approx(expected["reader_time_us"] * 1e-6, abs=1e-6)
+
+
+def test_impinj_phase_and_centi_dbm(emulator, run_driver):
+    emulator.phase = True
+    _, collector = run_driver(impinj_phase=True)
+    wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 12, 10.0, what="12 reads")
+    for got, expected in zip(collector.snapshot()[:12], emulator.reads_snapshot()[:12], strict=True):
+        assert got.phase_rad == pytest.approx(2 * math.pi * expected["phase_units"] / 4096)
+        assert got.rssi_dbm == pytest.approx(expected["rssi_dbm"])
+
+
+def test_dropped_connection_reconnects_and_reads_resume(emulator, run_driver):
+    driver, collector = run_driver()
+    wait_for(lambda: len(collector.snapshot()) >= 12, 10.0, what="reads before the drop")
+    emulator.drop_connection()
+    wait_for(lambda: emulator.connections >= 2, 10.0, what="a second connection")
+    # final once the second connection exists; the driver cannot have received more than this from the first
+    sent_first = sum(1 for r in emulator.reads_snapshot() if r["connection"] == 1)
+    wait_for(lambda: len(collector.snapshot()) >= sent_first + 24, 10.0, what="reads after the reconnect")
+    after = collector.snapshot()[sent_first:]
+    assert {r.antenna for r in after} == {1, 2, 3, 4}
+    stats = driver.stats()
+    assert stats["connected"] and stats["sessions"] == 2 and "connection lost" in stats["last_error"]
+
+
+def test_shutdown_deletes_the_rospec(emulator, run_driver):
+    driver, collector = run_driver()
+    wait_for(lambda: collector.snapshot(), 10.0, what="reads")
+    before = len(emulator.received_types)
+    driver.shutdown()
+    after = emulator.received_types[before:]
+    assert DELETE_ACCESSSPEC in after and DELETE_ROSPEC in after
+
+
+def test_unreachable_reader_fails_setup_and_says_why():
+    with socket.socket() as probe:  # a port nobody listens on
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    driver = LlrpDriver(config_from_params({"host": "127.0.0.1", "port": port, "reconnect_initial_s": 0.05}),
+                        lambda reads: None, now_s=time.time)
+    try:
+        assert not driver.setup(0.5)
+        assert "cannot connect" in driver.stats()["last_error"]
+        assert driver.stats()["connection_attempts"] >= 2  # it keeps trying with backoff
+    finally:
+        driver.shutdown()
