@@ -6,7 +6,13 @@ catkin_python_setup()
 catkin_package()
 
 catkin_install_python(PROGRAMS
+  nodes/amcl
+  nodes/map_saver
+  nodes/map_server
+  nodes/move_base
   nodes/simulator
+  nodes/slam_gmapping
+  nodes/world_to_map
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY config launch maps sites worlds

@@ -13,14 +13,10 @@
   <arg name="robot" default="$(find advanrobot_sim)/config/robot.yaml" doc="robot description"/>
   <arg name="config" default="$(find advanrobot_sim)/config/sim.yaml" doc="simulator parameters file"/>
   <arg name="output" default="log" doc="screen or log"/>
-  <!-- catkin's devel wrappers start /usr/bin/python3, which does not see the workspace's .venv (numpy, OpenCV):
-       run the node with the python3 first on PATH instead (the .venv one under tools/run, the system one on a robot). -->
-  <arg name="python" default="python3" doc="interpreter that runs the node"/>
 
   <param name="/use_sim_time" value="true"/>
 
-  <node pkg="advanrobot_sim" type="simulator" name="simulator" output="$(arg output)" required="true"
-        launch-prefix="$(arg python)">
+  <node pkg="advanrobot_sim" type="simulator" name="simulator" output="$(arg output)" required="true">
     <rosparam command="load" file="$(arg config)"/>
     <param name="world" value="$(arg world)"/>
     <param name="rtf" value="$(arg rtf)" type="double"/>

@@ -3,11 +3,7 @@
   <arg name="sim" default="false"/>
   <arg name="db_path" default="$(env HOME)/.ros/advanrobot/tasks.sqlite"/>
   <arg name="bag_dir" default="$(env HOME)/.ros/advanrobot/bags"/>
-  <!-- catkin's devel relays start /usr/bin/python3, which does not see the workspace .venv (numpy, OpenCV):
-       run the node with the python3 first on PATH (the .venv one under tools/run, the system one on a robot). -->
-  <arg name="python" default="python3"/>
-  <node pkg="task_manager" type="task_manager" name="task_manager" output="screen" required="true"
-        launch-prefix="$(arg python)">
+  <node pkg="task_manager" type="task_manager" name="task_manager" output="screen" required="true">
     <rosparam command="load" file="$(find task_manager)/config/task_manager.yaml"/>
     <param name="sim" value="$(arg sim)"/>
     <param name="db_path" value="$(arg db_path)"/>

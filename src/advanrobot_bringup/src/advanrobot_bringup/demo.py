@@ -252,13 +252,14 @@ def inventory(rospy, stack, site, start_zone, zones, args):
     for service in ("/change_map", "/rfid_driven_nav/enable", "/rfid_driven_nav/reset"):
         rospy.wait_for_service(service, timeout=180)
     say(f"inventory of {', '.join(zones)} from {start_zone} (task INVENTORY, RFID-driven navigation C)")
-    last = {"text": ""}
+    last = {"stage": "", "at": 0.0}
 
     def on_feedback(fb):
-        text = f"  {fb.state}: {fb.message} - {fb.items} items ({100 * fb.progress:.0f} %)"
-        if text != last["text"]:
-            last["text"] = text
-            say(text)
+        # a line per stage change, and at most one every 5 s in between
+        now = time.monotonic()
+        if fb.message != last["stage"] or now - last["at"] > 5.0:
+            last.update(stage=fb.message, at=now)
+            say(f"  {fb.message}: {fb.items} items so far ({100 * fb.progress:.0f} % of the mission)")
 
     started = time.monotonic()
     client.send_goal(TaskGoal(type=INVENTORY, start_zone=start_zone, zones=list(zones), requested_by="demo"),
