@@ -42,3 +42,7 @@ clean: ## remove build products (build/, devel/, out/test-results); keeps .venv
 
 # Package-specific targets (benchmarks, experiments) live in mk/<package>.mk.
 -include mk/*.mk
+
+bench: $(STAMP) ## every benchmark (simulator, navigation control, QR, location, assessment), then docs/benchmarks.md
+	$(MAKE) bench-sim bench-nav bench-qr bench-location bench-assessment-quick
+	@$(RUN) python tools/benchmarks.py

@@ -463,6 +463,9 @@ def run(args):
                "location": {k: location.get(k) for k in ("tags", "error_mean", "error_map")},
                "wall_s": durations["total_wall_s"]}
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
+    bench = ROOT / "out" / "bench"
+    bench.mkdir(parents=True, exist_ok=True)
+    (bench / "demo.json").write_text(json.dumps(summary, indent=1, default=str))  # for docs/benchmarks.md
     print()
     print(f"== advanrobot demo on {world.name}: summary")
     print(f"{'zone':<12}{'items':>8}{'found':>8}{'accuracy':>10}")

@@ -1,0 +1,133 @@
+"""Write docs/benchmarks.md from the JSON results under out/bench/ (run by `make bench` after the benches).
+
+Each section names the command that made its numbers, when, and the machine's load then: the machines
+here are shared and noisy, so a number without its conditions means little.
+"""
+import json
+import os
+import platform
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+OUT = os.path.join(ROOT, "out", "bench")
+
+
+def _load(name):
+    path = os.path.join(OUT, name)
+    if not os.path.isfile(path):
+        return None, None
+    with open(path) as f:
+        return json.load(f), time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(os.path.getmtime(path)))
+
+
+def _table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def sim_section():
+    d, when = _load("sim.json")
+    if d is None:
+        return None
+    rows = [[r.get("world"), r.get("items"), r.get("rtf"), r.get("rtf_per_cpu"), r.get("reads_per_sim_s"),
+             r.get("cpu_share")] for r in d.get("core") or []]
+    ros = d.get("ros") or {}
+    text = [f"`make bench-sim` ({when}, load average {d.get('load_average', '?')})", ""]
+    if rows:
+        text.append(_table(["world", "items", "real-time factor (wall)", "per CPU second", "reads per sim second",
+                            "CPU share"], rows))
+    if ros:
+        text.append(f"\nROS run on {ros.get('world')}: target {ros.get('rtf_target')}x, reached "
+                    f"{ros.get('rtf_measured')}x at {ros.get('cpu_share')} of a core.")
+    return "Simulator", "\n".join(text)
+
+
+def nav_section():
+    d, when = _load("nav.json")
+    if d is None:
+        return None
+    core, ros, mem = d.get("core", {}), d.get("ros", {}), d.get("memory", {})
+    rows = [["core, in-process [reads/s]", f"{core.get('core_reads_per_s', 0):,.0f}", ">= 50,000"],
+            ["node through ROS [reads/s]", f"{ros.get('node_reads_per_s', 0):,.0f}", ">= 10,000"],
+            ["decision latency p50 [ms]", f"{ros.get('latency_p50_ms', 0):.2f}", ""],
+            ["decision latency p99 [ms]", f"{ros.get('latency_p99_ms', 0):.2f}", "< 5"],
+            ["memory, 100,000 EPCs [MB]", f"{mem.get('control_plus_epc_strings_mb', 0):.1f}", "< 100"]]
+    load = (d.get("machine") or {}).get("load_average_1_5_15min_at_start", "?")
+    return "RFID-driven navigation control", f"`make bench-nav` ({when}, load average {load})\n\n" + _table(
+        ["measure", "value", "aim"], rows)
+
+
+def location_section():
+    d, when = _load("location.json")
+    if d is None:
+        return None
+    rows = []
+    for r in d.get("results") or []:
+        if r.get("task") == "cluster":
+            sc = r["scores"]["3d"]
+            result = (f"{r['tags']} tags, {r['coefficient']}/{r['method']}/{r['bin_width_s']} s: relaxed-3D F1 "
+                      f"{sc['f1']:.3f}, purity {sc['purity']:.3f} (thesis 0.93, 0.95)")
+        else:
+            em = r.get("error_mean", {})
+            result = (f"{r.get('tags')} tags: mean error {em.get('mean_m', 0):.2f} m, p95 {em.get('p95_m', 0):.2f} m "
+                      "(thesis 0.68, 1.32)")
+        rows.append([r.get("task"), r.get("wall_s"), r.get("cpu_s"), r.get("peak_rss_mb"), result])
+    return "Item location (library_full)", f"`make bench-location` ({when})\n\n" + _table(
+        ["task", "wall [s]", "CPU [s]", "peak memory [MB]", "result"], rows)
+
+
+def qr_section():
+    d, when = _load("mission_manager_qr.json")
+    if d is None:
+        return None
+    return "QR zone detection", (f"`make bench-qr` ({when}): {len(d.get('rows', []))} image conditions, angles "
+                                 f"{d.get('angles_deg')}; details in out/bench/mission_manager_qr.json.")
+
+
+def assessment_section():
+    d, when = _load("assessment.json")
+    if d is None:
+        return None
+    rows = []
+    for zone, z in (d.get("zones") or {}).items():
+        for r in z.get("rounds", []):
+            acc = (r.get("accuracy") or {}).get("verified")
+            rows.append([zone, r.get("device"), r.get("size"), f"{100 * acc:.1f} %" if acc is not None else "",
+                         r.get("duration_s"), f"{r.get('effective_speed_m_s', 0):.3f}"])
+    return "Inventory assessment (store_zones)", (f"`make bench-assessment` ({when}, robot reads from the RFID model "
+                                                  f"'{d.get('model')}')\n\n" + _table(
+        ["zone", "device", "items", "verified accuracy", "duration [s]", "v_eff [m/s]"], rows))
+
+
+def demo_section():
+    d, when = _load("demo.json")
+    if d is None:
+        return None
+    rows = [[z, f"{100 * a:.2f} %"] for z, a in d.get("accuracy", {}).items()]
+    em = (d.get("location") or {}).get("error_mean") or {}
+    return "make demo", (f"`make demo` on {d.get('world')} ({when}): {d.get('items')} items in "
+                         f"{d.get('duration_sim_s', 0):.0f} s of simulated time, {d.get('distance_m', 0):.1f} m, "
+                         f"effective speed {d.get('effective_speed_mps', 0):.3f} m/s, whole demo "
+                         f"{d.get('wall_s', 0):.0f} s of wall time; location of {d.get('location', {}).get('tags')} "
+                         f"items: mean error {em.get('mean_m', 0):.2f} m, p95 {em.get('p95_m', 0):.2f} m.\n\n"
+                         + _table(["zone", "accuracy vs ground truth"], rows))
+
+
+def main():
+    makers = (demo_section, sim_section, nav_section, location_section, qr_section, assessment_section)
+    sections = [s for s in (make() for make in makers) if s]
+    head = [f"# Benchmarks\n\nWritten by `make bench` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}) from "
+            f"out/bench/*.json on {platform.node()} ({os.cpu_count()} cores, {platform.platform()}). Each section "
+            "names the command that made its numbers and when. Timings are never asserted in tests.\n"]
+    body = [f"## {title}\n\n{text}\n" for title, text in sections]
+    path = os.path.join(ROOT, "docs", "benchmarks.md")
+    with open(path, "w") as f:
+        f.write("\n".join(head + body))
+    print(f"wrote {path} ({len(sections)} sections)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
