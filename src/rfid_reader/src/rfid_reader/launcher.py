@@ -58,9 +58,9 @@ def launch_xml(readers_doc, namespace="rfid", respawn_delay_s=10.0):
 def main(argv=None):
     """Usage: readers_launcher READERS_YAML [NAMESPACE]; returns the exit code."""
     import roslaunch  # the ROS-only part stays here
-    import rospy.myargv
+    import rospy
 
-    args = rospy.myargv.myargv(argv if argv is not None else sys.argv)[1:]
+    args = rospy.myargv(argv if argv is not None else sys.argv)[1:]
     if not args:
         print("usage: readers_launcher READERS_YAML [NAMESPACE]", file=sys.stderr)
         return 2
