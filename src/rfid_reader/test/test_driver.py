@@ -74,6 +74,13 @@ def test_reads_arrive_with_epc_antenna_rssi_frequency_and_frame(emulator, run_dr
     assert stats["connected"] and stats["aggregated_reports"] == 0
 
 
+def test_antenna_frames_from_the_parameter_map(emulator, run_driver):
+    _, collector = run_driver(antenna_frames={"1": "left_top", "3": "right_top"})
+    wait_for(lambda: {r.antenna for r in collector.snapshot()} == {1, 2, 3, 4}, 10.0, what="reads on all ports")
+    frames = {r.antenna: r.antenna_frame for r in collector.snapshot()}
+    assert frames == {1: "left_top", 2: "antenna_2_2", 3: "right_top", 4: "antenna_2_4"}
+
+
 def test_reader_clock_is_turned_into_local_time(emulator, run_driver):
     _, collector = run_driver()
     wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 24, 10.0, what="24 reads")

@@ -104,6 +104,7 @@ class LlrpDriver:
         self._client = None
         self._connected = False
         self._sessions = 0
+        self._session_inventoried = False  # whether the current connection reached inventory (resets backoff)
         self._attempts = 0
         self._reads_total = 0
         self._reads_by_antenna = collections.Counter()
@@ -173,6 +174,7 @@ class LlrpDriver:
         delay_s = self.config.reconnect_initial_s
         while not self._stop.is_set():
             client = self._new_client()
+            self._session_inventoried = False
             with self._lock:
                 self._attempts += 1
             try:
@@ -192,7 +194,7 @@ class LlrpDriver:
                     return
                 self._inventorying.clear()
                 self._clock.reset()  # the reader may have rebooted: re-estimate its clock
-                if client_reached_inventory(client):
+                if self._session_inventoried:
                     delay_s = self.config.reconnect_initial_s
                 self._error(f"connection lost; reconnecting in {delay_s:.1f} s")
             if self._stop.wait(delay_s):
@@ -208,7 +210,6 @@ class LlrpDriver:
         client.add_state_callback(LLRPReaderState.STATE_CONNECTED, self._capabilities_known)
         client.add_state_callback(LLRPReaderState.STATE_SENT_SET_CONFIG, self._prepare_rospec)
         client.add_state_callback(LLRPReaderState.STATE_INVENTORYING, self._inventory_started)
-        client.reached_inventory = False
         return client
 
     # -- sllurp callbacks (socket thread) ----------------------------------------------------------------
@@ -225,8 +226,8 @@ class LlrpDriver:
     def _prepare_rospec(self, client, _state):
         per_singulation_rospec(client.llrp)
 
-    def _inventory_started(self, client, _state):
-        client.reached_inventory = True
+    def _inventory_started(self, _client, _state):
+        self._session_inventoried = True
         with self._lock:
             self._sessions += 1
         self._inventorying.set()
@@ -259,6 +260,3 @@ class LlrpDriver:
         if reads:
             self._on_reads(reads)
 
-
-def client_reached_inventory(client):
-    return bool(getattr(client, "reached_inventory", False))
