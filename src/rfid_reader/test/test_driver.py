@@ -8,7 +8,13 @@ import pytest
 
 from rfid_reader.config import config_from_params
 from rfid_reader.driver import LlrpDriver
-from rfid_reader.mock import DELETE_ACCESSSPEC, DELETE_ROSPEC, ETSI_FREQUENCIES_KHZ, emulated_rssi_dbm
+from rfid_reader.mock import (
+    DELETE_ACCESSSPEC,
+    DELETE_ROSPEC,
+    ETSI_FREQUENCIES_KHZ,
+    KEEPALIVE_ACK,
+    emulated_rssi_dbm,
+)
 from tests.harness.plugin import wait_for
 
 EPCS = ["3034F4A2C000000000000001", "3034F4A2C000000000000002", "E20000172211010218905A3B"]
@@ -118,6 +124,13 @@ def test_dropped_connection_reconnects_and_reads_resume(emulator, run_driver):
     assert {r.antenna for r in after} == {1, 2, 3, 4}
     stats = driver.stats()
     assert stats["connected"] and stats["sessions"] == 2 and "connection lost" in stats["last_error"]
+
+
+def test_keepalives_are_acknowledged_while_inventorying(emulator, run_driver):
+    emulator.keepalive_period_s = 0.05
+    _, collector = run_driver()
+    wait_for(lambda: emulator.received_types.count(KEEPALIVE_ACK) >= 3, 10.0, what="3 KEEPALIVE_ACKs")
+    wait_for(lambda: collector.snapshot(), 10.0, what="reads alongside keepalives")
 
 
 def test_shutdown_deletes_the_rospec(emulator, run_driver):

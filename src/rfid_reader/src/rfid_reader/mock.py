@@ -181,7 +181,8 @@ class LlrpEmulator:
     """
 
     def __init__(self, epcs, antenna_count=4, reader_clock_offset_s=0.0, cycle_period_s=0.02,
-                 phase=False, power_table_centi_dbm=(1000, 2000, 3000), modes=(0, 1, 2, 1000, 1002)):
+                 phase=False, power_table_centi_dbm=(1000, 2000, 3000), modes=(0, 1, 2, 1000, 1002),
+                 keepalive_period_s=None):
         self.epcs = list(epcs)
         self.antenna_count = antenna_count
         self.reader_clock_offset_s = reader_clock_offset_s
@@ -189,6 +190,7 @@ class LlrpEmulator:
         self.phase = phase
         self.power_table_centi_dbm = tuple(power_table_centi_dbm)
         self.modes = tuple(modes)
+        self.keepalive_period_s = keepalive_period_s  # None: no KEEPALIVE messages
         self.port = None
         self.connections = 0
         self.rospecs = []  # parse_rospec() of every ADD_ROSPEC received
@@ -259,7 +261,7 @@ class LlrpEmulator:
         buffer = b""
         inventorying = False
         antennas = []
-        next_cycle = time.monotonic()
+        next_cycle = next_keepalive = time.monotonic()
         cycle = 0
         while not self._stop.is_set() and not self._drop.is_set():
             try:
@@ -293,6 +295,9 @@ class LlrpEmulator:
                     conn.sendall(reply)
                 if msg_type == CLOSE_CONNECTION:
                     return
+            if self.keepalive_period_s and time.monotonic() >= next_keepalive:
+                conn.sendall(encode_message(KEEPALIVE, self._next_id()))
+                next_keepalive = time.monotonic() + self.keepalive_period_s
             if inventorying and time.monotonic() >= next_cycle:
                 message, sent = self._report(antennas, cycle)
                 conn.sendall(message)
