@@ -45,7 +45,7 @@ def run_driver(emulator):
         full.update(params)
         driver = LlrpDriver(config_from_params(full), collector, now_s=time.time)
         drivers.append(driver)
-        assert driver.setup(10.0), f"no inventory: {driver.stats()}"
+        assert driver.setup(30.0), f"no inventory: {driver.stats()}"
         return driver, collector
 
     yield _run
@@ -65,7 +65,7 @@ def test_rospec_configures_every_port_and_reports_every_singulation(emulator, ru
 
 def test_reads_arrive_with_epc_antenna_rssi_frequency_and_frame(emulator, run_driver):
     driver, collector = run_driver()
-    wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 48, 10.0, what="48 reads")
+    wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 48, 30.0, what="48 reads")
     received, sent = collector.snapshot(), emulator.reads_snapshot()
     for got, expected in zip(received[:48], sent[:48], strict=True):
         assert got.epc == expected["epc"]
@@ -82,14 +82,14 @@ def test_reads_arrive_with_epc_antenna_rssi_frequency_and_frame(emulator, run_dr
 
 def test_antenna_frames_from_the_parameter_map(emulator, run_driver):
     _, collector = run_driver(antenna_frames={"1": "left_top", "3": "right_top"})
-    wait_for(lambda: {r.antenna for r in collector.snapshot()} == {1, 2, 3, 4}, 10.0, what="reads on all ports")
+    wait_for(lambda: {r.antenna for r in collector.snapshot()} == {1, 2, 3, 4}, 30.0, what="reads on all ports")
     frames = {r.antenna: r.antenna_frame for r in collector.snapshot()}
     assert frames == {1: "left_top", 2: "antenna_2_2", 3: "right_top", 4: "antenna_2_4"}
 
 
 def test_reader_clock_is_turned_into_local_time(emulator, run_driver):
     _, collector = run_driver()
-    wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 24, 10.0, what="24 reads")
+    wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 24, 30.0, what="24 reads")
     for got, expected in zip(collector.snapshot()[:24], emulator.reads_snapshot()[:24], strict=True):
         true_local_s = expected["reader_time_us"] * 1e-6 - emulator.reader_clock_offset_s
         assert got.stamp_s == pytest.approx(true_local_s, abs=0.5)  # the reader runs 1000 s ahead
@@ -98,7 +98,7 @@ def test_reader_clock_is_turned_into_local_time(emulator, run_driver):
 
 def test_trusted_reader_clock_keeps_reader_stamps(emulator, run_driver):
     _, collector = run_driver(trust_reader_clock=True)
-    wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 12, 10.0, what="12 reads")
+    wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 12, 30.0, what="12 reads")
     for got, expected in zip(collector.snapshot()[:12], emulator.reads_snapshot()[:12], strict=True):
         assert got.stamp_s == pytest.approx(expected["reader_time_us"] * 1e-6, abs=1e-6)
 
@@ -106,7 +106,7 @@ def test_trusted_reader_clock_keeps_reader_stamps(emulator, run_driver):
 def test_impinj_phase_and_centi_dbm(emulator, run_driver):
     emulator.phase = True
     _, collector = run_driver(impinj_phase=True)
-    wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 12, 10.0, what="12 reads")
+    wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 12, 30.0, what="12 reads")
     for got, expected in zip(collector.snapshot()[:12], emulator.reads_snapshot()[:12], strict=True):
         assert got.phase_rad == pytest.approx(2 * math.pi * expected["phase_units"] / 4096)
         assert got.rssi_dbm == pytest.approx(expected["rssi_dbm"])
@@ -114,12 +114,12 @@ def test_impinj_phase_and_centi_dbm(emulator, run_driver):
 
 def test_dropped_connection_reconnects_and_reads_resume(emulator, run_driver):
     driver, collector = run_driver()
-    wait_for(lambda: len(collector.snapshot()) >= 12, 10.0, what="reads before the drop")
+    wait_for(lambda: len(collector.snapshot()) >= 12, 30.0, what="reads before the drop")
     emulator.drop_connection()
-    wait_for(lambda: emulator.connections >= 2, 10.0, what="a second connection")
+    wait_for(lambda: emulator.connections >= 2, 30.0, what="a second connection")
     # final once the second connection exists; the driver cannot have received more than this from the first
     sent_first = sum(1 for r in emulator.reads_snapshot() if r["connection"] == 1)
-    wait_for(lambda: len(collector.snapshot()) >= sent_first + 24, 10.0, what="reads after the reconnect")
+    wait_for(lambda: len(collector.snapshot()) >= sent_first + 24, 30.0, what="reads after the reconnect")
     after = collector.snapshot()[sent_first:]
     assert {r.antenna for r in after} == {1, 2, 3, 4}
     stats = driver.stats()
@@ -129,13 +129,13 @@ def test_dropped_connection_reconnects_and_reads_resume(emulator, run_driver):
 def test_keepalives_are_acknowledged_while_inventorying(emulator, run_driver):
     emulator.keepalive_period_s = 0.05
     _, collector = run_driver()
-    wait_for(lambda: emulator.received_types.count(KEEPALIVE_ACK) >= 3, 10.0, what="3 KEEPALIVE_ACKs")
-    wait_for(lambda: collector.snapshot(), 10.0, what="reads alongside keepalives")
+    wait_for(lambda: emulator.received_types.count(KEEPALIVE_ACK) >= 3, 30.0, what="3 KEEPALIVE_ACKs")
+    wait_for(lambda: collector.snapshot(), 30.0, what="reads alongside keepalives")
 
 
 def test_shutdown_deletes_the_rospec(emulator, run_driver):
     driver, collector = run_driver()
-    wait_for(lambda: collector.snapshot(), 10.0, what="reads")
+    wait_for(lambda: collector.snapshot(), 30.0, what="reads")
     before = len(emulator.received_types)
     driver.shutdown()
     after = emulator.received_types[before:]

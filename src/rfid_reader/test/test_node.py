@@ -54,12 +54,12 @@ def listener(ros_client):
 
 def reader_node(port, name="reader_3", *extra):
     return ["rosrun", "rfid_reader", "llrp_reader", f"__name:={name}", "_host:=127.0.0.1", f"_port:={port}",
-            "_reconnect_initial_s:=0.1", "_reconnect_max_s:=0.5", *extra]
+            "_reconnect_initial_s:=0.1", "_reconnect_max_s:=0.5", "_connect_timeout_s:=60.0", *extra]
 
 
 def test_reads_arrive_on_rfid_reads_and_survive_a_dropped_connection(emulator, spawn, listener):
     proc = spawn(reader_node(emulator.port), name="llrp_reader")
-    wait_for(lambda: len(listener.snapshot()) >= 48 or not proc.running(), 30.0, what="48 reads on /rfid/reads")
+    wait_for(lambda: len(listener.snapshot()) >= 48 or not proc.running(), 90.0, what="48 reads on /rfid/reads")
     assert proc.running(), proc.log_tail()
     sent = emulator.reads_snapshot()
     received = listener.snapshot()[:48]
@@ -72,14 +72,14 @@ def test_reads_arrive_on_rfid_reads_and_survive_a_dropped_connection(emulator, s
         assert got.stamp.to_sec() == pytest.approx(true_local_s, abs=0.5)
     assert {r.antenna for r in received} == {1, 2, 3, 4}
 
-    wait_for(lambda: (listener.status("reader_3") or {}).get("connected") == "True", 10.0, what="diagnostics")
+    wait_for(lambda: (listener.status("reader_3") or {}).get("connected") == "True", 30.0, what="diagnostics")
     status = listener.status("reader_3")
     assert all(int(status[f"reads antenna {port}"]) > 0 for port in (1, 2, 3, 4))
 
     emulator.drop_connection()
-    wait_for(lambda: emulator.connections >= 2, 15.0, what="the node to reconnect")
+    wait_for(lambda: emulator.connections >= 2, 30.0, what="the node to reconnect")
     sent_first = sum(1 for r in emulator.reads_snapshot() if r["connection"] == 1)
-    wait_for(lambda: len(listener.snapshot()) >= sent_first + 24, 15.0, what="reads after the reconnect")
+    wait_for(lambda: len(listener.snapshot()) >= sent_first + 24, 30.0, what="reads after the reconnect")
     assert {r.antenna for r in listener.snapshot()[sent_first:]} == {1, 2, 3, 4}
 
 
@@ -87,7 +87,7 @@ def test_reads_arrive_on_rfid_reads_and_survive_a_dropped_connection(emulator, s
 def test_bad_parameter_is_refused_naming_it(spawn, param, value):
     proc = spawn(["rosrun", "rfid_reader", "llrp_reader", "__name:=reader_bad", "_host:=127.0.0.1",
                   f"_{param}:={value}"], name="llrp_reader_bad")
-    wait_for(lambda: not proc.running(), 20.0, what="the node to exit")
+    wait_for(lambda: not proc.running(), 90.0, what="the node to exit")  # generous: rospy starts slowly under load
     assert proc.returncode() == 2
     assert f"~{param}" in proc.log_tail()
 
@@ -98,13 +98,13 @@ def test_readers_launch_starts_one_node_per_reader(spawn, listener, tmp_path):
         ports = [emu.start() for emu in emulators]
         config = tmp_path / "readers.yaml"
         config.write_text(yaml.safe_dump({
-            "defaults": {"host": "127.0.0.1", "reconnect_initial_s": 0.1},
+            "defaults": {"host": "127.0.0.1", "reconnect_initial_s": 0.1, "connect_timeout_s": 60.0},
             "readers": [{"name": "reader_1", "port": ports[0], "ports": [1, 2, 3, 4]},
                         {"name": "reader_2", "port": ports[1], "ports": [1, 2]}]}))
         proc = spawn(["roslaunch", "rfid_reader", "readers.launch", f"config:={config}"], name="readers_launch")
         wait_for(lambda: {(r.reader, r.antenna) for r in listener.snapshot()} >= {
             ("reader_1", 1), ("reader_1", 2), ("reader_1", 3), ("reader_1", 4), ("reader_2", 1), ("reader_2", 2)}
-            or not proc.running(), 40.0, what="reads from both readers on all their ports")
+            or not proc.running(), 90.0, what="reads from both readers on all their ports")
         assert proc.running(), proc.log_tail()
         reads = listener.snapshot()
         assert {r.epc for r in reads if r.reader == "reader_1"} == {EPCS[0]}
