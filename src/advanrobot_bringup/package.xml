@@ -11,6 +11,7 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>advanrobot_msgs</exec_depend>
   <exec_depend>advanrobot_sim</exec_depend>
+  <exec_depend>rfid_reader</exec_depend>
   <exec_depend>rfid_driven_nav</exec_depend>
   <exec_depend>goal_dispatcher</exec_depend>
   <exec_depend>goal_profiler</exec_depend>
