@@ -19,6 +19,7 @@ import json
 import math
 import os
 import shutil
+import signal
 import sqlite3
 import subprocess
 import sys
@@ -484,6 +485,8 @@ def run(args):
 def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     args.out_dir = Path(args.out).resolve()
+    # a SIGTERM (timeout, CI, kill) unwinds through the finally blocks, so the stack is always torn down
+    signal.signal(signal.SIGTERM, lambda _sig, _frame: sys.exit(143))
     try:
         run(args)
         return 0
