@@ -1,5 +1,6 @@
 """The simulator node through sim.launch: clock, sensors, tf, driving, camera QR, faults, bad input."""
 import math
+import pathlib
 import subprocess
 import time
 
@@ -7,6 +8,8 @@ import pytest
 
 from tests.harness.plugin import wait_for
 from tests.integration.sim.conftest import Topic, yaw_of
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
 
 
 def test_simulator_comes_up_with_clock_sensors_and_tf(ros_client, sim_launch):
@@ -113,12 +116,20 @@ def test_camera_at_the_zone_start_decodes_to_the_zone_payload(ros_client, sim_la
     info.close()
 
 
-def test_reader_disconnect_stops_its_reads_and_they_come_back(ros_client, sim_launch):
+def test_reader_disconnect_stops_its_reads_and_they_come_back(ros_client, sim_launch, tmp_path):
+    import yaml
+
     from advanrobot_msgs.msg import TagReadArray
     from advanrobot_msgs.srv import InjectFault
 
+    # Session S1: a standing robot keeps reading the same tags (their flags reset after ~2 s). Under the
+    # default S2 the tags in reach fall silent once read, and a subscriber that connects after that first
+    # burst would see some readers read nothing at all.
+    config = yaml.safe_load((ROOT / "src/advanrobot_sim/config/sim.yaml").read_text())
+    config["rfid"] = dict(config.get("rfid") or {}, session="S1")
+    (tmp_path / "sim_s1.yaml").write_text(yaml.safe_dump(config))
     # In the first aisle, between the racks S01 and S02: every reader's antennas face shelved items.
-    sim_launch(world="demo_store", start_pose="[2.5, 1.1, 0.0]", laser_rate=10)
+    sim_launch(world="demo_store", start_pose="[2.5, 1.1, 0.0]", laser_rate=10, config=tmp_path / "sim_s1.yaml")
     reads = Topic(ros_client, "/rfid/reads", TagReadArray, keep=300)
     ros_client.wait_for_service("sim/inject_fault", 20)
     inject = ros_client.ServiceProxy("sim/inject_fault", InjectFault)
