@@ -90,13 +90,18 @@ def test_recognition_then_dispatch_with_blocked_waypoint_pass_and_twist(ros_clie
     inject = ros_client.ServiceProxy("/sim/inject_fault", InjectFault)
 
     # --- recognition of zone_1: along aisle 1, a stop half way, up to the zone end, facing zone_2 ---
+    from nav_msgs.msg import Path
+
+    first_paths = []
+    first_sub = ros_client.Subscriber("/goal_profiler/waypoints", Path, first_paths.append, queue_size=5)
     started = recording(start=True, zone="zone_1")
     assert started.success, started.message
+    # the operator sets off only once the profiler holds the start pose (at 10x a late first sample is metres away)
+    wait_for(lambda: any(len(m.poses) >= 1 for m in first_paths), 30, what="the profiler's first waypoint")
+    first_sub.unregister()
     route = [[4.35, 1.1], ["dwell", 4.0], [8.1, 1.1], [8.1, 2.7, math.pi]]
     _wait_done(_operator(spawn, route, "operator_recognition"), 150, "the recognition drive")
     path_msgs = []
-    from nav_msgs.msg import Path
-
     sub = ros_client.Subscriber("/goal_profiler/waypoints", Path, path_msgs.append, queue_size=5)
     wait_for(lambda: path_msgs, 20, what="the recorded path")
     sub.unregister()
