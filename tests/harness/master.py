@@ -13,6 +13,8 @@ import time
 import uuid
 import xmlrpc.client
 
+import psutil
+
 
 def free_port():
     """A TCP port on 127.0.0.1 that is free at the time of the call."""
@@ -59,10 +61,22 @@ class ManagedProcess:
         except OSError:
             return ""
 
-    def stop(self, grace_s=5.0):
-        """Stop the whole process group; returns the exit code."""
+    def _descendants(self):
+        try:
+            return psutil.Process(self._proc.pid).children(recursive=True)
+        except psutil.NoSuchProcess:
+            return []
+
+    def stop(self, grace_s=10.0):
+        """Stop the whole process tree; returns the exit code.
+
+        roslaunch puts each node in a process group of its own and, on SIGINT, waits for its nodes to
+        exit: killing roslaunch early would orphan them. So the tree is noted first and anything of it
+        still alive after the leader is gone is killed.
+        """
         if self._proc is None:
             return None
+        tree = self._descendants()
         for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):
             if self._proc.poll() is not None:
                 break
@@ -75,6 +89,10 @@ class ManagedProcess:
         # Children that outlived the leader (same group) get killed too.
         with contextlib.suppress(ProcessLookupError, PermissionError):
             os.killpg(self._proc.pid, signal.SIGKILL)
+        for child in tree:
+            with contextlib.suppress(psutil.NoSuchProcess):
+                child.kill()
+        psutil.wait_procs(tree, timeout=3.0)
         if self._log:
             self._log.close()
             self._log = None
