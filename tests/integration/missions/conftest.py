@@ -39,6 +39,7 @@ class Stack:
         self.procs["mission_manager"] = self.spawn([*MISSION_MANAGER, f"_site_dir:={self.site_dir}", "_settle_s:=0.1",
                                                     *extra], name="mission_manager")
         self.rospy.wait_for_service("detect_zone", timeout=30)
+        wait_for(lambda: _subscribes("/mission_manager", "/odom"), 30, what="mission_manager subscribed to /odom")
 
     def task_manager(self, name="task_manager", *extra, wait=True):
         proc = self.spawn([*TASK_MANAGER, f"_db_path:={self.db_path}", f"_bag_dir:={self.bag_dir}", "_sim:=true",
@@ -57,6 +58,14 @@ class Stack:
         with sqlite3.connect(self.db_path) as db:
             db.row_factory = sqlite3.Row
             return [dict(r) for r in db.execute(sql, args)]
+
+
+def _subscribes(node, topic):
+    """True once the master lists `node` among the subscribers of `topic` (its odometer counts from then)."""
+    import rosgraph
+
+    _pubs, subs, _srvs = rosgraph.Master("/harness").getSystemState()
+    return any(t == topic and node in nodes for t, nodes in subs)
 
 
 def tmp_path_site(tmp):
