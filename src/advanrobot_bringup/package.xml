@@ -18,6 +18,8 @@
   <exec_depend>mission_manager</exec_depend>
   <exec_depend>task_manager</exec_depend>
   <exec_depend>roslaunch</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>xacro</exec_depend>
   <exec_depend>gmapping</exec_depend>
   <exec_depend>amcl</exec_depend>
   <exec_depend>map_server</exec_depend>
@@ -26,4 +28,5 @@
   <exec_depend>dwa_local_planner</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>tf2_msgs</test_depend>
 </package>

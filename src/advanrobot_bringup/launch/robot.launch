@@ -16,6 +16,12 @@
   <arg name="laser_driver" default="$(find advanrobot_bringup)/launch/field/laser.launch" doc="field: launch file of the laser driver"/>
   <arg name="camera_driver" default="$(find advanrobot_bringup)/launch/field/cameras.launch" doc="field: launch file of the cameras"/>
   <arg name="readers_config" default="$(find advanrobot_bringup)/config/field/readers.yaml" doc="field: RFID readers"/>
+  <!-- robot model -->
+  <arg name="xacro" default="xacro" doc="xacro executable (PyPI xacro 1.13.3 on PATH; on Noetic also 'rosrun xacro xacro')"/>
+  <arg name="model" default="$(find advanrobot_bringup)/urdf/advanrobot.urdf.xacro" doc="robot description (xacro)"/>
+
+  <!-- The whole robot model, for rviz's RobotModel and anyone who needs the geometry (both modes). -->
+  <param name="robot_description" command="$(arg xacro) $(arg model)"/>
 
   <group if="$(arg sim)">
     <include file="$(find advanrobot_sim)/launch/sim.launch">
@@ -28,8 +34,17 @@
       <arg name="camera_rate" value="$(arg camera_rate)"/>
       <arg name="readers" value="$(arg readers)"/>
     </include>
+    <!-- The simulator publishes the frames of its config/robot.yaml on /tf_static itself; publishing them again
+         here would give every frame two publishers. robot_state_publisher adds only what the simulator lacks
+         (the second camera), from a description that holds just base_link and those links. -->
+    <group ns="second_camera">
+      <param name="robot_description" command="$(arg xacro) $(arg model) second_camera_only:=true"/>
+      <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+    </group>
   </group>
   <group unless="$(arg sim)">
+    <!-- every frame of the robot on /tf_static (all joints are fixed: no /joint_states needed) -->
+    <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
     <include file="$(arg base_driver)"/>
     <include file="$(arg laser_driver)"/>
     <include file="$(arg camera_driver)"/>

@@ -63,3 +63,29 @@ def test_robot_launch_sim_starts_the_simulator_and_field_starts_no_fake():
     assert ("advanrobot_sim", "simulator", "simulator") in sim_nodes
     field_nodes = _nodes(_load("robot.launch", sim="false"))
     assert not any(pkg == "advanrobot_sim" for pkg, _, _ in field_nodes)
+
+
+def _params(config):
+    return {p.key: p.value for p in config.params.values()}
+
+
+def test_robot_launch_field_publishes_the_whole_model_with_robot_state_publisher():
+    config = _load("robot.launch", sim="false")
+    assert ("robot_state_publisher", "robot_state_publisher", "robot_state_publisher") in _nodes(config)
+    rsp = next(n for n in config.nodes if n.type == "robot_state_publisher")
+    assert rsp.namespace == "/", "field: the one robot_state_publisher reads /robot_description"
+    description = _params(config)["/robot_description"]
+    for frame in ("base_footprint", "base_link", "laser_link", "camera_link", "antenna_1_1", "antenna_3_4"):
+        assert f'<link name="{frame}"' in description, frame
+
+
+def test_robot_launch_sim_publishes_only_the_frames_the_simulator_lacks():
+    config = _load("robot.launch", sim="true", world="demo_store")
+    params = _params(config)
+    assert '<link name="antenna_1_1"' in params["/robot_description"], "rviz's RobotModel needs the whole model"
+    rsps = [n for n in config.nodes if n.type == "robot_state_publisher"]
+    assert [n.namespace for n in rsps] == ["/second_camera/"], "sim: no second publisher of robot.yaml's frames"
+    partial = params["/second_camera/robot_description"]
+    assert '<link name="camera_2_link"' in partial
+    for frame in ("base_footprint", "laser_link", "camera_link", "antenna_1_1"):
+        assert f'<link name="{frame}"' not in partial, f"{frame} is published by the simulator already"
