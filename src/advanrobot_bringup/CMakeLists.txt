@@ -5,4 +5,4 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
 
-install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -20,6 +20,7 @@
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>xacro</exec_depend>
+  <exec_depend>rviz</exec_depend>
   <exec_depend>gmapping</exec_depend>
   <exec_depend>amcl</exec_depend>
   <exec_depend>map_server</exec_depend>

@@ -89,3 +89,10 @@ def test_robot_launch_sim_publishes_only_the_frames_the_simulator_lacks():
     assert '<link name="camera_2_link"' in partial
     for frame in ("base_footprint", "laser_link", "camera_link", "antenna_1_1"):
         assert f'<link name="{frame}"' not in partial, f"{frame} is published by the simulator already"
+
+
+def test_view_launch_opens_rviz_with_the_package_config():
+    config = _load("view.launch")
+    rviz = next(n for n in config.nodes if n.package == "rviz")
+    assert rviz.args.startswith("-d ") and rviz.args.endswith("/rviz/advanrobot.rviz")
+    assert os.path.isfile(rviz.args[3:])
