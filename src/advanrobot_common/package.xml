@@ -1,0 +1,12 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>advanrobot_common</name>
+  <version>0.1.0</version>
+  <description>Small rospy-free helpers shared by the advanrobot packages: planar geometry (yaw and quaternions, planar poses of transforms) and the odometer of the distance travelled.</description>
+  <maintainer email="dev@advanrobot.invalid">advanrobot developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <buildtool_depend>python3-setuptools</buildtool_depend>
+  <test_depend>python3-pytest</test_depend>
+</package>

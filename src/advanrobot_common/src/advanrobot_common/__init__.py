@@ -1,0 +1,1 @@
+"""Rospy-free helpers shared by the advanrobot packages (see the package README)."""
