@@ -1,0 +1,70 @@
+// Tasks of the task manager (advanrobot_msgs/TaskAction on `task_manager`), the one entry point for user tasks.
+// The tracker lives as long as the page, so a task's progress survives moving between views and reconnections.
+
+export const TaskType = {RECOGNITION: 0, INVENTORY: 1, MANUAL_INVENTORY: 2, TELEOP: 3, HALT: 4, REBOOT: 5, DIAGNOSE: 6};
+export const TaskTypeName = Object.fromEntries(Object.entries(TaskType).map(([k, v]) => [v, k]));
+export const GOAL_STATUS = ['PENDING', 'ACTIVE', 'PREEMPTED', 'SUCCEEDED', 'ABORTED', 'REJECTED', 'PREEMPTING',
+  'RECALLING', 'RECALLED', 'LOST'];
+
+export class TaskTracker extends EventTarget {
+  /** client: a RosLink action client on `task_manager`; cancelAll(): cancels any goal of the task manager. */
+  constructor(client, cancelAll) {
+    super();
+    this.client = client;
+    this.cancelAll = cancelAll;
+    this.current = null;   // {type, start_zone, zones, goal, status, feedback, result, curve, t0, startedAt}
+  }
+
+  _emit() { this.dispatchEvent(new CustomEvent('update', {detail: this.current})); }
+
+  /** Send a goal; throws (with a message for the user) when not connected or a task of ours still runs. */
+  start(type, {start_zone = '', zones = []} = {}, requestedBy = '') {
+    if (this.current && !this.current.result) {
+      throw new Error(`a ${TaskTypeName[this.current.type]} task is still running; finish or cancel it first`);
+    }
+    const run = {type, start_zone, zones: [...zones], goal: null, status: 'PENDING', statusText: '', feedback: null,
+      result: null, resultStatus: '', curve: [], t0: null, startedAt: Date.now(), mission: null};
+    run.goal = this.client.sendGoal({type, start_zone, zones: [...zones], requested_by: requestedBy}, {
+      feedback: (fb) => { run.feedback = fb; this._emit(); },
+      status: (s) => { run.status = GOAL_STATUS[s.status] || String(s.status); run.statusText = s.text || ''; this._emit(); },
+      result: (result, status) => {
+        run.result = result;
+        run.resultStatus = status ? GOAL_STATUS[status.status] : '';
+        this._emit();
+      },
+    });
+    this.current = run;
+    this._emit();
+    return run;
+  }
+
+  get running() { return Boolean(this.current && !this.current.result); }
+
+  cancel() {
+    if (this.current && !this.current.result) this.current.goal.cancel();
+    else this.cancelAll();
+  }
+
+  /** A /task_manager/summary update: the items-over-time curve (stamp in the task manager's clock). */
+  onSummary(summary) {
+    const run = this.current;
+    if (!run || run.result || !summary || !summary.task || summary.task.state === 'IDLE') return;
+    if (run.t0 === null) run.t0 = summary.stamp;
+    const t = summary.stamp - run.t0;
+    const last = run.curve[run.curve.length - 1];
+    if (!last || last[1] !== summary.task.items || t - last[0] > 5) run.curve.push([t, summary.task.items]);
+    this._emit();
+  }
+
+  /** A mission_manager `mission` feedback (current zone block of the inventory progress). */
+  onMissionFeedback(fb) {
+    if (!this.current || this.current.result) return;
+    this.current.mission = fb;
+    this._emit();
+  }
+
+  /** Forget a finished task (the view goes back to its first step). */
+  clear() {
+    if (this.current && this.current.result) { this.current = null; this._emit(); }
+  }
+}

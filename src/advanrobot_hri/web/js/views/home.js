@@ -1,0 +1,43 @@
+// Home (thesis Fig. 4.11): status icons explained, and the main menu.
+import {fill, fmtDate, h} from '../dom.js';
+
+export function mount(app, root) {
+  const grid = h('div.status-grid');
+  const next = h('p.muted');
+  const render = () => {
+    const s = app.status;
+    const task = s.summary && s.summary.task;
+    const pct = s.battery && Number.isFinite(s.battery.fraction) ? Math.round(100 * s.battery.fraction) : null;
+    const card = (title, value, cls, hint) => h('div.card', {}, h('div.muted', {}, title),
+      h(`div.value.${cls}`, {}, value), h('div.muted', {}, hint));
+    fill(grid,
+      card('Battery', pct === null ? '–' : `${pct} %`, pct === null ? '' : task && task.battery_low ? 'bad' : 'good',
+        task && task.battery_low ? 'Low: tasks stop; take the robot to its charger.'
+          : s.battery && s.battery.charging ? 'Charging.' : 'Charge of the robot.'),
+      card('Network', s.link === 'connected' ? (s.latencyMs === null ? 'connected' : `${s.latencyMs} ms`)
+        : s.link, s.link === 'connected' ? 'good' : 'bad',
+      s.link === 'connected' ? 'Link to the robot and its round-trip time.' : 'Reconnecting: stay within Wi-Fi range.'),
+      card('Emergency stop', s.estop === true ? 'PRESSED' : s.estop === false ? 'released' : '?',
+        s.estop === true ? 'bad' : s.estop === false ? 'good' : '',
+        s.estop === true ? 'Release the red button to run tasks.' : 'Robot can move when released.'),
+      card('Current task', task && task.state !== 'IDLE' ? `${task.task_type || 'task'} ${task.state.toLowerCase()}`
+        : task ? 'none' : '–', task && task.state !== 'IDLE' ? 'warn' : '',
+      task && task.state !== 'IDLE' ? `${task.message || ''} ${task.items ? `· ${task.items} items` : ''}`
+        : 'The robot is free.'));
+    const due = s.summary && s.summary.next_schedule;
+    fill(next, due ? `Next scheduled inventory: ${due.zones.join(', ')} from ${due.start_zone}, ` +
+      `${fmtDate(due.due)}.` : '');
+  };
+  app.status.addEventListener('change', render);
+  render();
+  const tile = (href, title, text, cls = '') => h(`a.tile${cls}`, {href}, title, h('small', {}, text));
+  fill(root, h('h2', {}, `Hello ${app.session.username}`), grid, next,
+    h('h3', {style: 'margin-top:1rem'}, 'What do you want to do?'),
+    h('div.tiles', {},
+      tile('#/inventory', 'Inventory', 'Take stock of the zones, autonomously.'),
+      tile('#/recognition', 'Recognition', 'Map a zone by driving the robot once.'),
+      tile('#/reports', 'Reports', 'Past tasks and the maps of the zones.'),
+      tile('#/guidelines', 'Guidelines', 'Every procedure, step by step.'),
+      app.session.role === 'admin' ? tile('#/admin', 'Administration', 'Manual control, schedule, settings.') : null));
+  return () => app.status.removeEventListener('change', render);
+}
