@@ -5,21 +5,15 @@ from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseStamped, Quaternion
 from move_base_msgs.msg import MoveBaseGoal
 
+from advanrobot_common import geometry
+from advanrobot_common.geometry import yaw_from_quaternion
 from advanrobot_msgs.msg import DispatchWaypointsFeedback, DispatchWaypointsResult, NavControlState
 from goal_dispatcher.dispatcher import GoalOutcome, Waypoint
 
 
-def yaw_from_quaternion(q):
-    """Heading [rad] of a quaternion (normalised first); None for a zero or non-finite quaternion."""
-    norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
-    if not math.isfinite(norm) or norm < 1e-9:
-        return None
-    x, y, z, w = q.x / norm, q.y / norm, q.z / norm, q.w / norm
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
 def quaternion_from_yaw(yaw):
-    return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
+    """geometry_msgs/Quaternion of the heading `yaw` [rad]."""
+    return Quaternion(*geometry.quaternion_from_yaw(yaw))
 
 
 def pose_to_waypoint(pose):

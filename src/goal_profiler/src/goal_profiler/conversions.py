@@ -1,11 +1,12 @@
 """Message ↔ domain conversions of the goal profiler (the one place that knows both)."""
-import math
 
 from geometry_msgs.msg import Point, PoseStamped, Quaternion
 from nav_msgs.msg import Path
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
+from advanrobot_common import geometry
+from advanrobot_common.geometry import yaw_from_quaternion
 from goal_profiler.recorder import Kind
 
 # rviz / web view colours per waypoint kind (r, g, b)
@@ -15,28 +16,19 @@ _KIND_COLOURS = {
 }
 
 
-def yaw_from_quaternion(q):
-    """Heading [rad]; None for a zero or non-finite quaternion."""
-    norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
-    if not math.isfinite(norm) or norm < 1e-9:
-        return None
-    x, y, z, w = q.x / norm, q.y / norm, q.z / norm, q.w / norm
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
 def quaternion_from_yaw(yaw):
-    return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
+    """geometry_msgs/Quaternion of the heading `yaw` [rad]."""
+    return Quaternion(*geometry.quaternion_from_yaw(yaw))
 
 
 def transform_to_pose(transform_stamped):
-    """geometry_msgs/TransformStamped → (x, y, yaw) [m, m, rad]."""
-    tr = transform_stamped.transform
-    return tr.translation.x, tr.translation.y, yaw_from_quaternion(tr.rotation) or 0.0
+    """geometry_msgs/TransformStamped → (x, y, yaw) [m, m, rad]; a degenerate rotation means yaw 0."""
+    return geometry.planar_pose_from_transform(transform_stamped.transform)
 
 
 def pose_to_xyyaw(pose):
     """geometry_msgs/Pose → (x, y, yaw); an unset (zero) quaternion means yaw 0."""
-    return pose.position.x, pose.position.y, yaw_from_quaternion(pose.orientation) or 0.0
+    return pose.position.x, pose.position.y, yaw_from_quaternion(pose.orientation, default=0.0)
 
 
 def waypoints_to_path(waypoints, frame_id, stamp):

@@ -1,8 +1,9 @@
 """Message <-> domain conversions of the mission manager (the only module that knows both)."""
-import math
 
 import numpy as np
 
+from advanrobot_common import geometry
+from advanrobot_common.odometry import Odometer  # noqa: F401 (the node's distance counter)
 from mission_manager.site import Pose2D
 
 _CHANNELS = {"mono8": 1, "8UC1": 1, "bgr8": 3, "rgb8": 3, "8UC3": 3, "bgra8": 4, "rgba8": 4, "8UC4": 4}
@@ -49,13 +50,15 @@ def array_to_image(array, stamp=None, frame_id="camera_link"):
 
 
 def yaw_to_quaternion(yaw):
+    """geometry_msgs/Quaternion of the heading `yaw` [rad]."""
     from geometry_msgs.msg import Quaternion
 
-    return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
+    return Quaternion(*geometry.quaternion_from_yaw(yaw))
 
 
 def quaternion_to_yaw(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    """Heading [rad] of a quaternion; a zero or non-finite one (unset orientation) means 0."""
+    return geometry.yaw_from_quaternion(q, default=0.0)
 
 
 def pose2d_to_pose(pose):
@@ -113,18 +116,3 @@ def summary_to_msg(summary):
                        waypoints_passed=summary.waypoints_passed, waypoints_skipped=summary.waypoints_skipped,
                        duration=summary.duration, distance=summary.distance, message=summary.message)
 
-
-class Odometer:
-    """Distance travelled [m] from successive planar positions (odometry), ignoring jumps above `max_step_m`."""
-
-    def __init__(self, max_step_m=1.0):
-        self.distance = 0.0
-        self._last = None
-        self._max_step = max_step_m
-
-    def update(self, x, y):
-        if self._last is not None:
-            step = math.hypot(x - self._last[0], y - self._last[1])
-            if step <= self._max_step:
-                self.distance += step
-        self._last = (x, y)

@@ -1,8 +1,8 @@
 """Message <-> domain conversions of rfid_driven_nav, in one place (imports message classes, not rospy)."""
-import math
 
 from geometry_msgs.msg import Twist
 
+from advanrobot_common import geometry
 from advanrobot_msgs.msg import NavControlState
 from rfid_driven_nav.reads import Read
 
@@ -44,7 +44,4 @@ def twist_msg(angular_z_rad_s=0.0):
 
 def pose_from_transform(transform):
     """geometry_msgs/TransformStamped (map -> base) -> (x [m], y [m], yaw [rad])."""
-    t = transform.transform.translation
-    q = transform.transform.rotation
-    yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-    return (t.x, t.y, yaw)
+    return geometry.planar_pose_from_transform(transform.transform)

@@ -1,6 +1,9 @@
 """Message <-> domain conversions of the task manager (the only module that knows both)."""
 import math
 
+from advanrobot_common import geometry
+from advanrobot_common.odometry import Odometer  # noqa: F401 (the node's distance counter)
+
 TYPE_NAMES = ("RECOGNITION", "INVENTORY", "MANUAL_INVENTORY", "TELEOP", "HALT", "REBOOT", "DIAGNOSE")
 
 
@@ -16,8 +19,7 @@ def reads_to_rows(msg):
 
 def transform_to_pose2d(transform):
     """geometry_msgs/TransformStamped -> (x [m], y [m], yaw [rad])."""
-    t, q = transform.transform.translation, transform.transform.rotation
-    return t.x, t.y, math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    return geometry.planar_pose_from_transform(transform.transform)
 
 
 def battery_fraction(msg):
@@ -42,18 +44,3 @@ def mission_progress(feedback):
         return 1.0
     return (feedback.zone_index + min(within, 1.0)) / feedback.zone_count
 
-
-class Odometer:
-    """Distance travelled [m] from successive planar positions, ignoring jumps above `max_step_m`."""
-
-    def __init__(self, max_step_m=1.0):
-        self.distance = 0.0
-        self._last = None
-        self._max_step = max_step_m
-
-    def update(self, x, y):
-        if self._last is not None:
-            step = math.hypot(x - self._last[0], y - self._last[1])
-            if step <= self._max_step:
-                self.distance += step
-        self._last = (x, y)
