@@ -13,6 +13,7 @@
   <exec_depend>advanrobot_sim</exec_depend>
   <exec_depend>rfid_reader</exec_depend>
   <exec_depend>rfid_driven_nav</exec_depend>
+  <exec_depend>rfid_location</exec_depend>
   <exec_depend>goal_dispatcher</exec_depend>
   <exec_depend>goal_profiler</exec_depend>
   <exec_depend>mission_manager</exec_depend>
