@@ -149,6 +149,7 @@ class App {
     ros.addEventListener('server-status', (e) => {
       const m = e.detail;
       if (m.level === 'error' || m.level === 'warning') this.toast(m.level === 'error' ? 'error' : 'warn', m.msg);
+      if (m.level === 'error' && String(m.id || '').includes('task_manager/goal')) this.tasks.refused(m.msg);
     });
     // the status every view shows (header icons); kept for the whole session, replayed on reconnection
     ros.subscribe('/battery_state', 'sensor_msgs/BatteryState', (m) => this.status.set({

@@ -84,8 +84,12 @@ export class RosLink extends EventTarget {
       this._dropped(event && event.code, event && event.reason);
     });
     ros.on('error', () => { /* a close event follows; handled there */ });
-    ros.on('status', (msg) => {  // rosbridge status ops: errors of our ops, e.g. a refused publish
-      this.dispatchEvent(new CustomEvent('server-status', {detail: msg}));
+    // rosbridge status ops: errors of our ops, e.g. a refused publish. roslibjs emits them as 'status', or as
+    // 'status:<op id>' when the server names the op; both reach the page.
+    ros.onAny((event, msg) => {
+      if (ros === this.ros && typeof event === 'string' && (event === 'status' || event.startsWith('status:'))) {
+        this.dispatchEvent(new CustomEvent('server-status', {detail: msg}));
+      }
     });
   }
 

@@ -63,6 +63,16 @@ export class TaskTracker extends EventTarget {
     this._emit();
   }
 
+  /** The server refused our goal (e.g. an admin-only task asked by an operator): the run ends REFUSED. */
+  refused(reason) {
+    const run = this.current;
+    if (!run || run.result) return;
+    run.goal.forget();
+    run.result = {task_id: 0, outcome: 'REFUSED', message: reason, items: 0, duration: 0, distance: 0};
+    run.resultStatus = 'REJECTED';
+    this._emit();
+  }
+
   /** Forget a finished task (the view goes back to its first step). */
   clear() {
     if (this.current && this.current.result) { this.current = null; this._emit(); }
