@@ -3,6 +3,8 @@
 
 export const TaskType = {RECOGNITION: 0, INVENTORY: 1, MANUAL_INVENTORY: 2, TELEOP: 3, HALT: 4, REBOOT: 5, DIAGNOSE: 6};
 export const TaskTypeName = Object.fromEntries(Object.entries(TaskType).map(([k, v]) => [v, k]));
+/** Where the page shows a running task of each type. */
+export const TaskView = {0: '#/recognition', 1: '#/inventory', 2: '#/admin/manual', 3: '#/admin/teleop'};
 export const GOAL_STATUS = ['PENDING', 'ACTIVE', 'PREEMPTED', 'SUCCEEDED', 'ABORTED', 'REJECTED', 'PREEMPTING',
   'RECALLING', 'RECALLED', 'LOST'];
 

@@ -1,5 +1,6 @@
 // Pieces shared by the procedures: zone detection with confirmation, the emergency-stop check, the control pad.
 import {fill, h, notice} from './dom.js';
+import {TaskTypeName, TaskView} from './task.js';
 
 const DETECT_STATUS = {0: 'OK', 1: 'NO_CODE', 2: 'UNKNOWN_PAYLOAD', 3: 'OFF_CENTRE', 4: 'NO_IMAGE'};
 
@@ -148,4 +149,12 @@ export class ControlPad {
     document.removeEventListener('visibilitychange', this.onHide);
     this.pub.unadvertise();
   }
+}
+
+/** The notice shown instead of a procedure while another task of this page runs, with a link to its view. */
+export function busyNotice(app) {
+  const run = app.tasks.current;
+  const type = run ? run.type : null;
+  return h('div', {}, notice('warn', `A ${TaskTypeName[type] || ''} task is running; wait until it ends, or stop it ` +
+    'from its view.'), TaskView[type] ? h('a', {href: TaskView[type]}, 'Open the running task') : null);
 }

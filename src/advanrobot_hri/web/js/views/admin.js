@@ -1,11 +1,11 @@
 // Administration (thesis §4.4.3, Fig. 4.15): admin only. Manual inventory, teleoperation with the live camera,
 // halt, reboot, the weekly inventory scheduler, operation parameters, Wi-Fi, diagnostics.
 import {drawImage} from '../canvas.js';
-import {fill, fmtDate, h, notice} from '../dom.js';
+import {fill, h, notice} from '../dom.js';
 import {GuidePanel} from '../guide.js';
 import {TaskType} from '../task.js';
 import * as validate from '../validate.js';
-import {ControlPad, EstopCheck, ZoneDetector} from '../widgets.js';
+import {busyNotice, ControlPad, EstopCheck, ZoneDetector} from '../widgets.js';
 
 const SECTIONS = [
   ['manual', 'Manual inventory'], ['teleop', 'Teleoperation'], ['power', 'Halt / Reboot'],
@@ -101,7 +101,7 @@ function drivenTask(app, body, {type, title, needsZone, steps}) {
       update();
       return;
     }
-    if (app.tasks.running) { fill(work, notice('warn', 'Another task is running; wait until it ends.')); return; }
+    if (app.tasks.running) { fill(work, busyNotice(app)); return; }
     let zone = null;
     const out = h('div', {'aria-live': 'polite'});
     const estop = new EstopCheck(app, () => refresh());
@@ -263,8 +263,10 @@ function operation(app, body) {
       fieldErrors(form, v.ok ? {} : v.errors);
       if (!v.ok) return;
       try {
-        await app.api.put('/api/settings/operation', v.value);
-        fill(out, notice('ok', 'Saved.'));
+        const r = await app.api.put('/api/settings/operation', v.value);
+        fill(out, notice(r && r.applied === false ? 'warn' : 'ok', r && r.applied === false
+          ? `Saved; not applied to the running navigation yet: ${r.note || 'applied at the next start'}.`
+          : `Saved and applied.${r && r.note ? ` ${r.note}` : ''}`));
       } catch (err) {
         fill(out, notice('error', `Not saved: ${err.message}`));
       }
@@ -311,14 +313,19 @@ function diagnostics(app, body) {
     fill(table, notice('info', 'Loading…'));
     try {
       const d = await app.api.get('/api/diagnostics');
-      const rows = Array.isArray(d) ? d : Object.entries(d).map(([name, v]) => ({name, ...v}));
+      // {"server": the HRI server's own counters, "status": {name: {level, message, hardware_id, values}}}
+      const status = d && typeof d.status === 'object' ? d.status : d;
+      const rows = Array.isArray(status) ? status : Object.entries(status || {}).map(([name, v]) => ({name, ...v}));
+      const srv = d && d.server;
       const level = (l) => ({0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}[l] ?? String(l));
-      fill(table, rows.length ? h('div.table-wrap', {}, h('table', {}, h('thead', {}, h('tr', {},
-        ['Part', 'Level', 'Message', 'Updated'].map((t) => h('th', {}, t)))),
+      fill(table, srv ? h('p.muted', {}, `Interface server: ${srv.clients} connected page(s), ${srv.sessions} ` +
+        `session(s), ${srv.dropped} message(s) dropped for slow links.`) : null,
+      rows.length ? h('div.table-wrap', {}, h('table', {}, h('thead', {}, h('tr', {},
+        ['Part', 'Level', 'Message', 'Hardware'].map((t) => h('th', {}, t)))),
       h('tbody', {}, rows.map((r) => {
         const lv = level(r.level);
         return h('tr', {}, h('td', {}, r.name), h('td', {}, h(`span.badge.${lv === 'OK' ? 'ok' : lv === 'WARN' ? 'warn'
-          : 'bad'}`, {}, lv)), h('td', {}, r.message || ''), h('td', {}, fmtDate(r.stamp)));
+          : 'bad'}`, {}, lv)), h('td', {}, r.message || ''), h('td', {}, r.hardware_id || ''));
       })))) : notice('warn', 'No diagnostics received from the robot yet.'));
     } catch (err) {
       fill(table, notice('error', `Could not load the diagnostics: ${err.message}`));

@@ -5,7 +5,7 @@ import {fill, fmtDuration, h, notice} from '../dom.js';
 import {GuidePanel} from '../guide.js';
 import {TaskType} from '../task.js';
 import * as validate from '../validate.js';
-import {EstopCheck, ZoneDetector} from '../widgets.js';
+import {busyNotice, EstopCheck, ZoneDetector} from '../widgets.js';
 
 const STEPS = [
   {title: 'Place the robot in front of a zone\'s QR code', hint: 'Put the robot so its camera faces the QR code at ' +
@@ -142,7 +142,7 @@ export function mount(app, root) {
     const run = app.tasks.current;
     if (run && run.type === TaskType.INVENTORY) renderProgress();
     else if (app.tasks.running) {
-      fill(work, notice('warn', 'Another task is running; open its view or wait until it ends.'));
+      fill(work, busyNotice(app));
     } else {
       const task = app.status.summary && app.status.summary.task;
       renderSetup();

@@ -4,7 +4,7 @@ import {MapView} from '../canvas.js';
 import {fill, fmtDuration, h, notice} from '../dom.js';
 import {GuidePanel} from '../guide.js';
 import {TaskType} from '../task.js';
-import {ControlPad, EstopCheck, ZoneDetector} from '../widgets.js';
+import {busyNotice, ControlPad, EstopCheck, ZoneDetector} from '../widgets.js';
 
 const STEPS = [
   {title: 'Place the robot in front of a zone\'s QR code', hint: 'Put the robot so its camera faces the QR code at ' +
@@ -119,7 +119,7 @@ export function mount(app, root) {
     const actions = h('div.row');
     const mapCard = h('section.card', {}, h('h3', {}, `Map of ${zone}`), canvas,
       h('p.muted', {}, 'Red: the robot. Blue: interest points (waypoints) linked in the order recorded.'));
-    fill(work, mapCard, h('section.card', {}, h('h3', {}, 'Recognition'), info, actions, out), pad.el);
+    fill(work, mapCard, pad.el, h('section.card', {}, h('h3', {}, 'Recognition'), info, actions, out));
 
     const update = () => {
       const r = app.tasks.current;
@@ -163,7 +163,7 @@ export function mount(app, root) {
     flush();
     const run = app.tasks.current;
     if (run && run.type === TaskType.RECOGNITION) renderRun();
-    else if (app.tasks.running) fill(work, notice('warn', 'Another task is running; wait until it ends.'));
+    else if (app.tasks.running) fill(work, busyNotice(app));
     else renderSetup();
   };
   render();
