@@ -33,7 +33,7 @@ def test_operator_runs_an_inventory_and_opens_its_report(ui, hri_stack):
 
     ui.go("inventory")
     assert "Step 1 of 6" in page.inner_text(".guide-now")
-    page.click("text=Detect zone")
+    page.click("[data-test=detect-zone]")
     page.wait_for_selector("text=Detected zone zone_1", timeout=40000)
     assert "Step 2 of 6" in page.inner_text(".guide-now")
     ui.shot("02-inventory-zone-detected")

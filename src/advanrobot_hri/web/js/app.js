@@ -173,7 +173,7 @@ class App {
       m.feedback), {throttle_rate: 500, queue_length: 1});
     this.cancelPub = ros.advertise('/task_manager/cancel', 'actionlib_msgs/GoalID');
     this.taskClient = ros.actionClient('/task_manager', 'advanrobot_msgs/TaskAction');
-    this.tasks = new TaskTracker(this.taskClient, () => this.cancelAllTasks());
+    this.tasks = new TaskTracker(this.taskClient, () => this.cancelAllTasks(), (id) => this.api.get(`/api/tasks/${id}`));
     ros.start();
   }
 

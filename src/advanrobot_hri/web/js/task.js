@@ -9,12 +9,25 @@ export const GOAL_STATUS = ['PENDING', 'ACTIVE', 'PREEMPTED', 'SUCCEEDED', 'ABOR
   'RECALLING', 'RECALLED', 'LOST'];
 
 export class TaskTracker extends EventTarget {
-  /** client: a RosLink action client on `task_manager`; cancelAll(): cancels any goal of the task manager. */
-  constructor(client, cancelAll) {
+  /**
+   * client: a RosLink action client on `task_manager`; cancelAll(): cancels any goal of the task manager;
+   * fetchTask(id): the task's row from the history (GET /api/tasks/{id}), for results the link missed.
+   */
+  constructor(client, cancelAll, fetchTask = null, {resultGraceMs = 3000} = {}) {
     super();
     this.client = client;
     this.cancelAll = cancelAll;
-    this.current = null;   // {type, start_zone, zones, goal, status, feedback, result, curve, t0, startedAt}
+    this.fetchTask = fetchTask;
+    this.resultGraceMs = resultGraceMs;
+    this.current = null;   // {type, start_zone, zones, goal, status, feedback, result, curve, t0, startedAt, taskId}
+    this.pendingCheck = null;
+    this.finished = new Set();   // task ids whose result the page has: a late summary must not adopt them again
+  }
+
+  _newRun(type, start_zone, zones) {
+    return {type, start_zone, zones: [...zones], goal: null, status: 'PENDING', statusText: '', feedback: null,
+      result: null, resultStatus: '', curve: [], t0: null, startedAt: Date.now(), mission: null, taskId: null,
+      seenRunning: false, adopted: false};
   }
 
   _emit() { this.dispatchEvent(new CustomEvent('update', {detail: this.current})); }
@@ -24,8 +37,7 @@ export class TaskTracker extends EventTarget {
     if (this.current && !this.current.result) {
       throw new Error(`a ${TaskTypeName[this.current.type]} task is still running; finish or cancel it first`);
     }
-    const run = {type, start_zone, zones: [...zones], goal: null, status: 'PENDING', statusText: '', feedback: null,
-      result: null, resultStatus: '', curve: [], t0: null, startedAt: Date.now(), mission: null};
+    const run = this._newRun(type, start_zone, zones);
     run.goal = this.client.sendGoal({type, start_zone, zones: [...zones], requested_by: requestedBy}, {
       feedback: (fb) => { run.feedback = fb; this._emit(); },
       status: (s) => { run.status = GOAL_STATUS[s.status] || String(s.status); run.statusText = s.text || ''; this._emit(); },
@@ -43,19 +55,68 @@ export class TaskTracker extends EventTarget {
   get running() { return Boolean(this.current && !this.current.result); }
 
   cancel() {
-    if (this.current && !this.current.result) this.current.goal.cancel();
+    if (this.current && !this.current.result && this.current.goal) this.current.goal.cancel();
     else this.cancelAll();
   }
 
-  /** A /task_manager/summary update: the items-over-time curve (stamp in the task manager's clock). */
+  /**
+   * A /task_manager/summary update. It draws the items-over-time curve (stamps in the task manager's clock),
+   * adopts a task this page did not start (another phone, the scheduler, a reloaded page) so its progress shows,
+   * and ends a run whose result the page missed (the link was down when it came) from the history.
+   */
   onSummary(summary) {
-    const run = this.current;
-    if (!run || run.result || !summary || !summary.task || summary.task.state === 'IDLE') return;
+    if (!summary || !summary.task) return;
+    const task = summary.task;
+    let run = this.current;
+    if (task.state === 'IDLE') {
+      if (run && !run.result && run.seenRunning) this._checkMissedResult(run);
+      return;
+    }
+    if (run && run.result && run.result.task_id) this.finished.add(run.result.task_id);
+    if (!run || run.result) {
+      const type = TaskType[task.task_type];
+      if (type === undefined || this.finished.has(task.task_id)) return;
+      run = this._newRun(type, '', []);
+      run.adopted = true;
+      run.status = 'ACTIVE';
+      this.current = run;
+      this._fillFromHistory(run, task.task_id);
+    }
+    run.seenRunning = true;
+    if (task.task_id !== null && task.task_id !== undefined) run.taskId = task.task_id;
+    if (run.adopted) run.feedback = {state: task.state, progress: task.progress, items: task.items, message: task.message};
     if (run.t0 === null) run.t0 = summary.stamp;
     const t = summary.stamp - run.t0;
     const last = run.curve[run.curve.length - 1];
     if (!last || last[1] !== summary.task.items || t - last[0] > 5) run.curve.push([t, summary.task.items]);
     this._emit();
+  }
+
+  async _fillFromHistory(run, taskId) {
+    if (!this.fetchTask || taskId === null || taskId === undefined) return;
+    try {
+      const row = await this.fetchTask(taskId);
+      run.start_zone = row.start_zone || '';
+      run.zones = Array.isArray(row.zones) ? row.zones : [];
+      this._emit();
+    } catch { /* the progress shows without the zones */ }
+  }
+
+  _checkMissedResult(run) {
+    if (this.pendingCheck || !this.fetchTask || run.taskId === null) return;
+    this.pendingCheck = setTimeout(async () => {
+      this.pendingCheck = null;
+      if (run.result || this.current !== run) return;
+      try {
+        const row = await this.fetchTask(run.taskId);
+        if (run.result || !row.end) return;
+        run.goal && run.goal.forget();
+        run.result = {task_id: row.id, outcome: row.status, message: row.result || '', items: row.items || 0,
+          duration: row.duration || 0, distance: row.distance || 0};
+        run.resultStatus = row.status;
+        this._emit();
+      } catch { /* tried again at the next summary */ }
+    }, this.resultGraceMs);
   }
 
   /** A mission_manager `mission` feedback (current zone block of the inventory progress). */

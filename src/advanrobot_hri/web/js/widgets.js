@@ -11,7 +11,8 @@ export class ZoneDetector {
     this.zone = null;
     this.confirmed = false;
     this.callbacks = {onDetected, onConfirmed, onReset};
-    this.button = h('button.primary', {type: 'button', onclick: () => this.detect()}, label);
+    this.button = h('button.primary', {type: 'button', dataset: {test: 'detect-zone'}, onclick: () => this.detect()},
+      label);
     this.out = h('div.detect-out', {'aria-live': 'polite'});
     this.el = h('section.card.detector', {}, h('h3', {}, 'Zone'),
       h('p.muted', {}, 'Place the robot in front of the zone\'s QR code, inside the red mark of the camera.'),

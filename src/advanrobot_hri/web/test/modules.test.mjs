@@ -53,3 +53,20 @@ test('one task at a time; the items curve follows the summary; a refused goal en
   assert.equal(tracker.current.result.outcome, 'REFUSED');
   assert.ok(client.goals[1].forgotten);
 });
+
+test('a task started elsewhere is adopted from the summary; a missed result is read from the history', async () => {
+  const rows = {7: {id: 7, start_zone: 'zone_1', zones: ['zone_1'], status: 'SUCCEEDED', result: '1 zones', items: 5,
+    duration: 9, distance: 3, end: 1000}};
+  const tracker = new TaskTracker(fakeClient(), () => {}, async (id) => rows[id], {resultGraceMs: 1});
+  tracker.onSummary({stamp: 10, task: {state: 'RUNNING', task_type: 'INVENTORY', task_id: 7, items: 3, progress: 0.5,
+    message: 'DISPATCH'}});
+  assert.equal(tracker.current.type, 1);
+  assert.equal(tracker.current.adopted, true);
+  assert.equal(tracker.current.feedback.items, 3);
+  await new Promise((r) => setTimeout(r, 5));
+  assert.deepEqual(tracker.current.zones, ['zone_1']);
+  tracker.onSummary({stamp: 12, task: {state: 'IDLE', task_type: null, task_id: null, items: 5}});
+  await new Promise((r) => setTimeout(r, 20));
+  assert.equal(tracker.current.result.outcome, 'SUCCEEDED');
+  assert.equal(tracker.current.result.items, 5);
+});
