@@ -1,0 +1,443 @@
+"""The HTTP + websocket server (FastAPI on uvicorn): login, the REST endpoints of reports and settings (OpenAPI at
+/openapi.json), the page's static files and the rosbridge websocket at /rosbridge. No rospy here: the ROS side is
+reached through `HriServices.backend` (topics, services) and `HriServices.ros` (site, diagnostics, settings)."""
+import asyncio
+import concurrent.futures
+import contextlib
+import dataclasses
+import math
+import os
+import typing
+
+import fastapi
+import pydantic
+from fastapi import Depends, Request, WebSocket, WebSocketDisconnect
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, JSONResponse, Response
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from advanrobot_hri import bridge, guidelines, protocol, settings, taskdb
+
+COOKIE = "advanrobot_session"
+CLOSE_UNAUTHORIZED = 4401
+AUTH_WAIT_S = 10.0
+SESSION_CHECK_S = 1.0
+
+
+class RosState(typing.Protocol):
+    """What the REST side needs from ROS (node.RosState on the robot, mock.FakeRosState in tests)."""
+
+    def site(self): ...                              # latest mission_manager/site as a dict, or None
+    def diagnostics(self): ...                       # {name: {"level", "message", "hardware_id", "values"}}
+    def apply_operation(self, operation): ...        # -> (applied: bool, note: str)
+
+
+@dataclasses.dataclass
+class HriServices:
+    config: typing.Any        # config.HriConfig
+    users: typing.Any         # users.UserStore
+    sessions: typing.Any      # sessions.SessionStore
+    limiter: typing.Any       # sessions.LoginLimiter
+    reports: taskdb.TaskReports
+    settings: settings.SettingsStore
+    backend: typing.Any       # see bridge.py
+    ros: typing.Any           # RosState
+    clock: typing.Callable[[], float]   # monotonic seconds, for throttles
+    clients: set = dataclasses.field(default_factory=set)
+    dropped_closed: int = 0   # frames dropped by clients that have gone
+    hub: typing.Any = None
+    executor: typing.Any = None
+
+    def __post_init__(self):
+        self.hub = self.hub or bridge.TopicHub(self.backend, self.clock)
+        self.executor = self.executor or concurrent.futures.ThreadPoolExecutor(8, thread_name_prefix="hri-service")
+
+    def stats(self):
+        clients = list(self.clients)
+        return {"clients": len(clients), "sessions": len(self.sessions),
+                "dropped": self.dropped_closed + sum(c.queue.total_dropped() for c in clients),
+                "queued_bytes": sum(c.queue.queued_bytes for c in clients), "topics": self.hub.topics()}
+
+
+# ---- request and response bodies (the OpenAPI schema is generated from them)
+class _Strict(pydantic.BaseModel):
+    model_config = pydantic.ConfigDict(extra="forbid")
+
+
+class LoginRequest(_Strict):
+    username: str = pydantic.Field(max_length=64)
+    password: str = pydantic.Field(max_length=256)
+
+
+class SessionInfo(pydantic.BaseModel):
+    username: str
+    role: str
+    expires_at: float
+
+
+class LoginResponse(SessionInfo):
+    token: str
+
+
+class Task(pydantic.BaseModel):
+    id: int
+    type: str
+    start_zone: str | None = None
+    zones: list[str]
+    requested_by: str | None = None
+    start: float | None = None
+    end: float | None = None
+    status: str
+    result: str | None = None
+    duration: float | None = None
+    distance: float | None = None
+    items: int | None = None
+
+
+class TaskDetail(Task):
+    items_by_zone: dict[str, int]
+    curve: list[list[float]]
+
+
+class ScheduleIn(_Strict):
+    weekday: int = pydantic.Field(ge=0, le=6, description="0 = Monday")
+    time: str = pydantic.Field(pattern=r"^([01]\d|2[0-3]):([0-5]\d)$", description="HH:MM, 24 h")
+    start_zone: str | None = pydantic.Field(None, max_length=64)
+    zones: list[str] = pydantic.Field(min_length=1, max_length=100)
+    enabled: bool = True
+
+
+class Schedule(pydantic.BaseModel):
+    id: int
+    weekday: int
+    time: str
+    start_zone: str | None = None
+    zones: list[str]
+    enabled: bool
+    source: str | None = None
+
+
+class OperationSettings(_Strict):
+    configuration: typing.Literal["A", "B", "C"]
+    th_twist: float = pydantic.Field(description="[items/s]")
+    th_journey: float = pydantic.Field(description="[items/s], < th_twist")
+    low_battery_fraction: float = pydantic.Field(description="0..0.99")
+
+
+class OperationResult(pydantic.BaseModel):
+    configuration: str
+    th_twist: float
+    th_journey: float
+    low_battery_fraction: float
+    applied: bool
+    note: str
+
+
+class WifiIn(_Strict):
+    ssid: str = pydantic.Field(max_length=64)
+    security: typing.Literal["wpa2", "open"] = "wpa2"
+    password: str | None = pydantic.Field(None, max_length=128)
+
+
+class WifiOut(pydantic.BaseModel):
+    ssid: str
+    security: str
+    has_password: bool
+
+
+class Step(pydantic.BaseModel):
+    title: str
+    text: str
+
+
+class Guideline(pydantic.BaseModel):
+    id: str
+    title: str
+    view: str
+    steps: list[Step]
+
+
+class Detail(pydantic.BaseModel):
+    detail: str
+
+
+_ERRORS = {code: {"model": Detail} for code in (400, 401, 403, 404, 422, 429)}
+
+
+def _error(status, detail, headers=None):
+    return fastapi.HTTPException(status_code=status, detail=detail, headers=headers)
+
+
+def _token_from(headers, cookies, query=None):
+    auth = headers.get("authorization", "")
+    if auth.lower().startswith("bearer "):
+        return auth[7:].strip()
+    if query and query.get("token"):
+        return query.get("token")
+    return cookies.get(COOKIE)
+
+
+def create_app(services):
+    cfg = services.config
+    app = fastapi.FastAPI(title="advanrobot HRI", version="0.1.0", docs_url=None, redoc_url=None,
+                          description="Reports, settings and login of the advanrobot web interface (thesis 4.4). "
+                                      "The robot itself is reached through the rosbridge websocket at /rosbridge.")
+    web_dir = os.path.realpath(cfg.web_dir)
+
+    @app.exception_handler(RequestValidationError)
+    async def _invalid(_request, exc):
+        parts = []
+        for err in exc.errors():
+            where = ".".join(str(p) for p in err.get("loc", ()) if p != "body")
+            parts.append(f"{where or 'body'}: {err.get('msg')}")
+        return JSONResponse({"detail": "invalid request: " + "; ".join(parts)}, status_code=422)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(_request, exc):
+        detail = exc.detail if isinstance(exc.detail, str) else str(exc.detail)
+        return JSONResponse({"detail": detail}, status_code=exc.status_code, headers=getattr(exc, "headers", None))
+
+    def session_of(request: Request):
+        session = services.sessions.lookup(_token_from(request.headers, request.cookies))
+        if session is None:
+            raise _error(401, "not logged in or the session has expired; POST /api/login first",
+                         {"WWW-Authenticate": "Bearer"})
+        return session
+
+    SessionDep = typing.Annotated[typing.Any, Depends(session_of)]
+
+    def admin_of(session: SessionDep):
+        if not session.is_admin:
+            raise _error(403, f"this needs the admin role; {session.username} is an {session.role}")
+        return session
+
+    AdminDep = typing.Annotated[typing.Any, Depends(admin_of)]
+
+    # ---- login
+    @app.post("/api/login", response_model=LoginResponse, responses=_ERRORS, tags=["session"])
+    def login(body: LoginRequest, request: Request, response: Response):
+        address = request.client.host if request.client else "unknown"
+        wait_s = services.limiter.retry_after(address)
+        if wait_s > 0:
+            raise _error(429, f"too many failed logins from {address}; try again in {math.ceil(wait_s)} s",
+                         {"Retry-After": str(math.ceil(wait_s))})
+        user = services.users.authenticate(body.username, body.password)
+        if user is None:
+            services.limiter.failed(address)
+            raise _error(401, "wrong username or password")
+        services.limiter.succeeded(address)
+        session = services.sessions.create(user)
+        response.set_cookie(COOKIE, session.token, max_age=int(cfg.session_ttl_s), httponly=True, samesite="strict",
+                            path="/")
+        return {"token": session.token, **session.public()}
+
+    @app.post("/api/logout", status_code=204, responses=_ERRORS, tags=["session"])
+    def logout(request: Request, session: SessionDep):
+        services.sessions.revoke(session.token)
+        response = Response(status_code=204)
+        response.delete_cookie(COOKIE, path="/")
+        return response
+
+    @app.get("/api/session", response_model=SessionInfo, responses=_ERRORS, tags=["session"])
+    def get_session(session: SessionDep):
+        return session.public()
+
+    # ---- reports (thesis 4.4.2)
+    @app.get("/api/tasks", response_model=list[Task], responses=_ERRORS, tags=["reports"])
+    def tasks(_session: SessionDep, limit: typing.Annotated[int, fastapi.Query(ge=1, le=1000)] = 50,
+              offset: typing.Annotated[int, fastapi.Query(ge=0, le=10 ** 9)] = 0):
+        return services.reports.tasks(limit, offset)
+
+    @app.get("/api/tasks/{task_id}", response_model=TaskDetail, responses=_ERRORS, tags=["reports"])
+    def task(task_id: typing.Annotated[int, fastapi.Path(ge=0, le=2 ** 63 - 1)], _session: SessionDep):
+        found = services.reports.task(task_id)
+        if found is None:
+            raise _error(404, f"no task {task_id} in the history")
+        return found
+
+    @app.get("/api/site", responses=_ERRORS, tags=["reports"])
+    def site(_session: SessionDep) -> dict[str, typing.Any]:
+        found = services.ros.site()
+        if found is None:
+            raise _error(404, "no site published yet on mission_manager/site; is mission_manager running?")
+        return found
+
+    @app.get("/api/guidelines", response_model=list[Guideline], responses=_ERRORS, tags=["guidelines"])
+    def get_guidelines(_session: SessionDep):
+        return guidelines.guidelines()
+
+    # ---- administration (thesis 4.4.3)
+    @app.get("/api/schedules", response_model=list[Schedule], responses=_ERRORS, tags=["administration"])
+    def schedules(_session: SessionDep):
+        return services.reports.schedules()
+
+    @app.post("/api/schedules", status_code=201, response_model=Schedule, responses=_ERRORS,
+              tags=["administration"])
+    def add_schedule(body: ScheduleIn, _session: AdminDep):
+        try:
+            return services.reports.add_schedule(body.model_dump())
+        except taskdb.ScheduleInputError as exc:
+            raise _error(422, str(exc)) from None
+
+    @app.delete("/api/schedules/{schedule_id}", status_code=204, responses=_ERRORS, tags=["administration"])
+    def delete_schedule(schedule_id: typing.Annotated[int, fastapi.Path(ge=0, le=2 ** 63 - 1)], _session: AdminDep):
+        try:
+            deleted = services.reports.delete_schedule(schedule_id)
+        except taskdb.ScheduleNotOwnedError as exc:
+            raise _error(403, str(exc)) from None
+        if not deleted:
+            raise _error(404, f"no schedule {schedule_id}")
+        return Response(status_code=204)
+
+    @app.get("/api/settings/operation", response_model=OperationSettings, responses=_ERRORS,
+             tags=["administration"])
+    def get_operation(_session: SessionDep):
+        return services.settings.operation()
+
+    @app.put("/api/settings/operation", response_model=OperationResult, responses=_ERRORS,
+             tags=["administration"])
+    def put_operation(body: OperationSettings, _session: AdminDep):
+        try:
+            value = services.settings.set_operation(body.model_dump())
+        except settings.SettingsError as exc:
+            raise _error(422, str(exc)) from None
+        applied, note = services.ros.apply_operation(value)
+        return {**value, "applied": applied, "note": note}
+
+    @app.get("/api/settings/wifi", response_model=WifiOut, responses=_ERRORS, tags=["administration"])
+    def get_wifi(_session: AdminDep):
+        return services.settings.wifi_public()
+
+    @app.put("/api/settings/wifi", response_model=WifiOut, responses=_ERRORS, tags=["administration"])
+    def put_wifi(body: WifiIn, _session: AdminDep):
+        try:
+            return services.settings.set_wifi(body.model_dump())
+        except settings.SettingsError as exc:
+            raise _error(422, str(exc)) from None
+
+    @app.get("/api/diagnostics", responses=_ERRORS, tags=["administration"])
+    def diagnostics(_session: AdminDep) -> dict[str, typing.Any]:
+        return {"server": services.stats(), "status": services.ros.diagnostics()}
+
+    # ---- the page's files
+    def _file(relative):
+        path = os.path.realpath(os.path.join(web_dir, relative))
+        if not path.startswith(web_dir + os.sep) or not os.path.isfile(path):
+            raise _error(404, f"no file {relative} in the web folder")
+        return FileResponse(path)
+
+    @app.get("/", include_in_schema=False)
+    def index():
+        return _file("index.html")
+
+    @app.get("/static/{path:path}", include_in_schema=False)
+    def static(path: str):
+        return _file(path)
+
+    @app.get("/vendor/roslib.min.js", include_in_schema=False)
+    def roslib_js():
+        return _file(os.path.join("node_modules", "roslib", "build", "roslib.min.js"))
+
+    # ---- rosbridge
+    @app.websocket("/rosbridge")
+    async def rosbridge(ws: WebSocket):
+        await serve_rosbridge(ws, services)
+
+    return app
+
+
+async def _authenticate(ws, services):
+    """The session from the cookie, ?token=, or a first {"op": "auth", "mac": token} message; None otherwise
+    (after telling the client why)."""
+    token = _token_from(ws.headers, ws.cookies, ws.query_params)
+    session = services.sessions.lookup(token)
+    if session is not None:
+        return session
+    try:
+        text = await asyncio.wait_for(ws.receive_text(), AUTH_WAIT_S)
+        op = protocol.parse_message(text, services.config.max_incoming_bytes)
+    except TimeoutError:
+        op = {"op": None}
+    except protocol.ProtocolError:
+        op = {"op": None}
+    if op["op"] == "auth":
+        session = services.sessions.lookup(op["mac"])
+        if session is not None:
+            return session
+        reason = "auth: the token is unknown or expired; log in again (POST /api/login)"
+    else:
+        reason = "not authenticated: log in (POST /api/login), then connect with the session cookie, " \
+                 "?token=<token>, or send {\"op\": \"auth\", \"mac\": \"<token>\"} first"
+    await ws.send_text(protocol.status_frame("error", reason))
+    await ws.close(code=CLOSE_UNAUTHORIZED, reason="not authenticated")
+    return None
+
+
+async def serve_rosbridge(ws, services):
+    await ws.accept()
+    try:
+        session = await _authenticate(ws, services)
+    except WebSocketDisconnect:
+        return
+    if session is None:
+        return
+    loop = asyncio.get_running_loop()
+    wake = asyncio.Event()
+
+    def notify():
+        with contextlib.suppress(RuntimeError):   # the loop has closed (shutdown)
+            loop.call_soon_threadsafe(wake.set)
+
+    cfg = services.config
+    queue = protocol.OutgoingQueue(cfg.client_queue_messages, cfg.client_queue_bytes, notify)
+    client = bridge.ClientBridge(session, services.sessions, services.backend, services.hub, queue, services.clock,
+                                 cfg.service_timeout_s)
+    services.clients.add(client)
+    sender = asyncio.create_task(_send_loop(ws, client, wake))
+    try:
+        while True:
+            text = await ws.receive_text()
+            try:
+                op = protocol.parse_message(text, cfg.max_incoming_bytes)
+            except protocol.ProtocolError as exc:
+                client.reply_error(str(exc), exc.request_id, exc.op)
+                continue
+            job = client.handle(op)
+            if job is not None:
+                loop.run_in_executor(services.executor, job)
+    except bridge.SessionExpiredError as exc:
+        await _close_expired(ws, str(exc))
+    except (WebSocketDisconnect, RuntimeError):
+        pass
+    finally:
+        client.close()
+        services.clients.discard(client)
+        services.dropped_closed += queue.total_dropped()
+        sender.cancel()
+        with contextlib.suppress(asyncio.CancelledError, WebSocketDisconnect, RuntimeError):
+            await sender
+
+
+async def _close_expired(ws, reason):
+    try:
+        await ws.send_text(protocol.status_frame("error", reason))
+        await ws.close(code=CLOSE_UNAUTHORIZED, reason="session expired")
+    except (WebSocketDisconnect, RuntimeError):
+        pass
+
+
+async def _send_loop(ws, client, wake):
+    """Sends the client's queue in order of its round-robin; closes the socket when the session ends."""
+    while True:
+        try:
+            client.check_session()
+        except bridge.SessionExpiredError as exc:
+            await _close_expired(ws, str(exc))
+            return
+        text = client.queue.pop()
+        if text is None:
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(wake.wait(), SESSION_CHECK_S)
+            wake.clear()
+            continue
+        await ws.send_text(text)

@@ -1,0 +1,32 @@
+import pytest
+
+from advanrobot_hri.config import ConfigError, HriConfig
+
+
+def test_defaults_are_valid_and_paths_filled(monkeypatch, tmp_path):
+    monkeypatch.setenv("ROS_HOME", str(tmp_path))
+    cfg = HriConfig.from_mapping({})
+    assert cfg.bind_address == "127.0.0.1" and cfg.port == 8080 and cfg.session_ttl_s == 3600.0
+    assert cfg.users_file == str(tmp_path / "advanrobot" / "hri_users.yaml")
+    assert cfg.web_dir.endswith("advanrobot_hri/web")
+
+
+@pytest.mark.parametrize("name, value", [
+    ("bind_address", "not an address!"), ("bind_address", 5), ("port", 0), ("port", 70000), ("port", "80"),
+    ("session_ttl_s", 0), ("session_ttl_s", True), ("login_max_failures", 0), ("client_queue_messages", 0),
+    ("client_queue_bytes", 10), ("service_timeout_s", -1.0), ("users_file", 3), ("nav_node", "bad name"),
+])
+def test_bad_value_names_the_parameter(name, value):
+    with pytest.raises(ConfigError, match=f"~{name}"):
+        HriConfig.from_mapping({name: value})
+
+
+def test_unknown_parameter_refused():
+    with pytest.raises(ConfigError, match="unknown parameter"):
+        HriConfig.from_mapping({"prot": 80})
+
+
+def test_addresses():
+    assert HriConfig.from_mapping({"bind_address": "0.0.0.0"}).bind_address == "0.0.0.0"
+    assert HriConfig.from_mapping({"bind_address": "::1"}).bind_address == "::1"
+    assert HriConfig.from_mapping({"bind_address": "localhost"}).bind_address == "localhost"
