@@ -87,6 +87,7 @@ export class TaskTracker extends EventTarget {
     if (run.adopted) run.feedback = {state: task.state, progress: task.progress, items: task.items, message: task.message};
     if (run.t0 === null) run.t0 = summary.stamp;
     const t = summary.stamp - run.t0;
+    run.elapsed = t;   // [s] in the task manager's clock (sim time in the simulator)
     const last = run.curve[run.curve.length - 1];
     if (!last || last[1] !== summary.task.items || t - last[0] > 5) run.curve.push([t, summary.task.items]);
     this._emit();

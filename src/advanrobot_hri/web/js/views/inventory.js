@@ -1,6 +1,6 @@
 // Inventory (thesis §4.4.1 "Inventory", Fig. 4.13): detect the zone, confirm it, choose the zones, check the
 // emergency stop, start; then the progress in two blocks, Mission and Current area, and the items-over-time curve.
-import {drawCurve} from '../canvas.js';
+import {drawCurve, MapView} from '../canvas.js';
 import {fill, fmtDuration, h, notice} from '../dom.js';
 import {GuidePanel} from '../guide.js';
 import {TaskType} from '../task.js';
@@ -92,15 +92,26 @@ export function mount(app, root) {
         fill(out, notice('error', err.message));
       }
     }}, 'Stop the inventory');
+    // where the robot is: the zone's map (the mission manager switches /map per zone) and the robot's pose
+    const mapCanvas = h('canvas.map', {'aria-label': 'map of the current zone'});
+    const map = new MapView(mapCanvas);
+    const subs = [
+      app.ros.subscribe('/map', 'nav_msgs/OccupancyGrid', (m) => map.setGrid(m),
+        {compression: 'png', throttle_rate: 2000, queue_length: 1}),
+      app.ros.subscribe('/amcl_pose', 'geometry_msgs/PoseWithCovarianceStamped', (m) => map.setPose(m),
+        {throttle_rate: 500, queue_length: 1}),
+    ];
+    cleanups.push(() => subs.forEach((sub) => sub.unsubscribe()));
     fill(work, h('div.blocks', {}, missionBlock, areaBlock),
-      h('section.card', {}, h('h3', {}, 'Items identified over time'), curve), h('section.card', {}, stopBtn, out));
+      h('section.card', {}, h('h3', {}, 'Items identified over time'), curve),
+      h('section.card', {}, h('h3', {}, 'Where the robot is'), mapCanvas), h('section.card', {}, stopBtn, out));
+    map.draw();
     const update = () => {
       const run = app.tasks.current;
       if (!run) return;
       const fb = run.feedback;
       const items = run.result ? run.result.items : fb ? fb.items : 0;
-      const elapsed = run.result ? run.result.duration : run.curve.length ? run.curve[run.curve.length - 1][0]
-        : (Date.now() - run.startedAt) / 1000;
+      const elapsed = run.result ? run.result.duration : run.elapsed ?? (Date.now() - run.startedAt) / 1000;
       fill(missionBlock.lastChild, h('div.big-number', {dataset: {test: 'items'}}, String(items)),
         h('div.muted', {}, 'items identified'),
         h('progress', {max: '1', value: String(run.result ? 1 : fb ? fb.progress : 0)}),
@@ -110,6 +121,7 @@ export function mount(app, root) {
           h('dt', {}, 'Status'), h('dd', {dataset: {test: 'mission-status'}},
             run.result ? run.result.outcome : fb ? fb.message || fb.state : run.status)));
       const m = run.mission;
+      if (m && map.label !== m.zone) { map.label = m.zone; map.draw(); }
       fill(areaBlock.lastChild, m ? h('dl.kv', {},
         h('dt', {}, 'Zone'), h('dd', {dataset: {test: 'current-zone'}}, `${m.zone} (${m.zone_index + 1} of ${m.zone_count})`),
         h('dt', {}, 'Doing'), h('dd', {}, m.selected ? 'inventory' : 'crossing (not selected)'),
