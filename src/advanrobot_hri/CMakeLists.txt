@@ -4,3 +4,8 @@ project(advanrobot_hri)
 find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
+
+catkin_install_python(PROGRAMS nodes/hri_server
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY launch web
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

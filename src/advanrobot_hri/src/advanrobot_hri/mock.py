@@ -2,42 +2,22 @@
 FakeBackend (topics and services, bridge.py's backend interface) and FakeRosState (site, diagnostics)."""
 import threading
 
-import roslib.message
-
-from advanrobot_hri import bridge, conversions
+from advanrobot_hri import bridge, conversions, rostypes
 
 
 def message_class(type_name):
-    """The genpy class of `pkg/Type` (also `pkg/msg/Type`), or BackendError."""
-    cls = None
+    """The genpy class of `pkg/Type`, or BackendError."""
     try:
-        cls = roslib.message.get_message_class(type_name.replace("/msg/", "/"))
-    except (ImportError, ValueError, AttributeError):
-        cls = None
-    if cls is None:
-        raise bridge.BackendError(f"unknown message type {type_name}; is its package built and sourced?")
-    return cls
+        return rostypes.message_class(type_name)
+    except rostypes.UnknownTypeError as exc:
+        raise bridge.BackendError(str(exc)) from None
 
 
 def service_class(type_name):
-    cls = None
     try:
-        cls = roslib.message.get_service_class(type_name.replace("/srv/", "/"))
-    except (ImportError, ValueError, AttributeError):
-        cls = None
-    if cls is None:
-        raise bridge.BackendError(f"unknown service type {type_name}; is its package built and sourced?")
-    return cls
-
-
-def args_to_request(request_class, args):
-    """call_service args: an object of fields, or a list in field order (rosbridge accepts both)."""
-    if isinstance(args, list):
-        fields = request_class.__slots__
-        if len(args) > len(fields):
-            raise conversions.ConversionError(f"args: {request_class._type} takes at most {len(fields)} fields")
-        args = dict(zip(fields, args, strict=False))
-    return conversions.dict_to_message(request_class, args, message_class, "args")
+        return rostypes.service_class(type_name)
+    except rostypes.UnknownTypeError as exc:
+        raise bridge.BackendError(str(exc)) from None
 
 
 class FakeBackend:
@@ -102,7 +82,7 @@ class FakeBackend:
         if type_name and type_name != known_type:
             raise bridge.BackendError(f"service {service} is {known_type}, not {type_name}")
         srv = service_class(known_type)
-        request = args_to_request(srv._request_class, args)
+        request = rostypes.args_to_request(srv._request_class, args)
         return conversions.response_to_dict(handler(request))
 
 

@@ -1,0 +1,41 @@
+"""Message and service classes by type name (roslib, no rospy), and call_service arguments to a request."""
+import roslib.message
+
+from advanrobot_hri import conversions
+
+
+class UnknownTypeError(LookupError):
+    """A type name that no built package provides."""
+
+
+def message_class(type_name):
+    """The genpy class of `pkg/Type` (also `pkg/msg/Type`)."""
+    cls = None
+    try:
+        cls = roslib.message.get_message_class(type_name.replace("/msg/", "/"))
+    except (ImportError, ValueError, AttributeError):
+        cls = None
+    if cls is None:
+        raise UnknownTypeError(f"unknown message type {type_name}; is its package built and sourced?")
+    return cls
+
+
+def service_class(type_name):
+    cls = None
+    try:
+        cls = roslib.message.get_service_class(type_name.replace("/srv/", "/"))
+    except (ImportError, ValueError, AttributeError):
+        cls = None
+    if cls is None:
+        raise UnknownTypeError(f"unknown service type {type_name}; is its package built and sourced?")
+    return cls
+
+
+def args_to_request(request_class, args):
+    """call_service args: an object of fields, or a list in field order (rosbridge accepts both)."""
+    if isinstance(args, list):
+        fields = request_class.__slots__
+        if len(args) > len(fields):
+            raise conversions.ConversionError(f"args: {request_class._type} takes at most {len(fields)} fields")
+        args = dict(zip(fields, args, strict=False))
+    return conversions.dict_to_message(request_class, args, message_class, "args")
