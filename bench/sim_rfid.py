@@ -2,33 +2,65 @@
 """Calibration bench of the simulated RFID readers on library_aisle, without ROS (thesis Table 5.4).
 
 Scripts base trajectories along the aisle (A: cruise at 0.3 m/s without stopping; B: stop while new
-tags appear; C: stop and twist ±15°), composes the 12 antenna poses from config/robot.yaml, calls
-RfidSimulator.step() and compares the EPCs read with the world's ground truth (zone 'aisle').
-Prints a table and writes out/bench/sim_rfid.json: accuracy per pass and scenario, reads per second
-generated, CPU time per step. Calibrate against these aggregate figures only, never per tag.
+tags appear; C: stop and twist), composes the 12 antenna poses from config/robot.yaml, calls
+RfidSimulator.step() and compares the EPCs read with the world's ground truth (zone 'aisle'). Each run
+draws its own world radio (seed) and its own small path errors, like a real base that never retraces a
+line exactly. Prints a table laid out like Table 5.4 (mean, max, min accuracy after each pass) and writes
+out/bench/sim_rfid.json: accuracy per pass and scenario, reads per tag, reads per second generated, CPU
+time per step. Calibrate against these aggregate figures only, never per tag.
 
-    tools/run python bench/sim_rfid.py [--scenarios A,C] [--passes 2] [--seed 1] [--set key=value ...]
+    tools/run python bench/sim_rfid.py [--scenarios A,B,C] [--passes 2] [--runs 3] [--seed 1] [--set key=value ...]
 """
 import argparse
 import json
 import os
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
 
 from advanrobot_sim.rfid_model import RfidConfig, RfidSimulator
 from advanrobot_sim.rfid_scenarios import drive_passes, robot_antennas
 from advanrobot_sim.world import load_world
 
-THESIS_TABLE_5_4 = {"A": [86.2, 96.4], "B": [97.3, 98.9], "C": [99.2, 99.6]}  # mean accuracy [%], passes 1, 2
+THESIS_TABLE_5_4 = {"A": [86.2, 96.4, 97.2, 97.7], "B": [97.3, 98.9, 99.1, 99.1],
+                    "C": [99.2, 99.6, 99.6, 99.7]}  # mean accuracy [%] after passes 1..4
+
+
+def one_run(job):
+    """One scenario, one seed: accuracy after each pass and the cost of the model."""
+    world_name, zone_name, scen, passes, seed, overrides, path = job
+    world = load_world(world_name)
+    ports, mounts = robot_antennas()
+    truth = {i.epc for i in world.items if i.zone == zone_name}
+    zone = world.zone(zone_name)
+    sim = RfidSimulator(world, ports, RfidConfig.from_dict(overrides), seed=seed)
+    kw = {} if scen == "A" else {"stop_and_twist": True, "twist": scen == "C"}
+    cpu0 = time.process_time()
+    r = drive_passes(sim, mounts, zone.start.x, zone.end.x, zone.start.y, passes=passes, seed=seed,
+                     path_offset_std_m=path[0], path_wobble_m=path[1], **kw)
+    cpu = time.process_time() - cpu0
+    read = r.read_epcs_per_pass[-1]
+    return {"scenario": scen, "seed": seed,
+            "accuracy_pct_per_pass": [round(100.0 * len(s & truth) / len(truth), 2) for s in r.read_epcs_per_pass],
+            "sim_time_s": round(r.sim_time_s, 1), "reads": r.reads,
+            "reads_per_tag": round(r.reads / max(1, len(read)), 2), "other_tags_read": len(read - truth),
+            "cpu_ms_per_step": round(1e3 * cpu / max(r.steps, 1), 3), "steps": r.steps,
+            "real_time_factor_rfid_only": round(r.sim_time_s / max(cpu, 1e-9), 1)}
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--world", default="library_aisle")
     ap.add_argument("--zone", default="aisle")
-    ap.add_argument("--scenarios", default="A,C")
+    ap.add_argument("--scenarios", default="A,B,C")
     ap.add_argument("--passes", type=int, default=2)
+    ap.add_argument("--runs", type=int, default=3, help="runs per scenario (seeds seed .. seed+runs-1)")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--jobs", type=int, default=2, help="parallel processes")
+    ap.add_argument("--path-offset-std", type=float, default=0.05, help="lateral offset of each pass, std [m]")
+    ap.add_argument("--path-wobble", type=float, default=0.03, help="amplitude of the path's slow weave [m]")
     ap.add_argument("--set", action="append", default=[], help="RfidConfig override key=value (JSON value)")
     ap.add_argument("--out", default=os.path.join("out", "bench", "sim_rfid.json"))
     args = ap.parse_args(argv)
@@ -36,38 +68,39 @@ def main(argv=None):
     for kv in args.set:
         key, _, value = kv.partition("=")
         overrides[key] = json.loads(value)
-    cfg = RfidConfig.from_dict(overrides)
-    world = load_world(args.world)
-    ports, mounts = robot_antennas()
-    truth = {i.epc for i in world.items if i.zone == args.zone}
-    zone = world.zone(args.zone)
-    y = zone.start.y
-    results = []
-    for scen in args.scenarios.split(","):
-        sim = RfidSimulator(world, ports, cfg, seed=args.seed)
-        kw = {} if scen == "A" else {"stop_and_twist": True, "twist": scen == "C"}
-        cpu0 = time.process_time()
-        r = drive_passes(sim, mounts, zone.start.x, zone.end.x, y, passes=args.passes, **kw)
-        cpu = time.process_time() - cpu0
-        acc = [100.0 * len(s & truth) / len(truth) for s in r.read_epcs_per_pass]
-        read = r.read_epcs_per_pass[-1]
-        results.append({
-            "scenario": scen, "accuracy_pct_per_pass": [round(a, 2) for a in acc],
-            "thesis_pct_per_pass": THESIS_TABLE_5_4.get(scen), "sim_time_s": round(r.sim_time_s, 1),
-            "reads": r.reads, "reads_per_s": round(r.reads / max(r.sim_time_s, 1e-9), 1),
-            "reads_per_tag": round(r.reads / max(1, len(read)), 2), "other_tags_read": len(read - truth),
-            "cpu_ms_per_step": round(1e3 * cpu / max(r.steps, 1), 3), "steps": r.steps,
-            "real_time_factor_rfid_only": round(r.sim_time_s / max(cpu, 1e-9), 1)})
-    print(f"{'scen':4} {'acc per pass [%]':22} {'thesis':14} {'sim s':>7} {'reads/s':>8} {'reads/tag':>9} "
-          f"{'other':>6} {'cpu ms/step':>11} {'RTF':>6}")
-    for x in results:
-        print(f"{x['scenario']:4} {x['accuracy_pct_per_pass']!s:22} {x['thesis_pct_per_pass']!s:14} "
-              f"{x['sim_time_s']:7.0f} {x['reads_per_s']:8.0f} {x['reads_per_tag']:9.2f} {x['other_tags_read']:6d} "
-              f"{x['cpu_ms_per_step']:11.2f} {x['real_time_factor_rfid_only']:6.1f}")
+    RfidConfig.from_dict(overrides)  # refuse a bad override before starting any run
+    scenarios = args.scenarios.split(",")
+    jobs = [(args.world, args.zone, s, args.passes, args.seed + k, overrides,
+             (args.path_offset_std, args.path_wobble)) for s in scenarios for k in range(args.runs)]
+    with ProcessPoolExecutor(max(1, args.jobs)) as ex:
+        runs = list(ex.map(one_run, jobs))
+    summary = []
+    print(f"{'conf':4} {'pass':>4} {'mean(Acc)':>9} {'max':>6} {'min':>6} {'thesis':>7}   "
+          f"{'sim s':>6} {'reads/tag':>9} {'cpu ms/step':>11}")
+    for s in scenarios:
+        rs = [r for r in runs if r["scenario"] == s]
+        acc = np.array([r["accuracy_pct_per_pass"] for r in rs])
+        thesis = THESIS_TABLE_5_4.get(s, [])
+        for p in range(args.passes):
+            ref = f"{thesis[p]:7.1f}" if p < len(thesis) else f"{'-':>7}"
+            means = [np.mean([r[k] for r in rs]) for k in ("sim_time_s", "reads_per_tag", "cpu_ms_per_step")]
+            extra = f"   {means[0]:6.0f} {means[1]:9.2f} {means[2]:11.2f}" if p == 0 else ""
+            print(f"{s if p == 0 else '':4} {p + 1:4d} {acc[:, p].mean():9.2f} {acc[:, p].max():6.2f} "
+                  f"{acc[:, p].min():6.2f} {ref}{extra}")
+        summary.append({"scenario": s, "mean_pct_per_pass": [round(float(v), 2) for v in acc.mean(axis=0)],
+                        "max_pct_per_pass": [round(float(v), 2) for v in acc.max(axis=0)],
+                        "min_pct_per_pass": [round(float(v), 2) for v in acc.min(axis=0)],
+                        "thesis_mean_pct_per_pass": thesis[:args.passes],
+                        "mean_sim_time_s": round(float(np.mean([r["sim_time_s"] for r in rs])), 1),
+                        "mean_reads_per_tag": round(float(np.mean([r["reads_per_tag"] for r in rs])), 2),
+                        "mean_cpu_ms_per_step": round(float(np.mean([r["cpu_ms_per_step"] for r in rs])), 3)})
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
     with open(args.out, "w") as f:
-        json.dump({"world": args.world, "zone": args.zone, "tags_in_zone": len(truth), "seed": args.seed,
-                   "config_overrides": overrides, "results": results}, f, indent=2)
+        command = "tools/run python bench/sim_rfid.py " + " ".join(argv or sys.argv[1:])
+        json.dump({"bench": "sim_rfid", "command": command,
+                   "world": args.world, "zone": args.zone, "seed": args.seed, "runs": args.runs,
+                   "path_offset_std_m": args.path_offset_std, "path_wobble_m": args.path_wobble,
+                   "config_overrides": overrides, "summary": summary, "runs_detail": runs}, f, indent=2)
     print(f"wrote {args.out}")
     return 0
 

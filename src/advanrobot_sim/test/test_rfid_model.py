@@ -130,19 +130,23 @@ def test_fading_is_correlated_over_short_moves_and_changes_over_a_quarter_wavele
 def test_a_denser_field_reads_more_slowly():
     rng = np.random.default_rng(4)
     per_tag_s = {}
-    efficiency = {}
+    collisions_per_read = {}
     for n in (10, 400):
-        sim = RfidSimulator(_world(_cluster((0.8, 0, 1), n, rng, 0.2)), ONE_PORT, RfidConfig(session="S2"), seed=5)
+        world = _world(_cluster((0.8, 0, 1), n, rng, 0.2))
+        sim = RfidSimulator(world, ONE_PORT, RfidConfig(session="S2"), seed=5)
         reads = _run(sim, 4.0)
         first = {}
         for r in reads:
             first.setdefault(r.epc, r.stamp_s)
         assert len(first) >= 0.95 * n
         per_tag_s[n] = sorted(first.values())[int(0.95 * n) - 1] / n  # time to inventory 95 % of the field
+        # the first dwell, where the Q algorithm has to climb from q_initial to the field's size
+        sim = RfidSimulator(world, ONE_PORT, RfidConfig(session="S2"), seed=5)
+        _run(sim, 0.25)
         st = sim.stats()["readers"]["reader_1"]
-        efficiency[n] = st["slots_success"] / (st["slots_success"] + st["slots_empty"] + st["slots_collision"])
+        collisions_per_read[n] = st["slots_collision"] / max(1, st["slots_success"])
     assert per_tag_s[400] > per_tag_s[10], per_tag_s
-    assert efficiency[400] < efficiency[10], efficiency
+    assert collisions_per_read[400] > collisions_per_read[10], collisions_per_read
 
 
 def test_a_disconnected_reader_reads_nothing_and_reads_again_when_back():

@@ -47,17 +47,21 @@ def _default_extinction():
 
 
 def _default_detuning():
-    # loss of a tag mounted on the item [dB] (water-rich paper, liquids and metal detune the tag antenna)
-    return {"books": 3.0, "apparel": 1.0, "liquid": 6.0, "metal_foil": 10.0, "plastic": 0.5, "cardboard": 1.0}
+    # loss of a tag mounted on the item [dB]: detuning by the item's dielectric and by the neighbouring tags,
+    # plus the item's own absorption around the tag. Books: the label sits between the last pages (§5.2.1),
+    # wrapped in water-rich paper and pressed between neighbours; calibrated on library_aisle against
+    # Table 5.4 (docs/rfid_model.md). Goods with liquids or foil carry tags made for them (on the neck or cap, on a
+    # spacer) and still lose much; garments in piles detune a little.
+    return {"books": 19.0, "apparel": 4.0, "liquid": 14.0, "metal_foil": 18.0, "plastic": 2.0, "cardboard": 3.0}
 
 
 _CHOICES = (("session", ("S1", "S2")), ("region", ("ETSI", "FCC")))
 _POSITIVE = ("antenna_hpbw_deg", "brownout_margin_db", "dwell_time_s", "max_singulation_rate_hz", "empty_slot_s",
              "collision_slot_s", "s1_persistence_s", "s2_persistence_s", "fading_excess_path_m", "rssi_resolution_db",
-             "max_range_m", "geometry_update_m")
-_NON_NEGATIVE = ("cable_loss_db", "detuning_spread_db", "antenna_front_to_back_db", "polarisation_loss_db",
-                 "tag_sensitivity_spread_db", "backscatter_loss_db", "query_s", "rssi_noise_db", "rssi_skew_db",
-                 "phase_noise_rad")
+             "max_range_m", "geometry_update_m", "fading_time_step_s")
+_NON_NEGATIVE = ("fading_doppler_hz", "cable_loss_db", "detuning_spread_db", "antenna_front_to_back_db",
+                 "polarisation_loss_db", "tag_sensitivity_spread_db", "backscatter_loss_db", "query_s",
+                 "rssi_noise_db", "rssi_skew_db", "phase_noise_rad")
 
 
 @dataclass(frozen=True)
@@ -77,13 +81,13 @@ class RfidConfig:
     cable_loss_db: float = 1.0
     antenna_gain_dbic: float = 8.0           # circular patch, peak gain
     antenna_hpbw_deg: float = 70.0           # half-power beam width
-    antenna_front_to_back_db: float = 20.0   # floor of the pattern behind the patch
+    antenna_front_to_back_db: float = 30.0   # floor behind the patch: its ground plane and the robot's mast
     polarisation_loss_db: float = 3.0        # circular reader antenna, linear tag
     tag_gain_dbi: float = 2.0                # dipole-like tag, peak gain
-    tag_pattern_floor_db: float = -20.0      # depth of the tag dipole's null along its axis
+    tag_pattern_floor_db: float = -15.0      # depth of the tag's null along its axis (meandered dipole)
     tag_sensitivity_dbm: float = -18.0       # mean chip+antenna activation threshold
-    tag_sensitivity_spread_db: float = 1.5   # standard deviation of the threshold across tags
-    detuning_spread_db: float = 4.0          # mean of the exponential per-tag extra detuning
+    tag_sensitivity_spread_db: float = 1.0   # standard deviation of the threshold across tags
+    detuning_spread_db: float = 0.5          # mean of the exponential per-tag extra detuning
     brownout_margin_db: float = 3.0          # scale of the reply probability above the activation threshold
     reader_sensitivity_dbm: float = -84.0
     backscatter_loss_db: float = 8.0         # modulation loss of the tag's reply
@@ -96,15 +100,17 @@ class RfidConfig:
     q_step: float = 0.3                      # Gen2 Q algorithm: C (0.1 .. 0.5)
     s1_persistence_s: float = 2.0            # S1 inventoried flag persistence (0.5 .. 5 s)
     s2_persistence_s: float = 2.0            # S2 flag persistence after the tag loses power (>= 2 s)
-    fading_k_factor_db: float = 3.0          # Rice K: line-of-sight power over scattered power
-    fading_paths: int = 4                    # scattered plane waves per tag
+    fading_k_factor_db: float = -6.0         # Rice K: line-of-sight power over scattered power
+    fading_paths: int = 8                    # scattered plane waves per tag
     fading_excess_path_m: float = 2.0        # mean excess length of a scattered path (frequency selectivity)
+    fading_doppler_hz: float = 0.05          # max drift of the scattered waves' phases: people, the swaying mast
+    fading_time_step_s: float = 0.25         # the time-varying part of the fading is re-evaluated this often
     rssi_noise_db: float = 0.5               # Gaussian part of the RSSI noise (std)
     rssi_skew_db: float = 0.8                # scale of the left-skewed (gamma) part of the RSSI noise
     rssi_resolution_db: float = 0.5
     phase_noise_rad: float = 0.1
     max_range_m: float = 8.0                 # tags farther than this are never considered (beyond the mean reach)
-    geometry_update_m: float = 0.03          # antenna travel before the slowly varying link terms are recomputed
+    geometry_update_m: float = 0.08          # antenna travel before the slowly varying link terms are recomputed
     material_extinction_m2: dict = field(default_factory=_default_extinction)
     material_detuning_db: dict = field(default_factory=_default_detuning)
 
@@ -256,6 +262,8 @@ class RfidSimulator:
         self._wave_amp_sum = self._wave_amp_t.sum(axis=1) if m else np.zeros(n)
         self._wave_excess_m = static.exponential(cfg.fading_excess_path_m, (n, m))
         self._wave_phase = static.uniform(0, 2 * np.pi, (n, m))
+        # slow temporal fading: each scattered wave's phase drifts at its own rate (the environment moves)
+        self._wave_omega = 2 * np.pi * cfg.fading_doppler_hz * static.uniform(-1.0, 1.0, (n, m))
         # antenna pattern exponent: cos(θ)^q is -3 dB at HPBW/2
         self._pattern_q = math.log(0.5) / math.log(math.cos(math.radians(cfg.antenna_hpbw_deg / 2)))
         cos_grid = np.linspace(-1.0, 1.0, _PATTERN_LUT_SIZE)
@@ -404,12 +412,14 @@ class RfidSimulator:
         rd.geometry[port_i] = (pos_a.copy(), boresight.copy(), cand, static, t_los)
         return cand, static, t_los
 
-    def _link(self, rd, port_i, ch_i, pose):
+    def _link(self, rd, port_i, ch_i, pose, t_s=0.0):
         """Energisable candidates of the active port, their one-way link gain [dB] and round-trip phase [rad]."""
-        key = (port_i, ch_i)
+        cfg = self.config
+        t_fading = (math.floor(t_s / cfg.fading_time_step_s) * cfg.fading_time_step_s
+                    if cfg.fading_doppler_hz > 0 else 0.0)
+        key = (port_i, ch_i, t_fading)
         if rd.cache_key == key and np.array_equal(rd.cache[0], pose):
             return rd.cache[1]
-        cfg = self.config
         pos_a = pose[:3, 3]
         boresight = pose[:3, 0]
         cand, static, t_los = self._geometry(rd, port_i, pos_a, boresight)
@@ -430,6 +440,8 @@ class RfidSimulator:
         wave_dir = self._wave_dir[cand]
         g_waves = self._pattern_amp(wave_dir @ boresight)
         psi = k_wave * (np.einsum("nmk,nk->nm", wave_dir, rel) + self._wave_excess_m[cand]) + self._wave_phase[cand]
+        if t_fading:
+            psi = psi + self._wave_omega[cand] * t_fading
         scattered = np.sum(self._wave_amp_t[cand] * np.sqrt(g_los[:, None] * g_waves) * np.exp(-1j * psi), axis=1)
         h = g_los * t_los * np.exp(-1j * k_wave * d) + scattered
         h_db = 20 * np.log10(np.abs(h) + 1e-9)
@@ -461,7 +473,7 @@ class RfidSimulator:
         channels = cfg.channels_khz
         ch_i = int(rd.hop[(dwell_no // len(rd.ports)) % len(rd.hop)]) if cfg.region == "ETSI" else int(
             rd.hop[dwell_no % len(rd.hop)])
-        cand, one_way, phase = self._link(rd, port_i, ch_i, pose)
+        cand, one_way, phase = self._link(rd, port_i, ch_i, pose, t0)
         p_tag = cfg.tx_power_dbm + one_way
         powered = p_tag >= self._sens_dbm[cand]
         idx = cand[powered]

@@ -16,7 +16,7 @@ import yaml
 
 from .rfid_model import AntennaPort, RfidSimulator
 
-TWIST_AMPLITUDE_RAD = math.radians(15.0)  # ±15° twists (§4.3.2)
+TWIST_AMPLITUDE_RAD = 0.35  # ±20° twists, as rfid_driven_nav's default twist_amplitude_rad (§4.3.2)
 ROBOT_YAML = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "config", "robot.yaml"))
 
 
@@ -62,13 +62,20 @@ class DriveResult:
 
 def drive_passes(sim: RfidSimulator, mounts, x_from, x_to, y, passes=1, speed_m_s=0.3, dt_s=0.05,
                  stop_and_twist=False, twist=True, twist_amplitude_rad=TWIST_AMPLITUDE_RAD, twist_rate_rad_s=0.5,
-                 window_s=1.0, th_twist=1.0, th_journey=0.0, t0_s=0.0):
+                 window_s=1.0, th_twist=1.0, th_journey=0.0, t0_s=0.0, path_offset_std_m=0.0,
+                 path_wobble_m=0.0, path_wobble_period_m=2.0, seed=0):
     """Drive back and forth along y = const between x_from and x_to, `passes` times; optionally stop (and twist).
 
     Stop rule (Algorithm 2 with Table 5.3's thresholds): stop when the new identifications over the last
     `window_s` reach th_twist per second; while stopped, twist ±twist_amplitude_rad if `twist`; resume when
     they fall to th_journey or below (and a twist has completed).
+
+    A real base never retraces a line exactly: localization noise and the path follower's tracking error
+    put each pass a few centimetres aside (`path_offset_std_m`, drawn per pass) and make it weave slowly
+    (`path_wobble_m` amplitude over `path_wobble_period_m` of travel, random phase per pass). A few
+    centimetres is a quarter wavelength, so a second pass meets other fading than the first (Table 5.4).
     """
+    rng = np.random.default_rng([int(seed), 7])
     t = t0_s
     seen = set()
     new_times = []
@@ -85,11 +92,17 @@ def drive_passes(sim: RfidSimulator, mounts, x_from, x_to, y, passes=1, speed_m_
         stopped = False
         twist_phase = 0.0
         stop_time = 0.0
+        offset = path_offset_std_m * float(rng.standard_normal())
+        wobble_phase = float(rng.uniform(0.0, 2 * math.pi))
+        k_wobble = 2 * math.pi / path_wobble_period_m
         while (goal - x) * direction > 0 or stopped:
             yaw = heading
+            y_k = y + offset + path_wobble_m * math.sin(k_wobble * x + wobble_phase)
+            if path_wobble_m > 0:  # the heading follows the weave
+                yaw += math.atan(path_wobble_m * k_wobble * math.cos(k_wobble * x + wobble_phase))
             if stopped and twist:
-                yaw = heading + twist_amplitude_rad * math.sin(twist_phase)
-            poses = antenna_poses(mounts, x, y, yaw)
+                yaw += twist_amplitude_rad * math.sin(twist_phase)
+            poses = antenna_poses(mounts, x, y_k, yaw)
             w0 = time.perf_counter()
             out = sim.step(t, dt_s, poses)
             wall += time.perf_counter() - w0
