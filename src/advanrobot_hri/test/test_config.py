@@ -9,12 +9,15 @@ def test_defaults_are_valid_and_paths_filled(monkeypatch, tmp_path):
     assert cfg.bind_address == "127.0.0.1" and cfg.port == 8080 and cfg.session_ttl_s == 3600.0
     assert cfg.users_file == str(tmp_path / "advanrobot" / "hri_users.yaml")
     assert cfg.web_dir.endswith("advanrobot_hri/web")
+    demo = HriConfig.from_mapping({"create_demo_users": True})
+    assert demo.users_file == str(tmp_path / "advanrobot" / "hri_demo_users.yaml")   # never the field users file
 
 
 @pytest.mark.parametrize("name, value", [
     ("bind_address", "not an address!"), ("bind_address", 5), ("port", 0), ("port", 70000), ("port", "80"),
     ("session_ttl_s", 0), ("session_ttl_s", True), ("login_max_failures", 0), ("client_queue_messages", 0),
-    ("client_queue_bytes", 10), ("service_timeout_s", -1.0), ("users_file", 3), ("nav_node", "bad name"),
+    ("client_queue_bytes", 10), ("socket_send_buffer_bytes", 100), ("service_timeout_s", -1.0), ("users_file", 3),
+    ("nav_node", "bad name"), ("create_demo_users", "yes"),
 ])
 def test_bad_value_names_the_parameter(name, value):
     with pytest.raises(ConfigError, match=f"~{name}"):

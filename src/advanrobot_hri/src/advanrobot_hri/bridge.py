@@ -155,6 +155,7 @@ class ClientBridge:
         self._listeners = {}
         self._advertised = {}      # topic -> (type, handle)
         self.closed = False
+        self.peer = ""             # "host:port" of the websocket peer (set by the server, for diagnostics)
 
     def check_session(self):
         if self.closed or not self._sessions.valid(self.session):

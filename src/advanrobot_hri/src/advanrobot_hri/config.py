@@ -26,7 +26,9 @@ _HOSTNAME = re.compile(r"^[A-Za-z0-9]([A-Za-z0-9.-]{0,252})$")
 class HriConfig:
     bind_address: str = "127.0.0.1"       # interface to listen on ("0.0.0.0" on the robot's Wi-Fi)
     port: int = 8080                      # TCP port of HTTP and the websocket
-    users_file: str = ""                  # YAML users file (see users.py); "" = <data dir>/hri_users.yaml
+    users_file: str = ""                  # YAML users file (see users.py); "" = <data dir>/hri_users.yaml, or
+    #                                       <data dir>/hri_demo_users.yaml with create_demo_users
+    create_demo_users: bool = False       # simulation/demo only: write the demo users when the file is missing
     db_path: str = ""                     # task_manager's SQLite database; "" = <data dir>/tasks.sqlite
     settings_file: str = ""               # operation + Wi-Fi settings (YAML, mode 0600); "" = <data dir>/...
     web_dir: str = ""                     # the page's files; "" = the package's web/ folder
@@ -36,6 +38,9 @@ class HriConfig:
     client_queue_messages: int = 200      # outgoing messages held per websocket client (oldest dropped)
     client_queue_bytes: int = 8 * 2 ** 20  # outgoing bytes held per websocket client (oldest dropped) [bytes]
     max_incoming_bytes: int = 2 ** 20     # largest websocket message accepted from a client [bytes]
+    socket_send_buffer_bytes: int = 2 ** 16  # kernel send buffer per client (0 = OS autotuning, up to MBs of
+    #                                          stale data): small, so a slow client's backlog stays in the bounded
+    #                                          queue, where the oldest is dropped [bytes]
     service_timeout_s: float = 10.0       # call_service gives up after this long [s]
     nav_node: str = "rfid_driven_nav"     # node whose dynamic_reconfigure takes the operation settings
 
@@ -55,7 +60,9 @@ class HriConfig:
         checked = {
             "bind_address": _address(merged["bind_address"]),
             "port": _int(merged, "port", 1, 65535),
-            "users_file": _path(merged, "users_file", os.path.join(data_dir, "hri_users.yaml")),
+            "create_demo_users": _bool(merged, "create_demo_users"),
+            "users_file": _path(merged, "users_file", os.path.join(
+                data_dir, "hri_demo_users.yaml" if merged["create_demo_users"] is True else "hri_users.yaml")),
             "db_path": _path(merged, "db_path", os.path.join(data_dir, "tasks.sqlite")),
             "settings_file": _path(merged, "settings_file", os.path.join(data_dir, "hri_settings.yaml")),
             "web_dir": _path(merged, "web_dir", package_web_dir()),
@@ -65,6 +72,7 @@ class HriConfig:
             "client_queue_messages": _int(merged, "client_queue_messages", 1, 100000),
             "client_queue_bytes": _int(merged, "client_queue_bytes", 2 ** 16, 2 ** 30),
             "max_incoming_bytes": _int(merged, "max_incoming_bytes", 2 ** 10, 2 ** 28),
+            "socket_send_buffer_bytes": _send_buffer(merged),
             "service_timeout_s": _float(merged, "service_timeout_s", 0.1, 600.0),
             "nav_node": _name(merged, "nav_node"),
         }
@@ -88,6 +96,20 @@ def _int(values, name, low, high):
     if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
         raise ConfigError(f"~{name} must be an integer in [{low}, {high}], got {value!r}")
     return value
+
+
+def _bool(values, name):
+    value = values[name]
+    if not isinstance(value, bool):
+        raise ConfigError(f"~{name} must be true or false, got {value!r}")
+    return value
+
+
+def _send_buffer(values):
+    value = values["socket_send_buffer_bytes"]
+    if value == 0:
+        return 0
+    return _int(values, "socket_send_buffer_bytes", 2 ** 12, 2 ** 26)
 
 
 def _float(values, name, low, high):

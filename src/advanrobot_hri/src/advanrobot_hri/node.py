@@ -7,6 +7,7 @@ rfid_driven_nav through dynamic_reconfigure. Health on /diagnostics: clients, se
 """
 import concurrent.futures
 import json
+import os
 import socket
 import sys
 import threading
@@ -191,6 +192,10 @@ class HriNode:
     def setup(self, timeout_s=5.0):
         """Loads users and settings, binds the port; False (after saying why) on failure."""
         cfg = self.config
+        if cfg.create_demo_users and not os.path.exists(cfg.users_file):
+            users.write_demo_users(cfg.users_file)
+            rospy.logwarn(f"hri_server: wrote the DEMO users (operator/operator-demo, admin/admin-demo) to "
+                          f"{cfg.users_file}; ~create_demo_users is for simulation only")
         try:
             user_store = users.UserStore.load(cfg.users_file)
             settings_store = settings.SettingsStore(cfg.settings_file)
@@ -205,6 +210,8 @@ class HriNode:
             family = socket.AF_INET6 if ":" in cfg.bind_address else socket.AF_INET
             self._socket = socket.socket(family, socket.SOCK_STREAM)
             self._socket.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            if cfg.socket_send_buffer_bytes:   # inherited by the accepted client sockets
+                self._socket.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, cfg.socket_send_buffer_bytes)
             self._socket.settimeout(timeout_s)
             self._socket.bind((cfg.bind_address, cfg.port))
             self._socket.listen(128)

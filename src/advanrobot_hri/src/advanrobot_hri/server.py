@@ -54,9 +54,13 @@ class HriServices:
 
     def stats(self):
         clients = list(self.clients)
+        per_client = [{"peer": c.peer, "username": c.session.username, "sent": sum(c.queue.sent.values()),
+                       "dropped": c.queue.total_dropped(), "queued": len(c.queue), "queued_bytes": c.queue.queued_bytes}
+                      for c in clients]
         return {"clients": len(clients), "sessions": len(self.sessions),
-                "dropped": self.dropped_closed + sum(c.queue.total_dropped() for c in clients),
-                "queued_bytes": sum(c.queue.queued_bytes for c in clients), "topics": self.hub.topics()}
+                "dropped": self.dropped_closed + sum(c["dropped"] for c in per_client),
+                "queued_bytes": sum(c["queued_bytes"] for c in per_client), "topics": self.hub.topics(),
+                "per_client": sorted(per_client, key=lambda c: c["peer"])}
 
 
 # ---- request and response bodies (the OpenAPI schema is generated from them)
@@ -392,6 +396,7 @@ async def serve_rosbridge(ws, services):
     queue = protocol.OutgoingQueue(cfg.client_queue_messages, cfg.client_queue_bytes, notify)
     client = bridge.ClientBridge(session, services.sessions, services.backend, services.hub, queue, services.clock,
                                  cfg.service_timeout_s)
+    client.peer = f"{ws.client.host}:{ws.client.port}" if ws.client else "unknown"
     services.clients.add(client)
     sender = asyncio.create_task(_send_loop(ws, client, wake))
     try:
