@@ -1,5 +1,6 @@
 """hri.launch with sim:=true starts a server that writes the demo users (in ROS_HOME, never the field users file)
-and serves logins; a missing users file without demo users makes the node exit with a hint (bad parameters: test_config.py)."""
+and serves logins; a missing users file without demo users makes the node exit with a hint (bad parameters are
+refused the same way: test_config.py)."""
 import json
 import urllib.request
 
