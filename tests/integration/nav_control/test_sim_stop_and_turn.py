@@ -1,0 +1,166 @@
+"""Issue 4 "Done when": in the simulator the base really stops and turns when R crosses th_twist, and
+resumes when R falls to th_journey (thesis §4.3.2, Algorithm 2 lines 9-14).
+
+The full chain runs on `library_aisle` under sim time (rtf 10): the simulator's readers publish
+/rfid/reads, rfid_driven_nav decides, the goal dispatcher cancels and re-sends the move_base goal, the
+move_base stand-in and the twist both command /cmd_vel, and the simulated base integrates it into /odom.
+One DispatchWaypoints goal leads from the zone start (−0.8, 0) into the aisle; the books near x = 0 raise R.
+The evidence is taken from the base, not from the controller: /odom shows no forward motion and a yaw
+swing while the state is TWIST, and forward motion after the JOURNEY the rate caused. /cmd_vel is
+attributed to its publisher (connection header), so the twist and move_base's commands are told apart.
+"""
+import itertools
+import math
+import threading
+
+import pytest
+
+from tests.harness.plugin import wait_for
+
+WORLD = "library_aisle"
+TH_TWIST, TH_JOURNEY = 4.0, 1.0          # items/s; a pair of Fig. 5.8, low enough to stop at the first shelves
+AMPLITUDE_RAD, OMEGA_RAD_S = 0.3, 0.6    # twist period 4 A / w = 2 s of sim time
+SETTLE_S = 1.0                           # sim time for cancel + deceleration after the TWIST decision [s]
+
+
+def _yaw(q):
+    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+
+class Log:
+    """Thread-safe record of (sim time [s], value) pairs for one topic."""
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._rows = []
+
+    def add(self, t_s, value):
+        with self._lock:
+            self._rows.append((t_s, value))
+
+    def rows(self, t0_s=-math.inf, t1_s=math.inf):
+        with self._lock:
+            return [(t, v) for t, v in self._rows if t0_s <= t <= t1_s]
+
+
+@pytest.fixture
+def aisle_stack(ros_client, spawn, tmp_path):
+    """sim.launch (library_aisle, navigation stand-ins), goal_dispatcher and rfid_driven_nav, and the recorders."""
+    import actionlib
+    from geometry_msgs.msg import Twist
+    from nav_msgs.msg import Odometry
+    from rosgraph_msgs.msg import Clock
+
+    from advanrobot_msgs.msg import DispatchWaypointsAction, NavControlState
+
+    rospy = ros_client
+    clock_s = [0.0]
+    states, odom, cmds = Log(), Log(), Log()
+
+    def on_cmd(msg):  # Twist has no stamp: time it by the latest /clock; keep who sent it
+        cmds.add(clock_s[0], (msg._connection_header.get("callerid", ""), msg.linear.x, msg.angular.z))
+
+    subs = [rospy.Subscriber("/clock", Clock, lambda m: clock_s.__setitem__(0, m.clock.to_sec()), queue_size=10),
+            rospy.Subscriber("/rfid_nav/state", NavControlState, lambda m: states.add(m.header.stamp.to_sec(), m),
+                             queue_size=100),
+            rospy.Subscriber("/odom", Odometry, lambda m: odom.add(m.header.stamp.to_sec(), (
+                m.pose.pose.position.x, m.pose.pose.position.y, _yaw(m.pose.pose.orientation), m.twist.twist.linear.x)),
+                queue_size=200),
+            rospy.Subscriber("/cmd_vel", Twist, on_cmd, queue_size=200)]
+    sim = spawn(["roslaunch", "advanrobot_sim", "sim.launch", f"world:={WORLD}", "nav:=amcl", "rtf:=10", "seed:=2",
+                 "camera_rate:=0"], name="sim")
+    wait_for(lambda: clock_s[0] > 0.5 or not sim.running(), 60, what="/clock from the simulator")
+    assert sim.running(), f"sim.launch exited:\n{sim.log_tail(40)}"
+    dispatcher = spawn(["rosrun", "goal_dispatcher", "goal_dispatcher"], name="goal_dispatcher")
+    nav = spawn(["rosrun", "rfid_driven_nav", "rfid_driven_nav", f"_th_twist:={TH_TWIST}", f"_th_journey:={TH_JOURNEY}",
+                 "_start_in_twist:=false", "_max_twist_s:=60.0", f"_twist_amplitude_rad:={AMPLITUDE_RAD}",
+                 f"_twist_angular_speed_rad_s:={OMEGA_RAD_S}", f"_store_dir:={tmp_path}"], name="rfid_driven_nav")
+    client = actionlib.SimpleActionClient("goal_dispatcher", DispatchWaypointsAction)
+    assert client.wait_for_server(rospy.Duration(60)), f"goal_dispatcher did not come up:\n{dispatcher.log_tail()}"
+    wait_for(lambda: states.rows(), 30, what=f"/rfid_nav/state\n{nav.log_tail()}")
+    yield rospy, client, states, odom, cmds, nav
+    client.cancel_all_goals()
+    for sub in subs:
+        sub.unregister()
+
+
+def _waypoints(x_from, x_to, step_m=0.5):
+    from geometry_msgs.msg import PoseStamped
+
+    n = int(round((x_to - x_from) / step_m))
+    poses = []
+    for k in range(1, n + 1):
+        pose = PoseStamped()
+        pose.header.frame_id = "map"
+        pose.pose.position.x = x_from + k * step_m
+        pose.pose.orientation.w = 1.0
+        poses.append(pose)
+    return poses
+
+
+def _transitions(states):
+    """(sim time, state msg) at each change of state."""
+    out, previous = [], None
+    for t, msg in states.rows():
+        if msg.state != previous:
+            out.append((t, msg))
+            previous = msg.state
+    return out
+
+
+def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_stack):
+    from advanrobot_msgs.msg import DispatchWaypointsGoal, NavControlState
+
+    rospy, client, states, odom, cmds, nav = aisle_stack
+    assert states.rows()[-1][1].state == NavControlState.JOURNEY
+    client.send_goal(DispatchWaypointsGoal(waypoints=_waypoints(-0.8, 2.2), zone="aisle"))
+
+    def twist_then_rate_journey_then_moved():
+        changes = _transitions(states)
+        for i, (t_twist, msg) in enumerate(changes):
+            if msg.state != NavControlState.TWIST or i + 1 >= len(changes):
+                continue
+            t_journey, after = changes[i + 1]
+            if after.state == NavControlState.JOURNEY and "th_journey" in after.reason and t_journey - t_twist > 3.0:
+                moved = [p for t, p in odom.rows(t_journey) if t > t_journey + 1.0]
+                if moved:
+                    return t_twist, msg, t_journey, after
+        return None
+
+    found = wait_for(twist_then_rate_journey_then_moved, 80,
+                     what=f"a TWIST of > 3 s ended by R <= th_journey, then 1 s of journey\n{nav.log_tail()}")
+    t_twist, twist, t_journey, journey = found
+    client.cancel_all_goals()
+
+    # The decisions: TWIST because R crossed th_twist, JOURNEY because R fell to th_journey.
+    assert twist.new_read_rate >= TH_TWIST and "th_twist" in twist.reason, twist.reason
+    assert journey.new_read_rate <= TH_JOURNEY, journey.reason
+    before = odom.rows(t_twist - 1.0, t_twist)
+    assert before and max(v for _t, (_x, _y, _yaw, v) in before) > 0.1, "the base was not moving before the stop"
+
+    # The base in TWIST (after the cancel has taken effect): no travel, but the heading swings both ways.
+    stopped = odom.rows(t_twist + SETTLE_S, t_journey)
+    assert len(stopped) > 10
+    x0, y0 = stopped[0][1][0], stopped[0][1][1]
+    travel_m = max(math.hypot(x - x0, y - y0) for _t, (x, y, _yaw, _v) in stopped)
+    assert travel_m < 0.05, f"the base travelled {travel_m:.3f} m while in TWIST"
+    assert max(abs(v) for _t, (_x, _y, _yaw, v) in stopped) < 0.02
+    yaws = [yaw for _t, (_x, _y, yaw, _v) in stopped]
+    assert max(yaws) - min(yaws) > AMPLITUDE_RAD, f"yaw swing {max(yaws) - min(yaws):.3f} rad in TWIST"
+    steps = [b - a for a, b in itertools.pairwise(yaws)]
+    assert max(steps) > 0.005 and min(steps) < -0.005, "the twist did not turn both ways"
+
+    # /cmd_vel in TWIST: rfid_driven_nav turns in place both ways, within the angular speed; move_base is silent.
+    in_twist = cmds.rows(t_twist + SETTLE_S, t_journey)
+    mine = [(lin, ang) for _t, (who, lin, ang) in in_twist if who.endswith("rfid_driven_nav")]
+    assert mine and all(lin == 0.0 and abs(ang) <= OMEGA_RAD_S + 1e-6 for lin, ang in mine)
+    assert max(ang for _lin, ang in mine) > 0.1 and min(ang for _lin, ang in mine) < -0.1
+    others = [(who, lin, ang) for _t, (who, lin, ang) in in_twist
+              if not who.endswith("rfid_driven_nav") and (abs(lin) > 0.01 or abs(ang) > 0.01)]
+    assert not others, f"another node drove the base during TWIST: {others[:3]}"
+
+    # After JOURNEY the base drives on: move_base commands forward motion and /odom advances along the aisle.
+    resumed = odom.rows(t_journey)
+    assert resumed[-1][1][0] - resumed[0][1][0] > 0.1, "the base did not move on after JOURNEY"
+    assert any(lin > 0.05 for t, (who, lin, _ang) in cmds.rows(t_journey) if not who.endswith("rfid_driven_nav"))
+    assert nav.running()
