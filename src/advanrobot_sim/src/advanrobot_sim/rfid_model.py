@@ -195,6 +195,25 @@ class SimRead:
 
 
 @dataclass
+class _Geometry:
+    """The slowly varying link terms of one antenna port near one pose (see RfidSimulator._geometry)."""
+
+    pos_a: np.ndarray          # antenna position the terms were computed at [m]
+    boresight: np.ndarray      # and its boresight (unit vector)
+    cand: np.ndarray           # tag indices that may be energised near this pose
+    static_db: np.ndarray      # smooth losses [dB]: items on the line of sight, detuning, polarisation, gains
+    t_los: np.ndarray          # tag pattern towards the antenna (amplitude)
+    pos: np.ndarray            # tag positions (n, 3) [m]
+    sens_dbm: np.ndarray       # tag activation thresholds [dBm]
+    wave_dir: np.ndarray       # scattered waves' directions (n, m, 3)
+    wave_amp_t: np.ndarray     # their amplitudes, tag pattern included (n, m)
+    wave_amp_sum: np.ndarray   # sum of those amplitudes (n,)
+    wave_path_m: np.ndarray    # excess path minus u_m . x_i (n, m) [m]
+    wave_phase: np.ndarray     # phases (n, m) [rad]
+    wave_omega: np.ndarray     # phase drift rates (n, m) [rad/s]
+
+
+@dataclass
 class _ReaderState:
     name: str
     ports: list                 # AntennaPort, sorted by port number
@@ -373,16 +392,16 @@ class RfidSimulator:
         """Slowly varying terms of the active port's links, recomputed when the antenna moved geometry_update_m
         or turned more than _GEOMETRY_TURN_RAD.
 
-        Returns (cand, static_loss_db, tag_amp): the tags that can be energised from near this pose, their
-        losses that vary smoothly with the antenna position (items along the line of sight, detuning,
-        polarisation, cable, minus the antenna's and the tag's peak gains), and the tag's amplitude
-        pattern towards the antenna.
+        Returns a _Geometry: the tags that can be energised from near this pose, their losses that vary
+        smoothly with the antenna position (items along the line of sight, detuning, polarisation, cable,
+        minus the antenna's and the tag's peak gains), the tag's amplitude pattern towards the antenna, and
+        the candidates' fading terms gathered once, so that each step only evaluates them.
         """
         cfg = self.config
         geo = rd.geometry.get(port_i)
-        if (geo is not None and np.sum((geo[0] - pos_a) ** 2) < cfg.geometry_update_m**2
-                and float(geo[1] @ boresight) > math.cos(_GEOMETRY_TURN_RAD)):
-            return geo[2], geo[3], geo[4]
+        if (geo is not None and np.sum((geo.pos_a - pos_a) ** 2) < cfg.geometry_update_m**2
+                and float(geo.boresight @ boresight) > math.cos(_GEOMETRY_TURN_RAD)):
+            return geo
         if self._tree is None:
             cand = np.zeros(0, dtype=int)
         else:
@@ -409,8 +428,17 @@ class RfidSimulator:
         ext = self._extinction.path_db(self.positions[cand], pos_a, self._reach_max_m)
         keep = best - ext >= 0
         cand, static, t_los = cand[keep], static[keep] + ext[keep], t_los[keep]
-        rd.geometry[port_i] = (pos_a.copy(), boresight.copy(), cand, static, t_los)
-        return cand, static, t_los
+        pos = self.positions[cand]
+        wave_dir = self._wave_dir[cand]
+        geo = _Geometry(
+            pos_a=pos_a.copy(), boresight=boresight.copy(), cand=cand, static_db=static, t_los=t_los, pos=pos,
+            sens_dbm=self._sens_dbm[cand], wave_dir=wave_dir, wave_amp_t=self._wave_amp_t[cand],
+            wave_amp_sum=self._wave_amp_sum[cand],
+            # u_m . (p - x_i) + excess = u_m . p + (excess - u_m . x_i): the tag-fixed part, once
+            wave_path_m=self._wave_excess_m[cand] - np.einsum("nmk,nk->nm", wave_dir, pos),
+            wave_phase=self._wave_phase[cand], wave_omega=self._wave_omega[cand])
+        rd.geometry[port_i] = geo
+        return geo
 
     def _link(self, rd, port_i, ch_i, pose, t_s=0.0):
         """Energisable candidates of the active port, their one-way link gain [dB] and round-trip phase [rad]."""
@@ -422,32 +450,31 @@ class RfidSimulator:
             return rd.cache[1]
         pos_a = pose[:3, 3]
         boresight = pose[:3, 0]
-        cand, static, t_los = self._geometry(rd, port_i, pos_a, boresight)
+        geo = self._geometry(rd, port_i, pos_a, boresight)
         lam = SPEED_OF_LIGHT_M_S / (cfg.channels_khz[ch_i] * 1e3)
         k_wave = 2 * np.pi / lam
-        rel = pos_a - self.positions[cand]                       # tag -> antenna
+        rel = pos_a - geo.pos                                    # tag -> antenna
         d = np.sqrt(np.maximum(np.einsum("ij,ij->i", rel, rel), 1e-4))
         g_los = self._pattern_amp(-(rel @ boresight) / d)
         fspl = 20 * np.log10(d) + 20 * np.log10(4 * np.pi / lam)
         # cull: even with every scattered wave in phase the tag would stay below its threshold
-        bound = (cfg.tx_power_dbm - static - fspl
-                 + 20 * np.log10(g_los * t_los + np.sqrt(g_los) * self._wave_amp_sum[cand]))
-        keep = bound >= self._sens_dbm[cand]
-        cand, static, rel, d, g_los, fspl = cand[keep], static[keep], rel[keep], d[keep], g_los[keep], fspl[keep]
-        t_los = t_los[keep]
+        bound = (cfg.tx_power_dbm - geo.static_db - fspl
+                 + 20 * np.log10(g_los * geo.t_los + np.sqrt(g_los) * geo.wave_amp_sum))
+        keep = np.flatnonzero(bound >= geo.sens_dbm)
+        d, g_los, fspl = d[keep], g_los[keep], fspl[keep]
+        wave_dir = geo.wave_dir[keep]
         # fading: LOS plus scattered plane waves, each weighted by the pattern towards the tag and towards
         # its own arrival direction, evaluated at the antenna position (eq. in docs/rfid_model.md)
-        wave_dir = self._wave_dir[cand]
         g_waves = self._pattern_amp(wave_dir @ boresight)
-        psi = k_wave * (np.einsum("nmk,nk->nm", wave_dir, rel) + self._wave_excess_m[cand]) + self._wave_phase[cand]
+        psi = k_wave * (wave_dir @ pos_a + geo.wave_path_m[keep]) + geo.wave_phase[keep]
         if t_fading:
-            psi = psi + self._wave_omega[cand] * t_fading
-        scattered = np.sum(self._wave_amp_t[cand] * np.sqrt(g_los[:, None] * g_waves) * np.exp(-1j * psi), axis=1)
-        h = g_los * t_los * np.exp(-1j * k_wave * d) + scattered
+            psi += geo.wave_omega[keep] * t_fading
+        scattered = np.sum(geo.wave_amp_t[keep] * np.sqrt(g_los[:, None] * g_waves) * np.exp(-1j * psi), axis=1)
+        h = g_los * geo.t_los[keep] * np.exp(-1j * k_wave * d) + scattered
         h_db = 20 * np.log10(np.abs(h) + 1e-9)
-        one_way = h_db - static - fspl
+        one_way = h_db - geo.static_db[keep] - fspl
         phase = -2 * np.angle(h)
-        res = (cand, one_way, phase)
+        res = (geo.cand[keep], one_way, phase)
         rd.cache_key = key
         rd.cache = (pose.copy(), res)
         return res
