@@ -3,7 +3,7 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := help
 RUN := tools/run
 STAMP := .venv/.setup-stamp
-BUILD_INPUTS := tools/debian-packages.txt requirements.txt tools/setup.sh \
+BUILD_INPUTS := tools/debian-packages.txt requirements.txt tools/setup.sh src/advanrobot_hri/web/package-lock.json \
   $(shell find src -name package.xml -o -name CMakeLists.txt -o -name setup.py \
           -o -name '*.msg' -o -name '*.srv' -o -name '*.action' -o -name '*.cfg' 2>/dev/null)
 PYTEST_ARGS ?=

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # One-command setup of the advanrobot workspace on Debian 12 (run as root, non-interactive,
 # idempotent). Steps: check the OS, install Debian packages, make .venv on /usr/bin/python3
-# with system site packages, install pinned PyPI requirements, build the catkin workspace.
+# with system site packages, install pinned PyPI requirements, the web page's npm packages, build the
+# catkin workspace.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 cd "$top"
 
-step() { printf '\n==> [setup %s/5] %s\n' "$1" "$2"; }
+step() { printf '\n==> [setup %s/6] %s\n' "$1" "$2"; }
 die() { printf 'setup: error: %s\n' "$*" >&2; exit 1; }
 
 step 1 "checking the operating system"
@@ -54,7 +55,27 @@ else
 fi
 .venv/bin/python -c 'import rospy, numpy, cv2, rosbags' || die "the environment cannot import rospy/numpy/cv2/rosbags: remove .venv and run 'make setup' again"
 
-step 5 "building the catkin workspace (catkin_make; python relays run .venv/bin/python)"
+step 5 "installing the web interface's npm packages (src/advanrobot_hri/web/package-lock.json)"
+web=src/advanrobot_hri/web
+if ! command -v npm > /dev/null; then
+  [ "$(id -u)" = 0 ] || die "npm is missing and not root: run 'sudo apt-get install nodejs npm' or 'sudo make setup'"
+  echo "npm is missing: installing Debian's nodejs and npm"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -q
+  apt-get install -y -q --no-install-recommends nodejs npm
+fi
+lock_hash=$(sha256sum "$web/package-lock.json" | cut -d' ' -f1)
+if [ "$(cat "$web/node_modules/.lock.sha256" 2>/dev/null)" != "$lock_hash" ]; then
+  npm ci --prefix "$web" --no-audit --no-fund --loglevel=error \
+    || die "npm ci failed in $web (the npm registry must be reachable); see the messages above"
+  echo "$lock_hash" > "$web/node_modules/.lock.sha256"
+  echo "installed"
+else
+  echo "npm packages up to date"
+fi
+[ -r "$web/node_modules/roslib/build/roslib.min.js" ] || die "roslib.min.js is missing after npm ci in $web"
+
+step 6 "building the catkin workspace (catkin_make; python relays run .venv/bin/python)"
 catkin_make -C "$top" -DPYTHON_EXECUTABLE="$top/.venv/bin/python" -DCATKIN_ENABLE_TESTING=OFF > build.log 2>&1 \
   || { tail -40 build.log; die "catkin_make failed; the full log is in build.log"; }
 echo "built; log in build.log"
