@@ -8,7 +8,8 @@ Gaussian or a uniform RSSI likelihood.
 
 Beyond the thesis, `negative=True` also uses the robot poses where the item was in reach of an antenna and that
 antenna read other tags but not this one: each such time slot multiplies the posterior by 1 - p_detect, with
-p_detect learned per voxel from the reference tags in the same way as the RSSI statistics.
+p_detect learned per voxel from the reference tags in the same way as the RSSI statistics; `phase=True` adds the
+differential phase of consecutive reads (module `phase`), evaluated on a sub-grid of the plausible cells.
 """
 from __future__ import annotations
 
@@ -17,6 +18,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 from tqdm import tqdm
+
+from . import phase as phase_mod
 
 LIKELIHOODS = ("uniform", "gaussian")
 
@@ -29,6 +32,7 @@ class ModelConfig:
     sigma_min_db: float = 1.0        # floor of the RSSI standard deviation [dB]
     extent_m: tuple = (-2.0, 6.0, -4.0, 4.0, -3.0, 3.0)  # relative grid box x0 x1 y0 y1 z0 z1 [m]
     slot_s: float = 1.0              # time slot of the negative information [s]
+    phase_max_dt_s: float = 8.0      # phase pairs: longest time between two reads of one antenna and channel [s]
 
     def validate(self):
         if self.resolution_m <= 0:
@@ -37,6 +41,8 @@ class ModelConfig:
             raise ValueError(f"k_min (K) must be >= 1, got {self.k_min}")
         if self.d_max_m < 0:
             raise ValueError(f"d_max_m (Dmax) must be >= 0 m, got {self.d_max_m}")
+        if self.phase_max_dt_s <= 0:
+            raise ValueError(f"phase_max_dt_s must be > 0 s, got {self.phase_max_dt_s}")
         return self
 
 
@@ -126,6 +132,7 @@ class DetectionModel:
     informed: np.ndarray = field(default=None)
     p_detect: np.ndarray = field(default=None)
     imputed_with: tuple = (None, None)  # (K, Dmax [m]) of the last imputation
+    phase_fit: phase_mod.PhaseFit = None  # von Mises fit of the references' phase residuals (None: not learned)
 
     def impute(self, k_min=None, d_max_m=None):
         """Fill mean/std/informed (Algorithm 3) and p_detect for given K and Dmax (defaults: the config's)."""
@@ -151,17 +158,26 @@ class DetectionModel:
                             total_sq=self.total_sq, visits=self.visits, hits=self.hits,
                             rssi_range=np.array(self.rssi_range), config=np.array(
                                 [self.config.resolution_m, self.config.k_min, self.config.d_max_m,
-                                 self.config.sigma_min_db, self.config.slot_s, *self.config.extent_m]))
+                                 self.config.sigma_min_db, self.config.slot_s, *self.config.extent_m,
+                                 self.config.phase_max_dt_s]),
+                            **({} if self.phase_fit is None else {"phase_fit": np.array(
+                                [self.phase_fit.kappa, self.phase_fit.sign, self.phase_fit.loc_rad,
+                                 self.phase_fit.resultant, self.phase_fit.pairs])}))
 
     @staticmethod
     def load(path):
         z = np.load(path)
         c = z["config"]
         cfg = ModelConfig(resolution_m=float(c[0]), k_min=int(c[1]), d_max_m=float(c[2]), sigma_min_db=float(c[3]),
-                          slot_s=float(c[4]), extent_m=tuple(float(v) for v in c[5:11]))
+                          slot_s=float(c[4]), extent_m=tuple(float(v) for v in c[5:11]),
+                          **({"phase_max_dt_s": float(c[11])} if len(c) > 11 else {}))  # older models: default
         grid = Grid(z["lo"], float(z["res"]), tuple(int(v) for v in z["shape"]))
+        pf = None
+        if "phase_fit" in z:
+            f = z["phase_fit"]
+            pf = phase_mod.PhaseFit(float(f[0]), float(f[1]), float(f[2]), float(f[3]), int(f[4]))
         return DetectionModel(cfg, grid, [str(a) for a in z["antennas"]], z["count"], z["total"], z["total_sq"],
-                              z["visits"], z["hits"], tuple(float(v) for v in z["rssi_range"]))
+                              z["visits"], z["hits"], tuple(float(v) for v in z["rssi_range"]), phase_fit=pf)
 
 
 def active_slots(reads, slot_s):
@@ -175,7 +191,8 @@ def train(reads, positions_by_epc, config=None, tf=None, root_frame="map", progr
     """Learn the detection model from the reads of reference tags with known positions (dict epc -> (3,)).
 
     With `tf` (the run's tf tree) the time slots where an antenna was active and a reference tag was not read
-    are counted too (visits/hits), for the negative information.
+    are counted too (visits/hits), for the negative information. The phase residuals of the references' read
+    pairs give the concentration and sign convention of the phase term (`phase.fit`).
     """
     cfg = (config or ModelConfig()).validate()
     ext = np.array(cfg.extent_m, dtype=float).reshape(3, 2)
@@ -216,8 +233,10 @@ def train(reads, positions_by_epc, config=None, tf=None, root_frame="map", progr
                 m = f >= 0
                 np.add.at(visits[a].reshape(-1), f[m], 1.0)
                 np.add.at(hits[a].reshape(-1), f[m & hit], 1.0)
+    by_tag = [(e, r.subset(r.epc == e)) for e in sorted(set(r.epc.tolist()))]
+    pf = phase_mod.fit(by_tag, positions_by_epc, cfg.phase_max_dt_s)
     model = DetectionModel(cfg, grid, antennas, count, total, total_sq, visits, hits,
-                           (float(r.rssi.min()), float(r.rssi.max())))
+                           (float(r.rssi.min()), float(r.rssi.max())), phase_fit=pf)
     return model.impute()
 
 
@@ -236,6 +255,9 @@ class LocateConfig:
     negative: bool = False           # also use the slots where the tag was in reach and not read
     negative_floor: float = 0.05     # smallest factor 1 - p_detect of one missed slot
     window_s: float = 20.0           # negative information: slots within this time of the tag's reads [s]
+    phase: bool = False              # also use the differential phase of consecutive reads (module phase)
+    phase_kappa: float = 0.0         # von Mises concentration of the phase term (0: the model's learned one)
+    phase_subdivision: int = 3       # sub-grid points per cell edge for the phase term (3: 0.10 m in 0.30 m)
 
     def validate(self):
         if self.likelihood not in LIKELIHOODS:
@@ -244,6 +266,10 @@ class LocateConfig:
             raise ValueError(f"strongest must be >= 0, got {self.strongest}")
         if not 0 < self.floor < 1:
             raise ValueError(f"floor must be in (0, 1), got {self.floor}")
+        if self.phase_kappa < 0:
+            raise ValueError(f"phase_kappa must be >= 0 (0: learned from the references), got {self.phase_kappa}")
+        if self.phase_subdivision < 1:
+            raise ValueError(f"phase_subdivision must be >= 1, got {self.phase_subdivision}")
         return self
 
 
@@ -255,6 +281,7 @@ class Estimate:
     spread_m: float           # sqrt of the trace of the posterior covariance [m]
     map_prob: float
     n_reads: int
+    phase_pairs: int = 0      # read pairs that the phase term used
 
 
 def read_likelihood(model, ant_index, rssi, rel, cfg):
@@ -273,11 +300,37 @@ def read_likelihood(model, ant_index, rssi, rel, cfg):
     return np.where(informed, np.maximum(lik, cfg.floor), cfg.floor)
 
 
+def _phase_refine(model, reads, candidates, log_post, cfg):
+    """Sub-grid points of the plausible cells and their log posterior with the phase term, or None.
+
+    The RSSI model is per 0.30 m voxel, so a sub-point inherits its cell's log posterior; the phase term then
+    tells the sub-points apart (and, summed over a cell, the cells).
+    """
+    fit = model.phase_fit
+    kappa = cfg.phase_kappa or (fit.kappa if fit is not None else 0.0)
+    if kappa <= 0:
+        return None
+    pairs = phase_mod.consecutive_pairs(reads, model.config.phase_max_dt_s)
+    if len(pairs) == 0:
+        return None
+    keep = np.flatnonzero(log_post > log_post.max() - 12.0)
+    s = cfg.phase_subdivision
+    h = model.grid.resolution / s
+    off = (np.arange(s) - (s - 1) / 2) * h
+    sub = np.stack(np.meshgrid(off, off, off, indexing="ij"), axis=-1).reshape(-1, 3)
+    points = (candidates[keep][:, None, :] + sub[None, :, :]).reshape(-1, 3)
+    lp = np.repeat(log_post[keep], len(sub))
+    lp = lp + phase_mod.log_likelihood(points, reads, pairs, kappa, fit.sign if fit is not None else 1.0,
+                                       spacing_m=h if s > 1 else model.grid.resolution)
+    return points, lp - np.logaddexp.reduce(lp), len(pairs)
+
+
 def locate_tag(model, reads, candidates, cfg, negative_slots=None):
     """Posterior over `candidates` for one tag's reads (recursive update, eq. 6.24, from a uniform prior).
 
     `negative_slots`: optional {antenna index: (positions (S, 3), quats (S, 4))} of the slots where that antenna
-    was active near the tag's reads and did not read it.
+    was active near the tag's reads and did not read it. With `cfg.phase` the estimate is taken over the
+    sub-grid points of the plausible cells (`_phase_refine`), from all the tag's reads (not only the strongest).
     """
     order = np.argsort(-reads.rssi, kind="stable")
     if cfg.strongest:
@@ -303,12 +356,16 @@ def locate_tag(model, reads, candidates, cfg, negative_slots=None):
             pd = np.where(f >= 0, model.p_detect[a].reshape(-1)[np.where(f >= 0, f, 0)], 0.0)
             log_post[keep] += np.log(np.maximum(1.0 - pd, cfg.negative_floor)).sum(axis=0)
         log_post -= np.logaddexp.reduce(log_post)
+    points, n_pairs = candidates, 0
+    refined = _phase_refine(model, reads, candidates, log_post, cfg) if cfg.phase else None
+    if refined is not None:
+        points, log_post, n_pairs = refined
     post = np.exp(log_post)
     i = int(np.argmax(post))
-    mean = post @ candidates
-    cov = (candidates - mean).T @ ((candidates - mean) * post[:, None])
-    return Estimate(str(reads.epc[0]), candidates[i], mean, float(np.sqrt(max(np.trace(cov), 0.0))),
-                    float(post[i]), used)
+    mean = post @ points
+    cov = (points - mean).T @ ((points - mean) * post[:, None])
+    return Estimate(str(reads.epc[0]), points[i], mean, float(np.sqrt(max(np.trace(cov), 0.0))),
+                    float(post[i]), used, n_pairs)
 
 
 def locate(model, reads, candidates, epcs=None, config=None, tf=None, root_frame="map", progress=True):

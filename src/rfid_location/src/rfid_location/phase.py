@@ -1,0 +1,162 @@
+"""Differential phase of consecutive reads (beyond the thesis, §6.3 uses RSSI only).
+
+A reader reports the backscatter phase phi = 4*pi*d/lambda + theta_tag + theta_reader(port, channel) + noise
+(mod 2 pi): the offsets of the tag and of the reader's port on a channel are unknown, but they cancel in the
+difference of two reads of one tag by the same antenna on the same channel. That difference, wrapped to
+(-pi, pi], is compared with the change predicted from a candidate position x,
+
+    delta_phi_pred(x) = sign * 4*pi*(|x - p_j| - |x - p_i|) / lambda,
+
+with a von Mises likelihood exp(kappa * cos(delta_phi - delta_phi_pred)). The concentration kappa is learned from
+the reference tags (scipy.stats.vonmises fit of the residuals at their known positions), and so is the sign
+convention (readers differ in whether phase grows or falls with distance). Multipath adds a phase that is not
+4*pi*d/lambda and changes as the antenna moves; the learned kappa says how much of the phase is geometry.
+
+The candidates are 0.30 m cells while the phase wraps every lambda/2 = 0.17 m of path change, so the term is
+evaluated on a sub-grid of each plausible cell, and each pair's concentration is lowered by the phase error that
+the sub-grid spacing alone causes (1/kappa_eff = 1/kappa + sigma_grid^2, sigma_grid from the gradient of the
+path difference), so a long baseline that the sub-grid cannot resolve does not turn into confident noise.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+from scipy.special import i0e
+
+SPEED_OF_LIGHT_M_S = 299792458.0
+
+
+def wrap(angle_rad):
+    """Angles wrapped to [-pi, pi)."""
+    return (np.asarray(angle_rad) + np.pi) % (2 * np.pi) - np.pi
+
+
+def wavelength_m(frequency_khz):
+    return SPEED_OF_LIGHT_M_S / (np.asarray(frequency_khz, dtype=float) * 1e3)
+
+
+@dataclass(frozen=True)
+class PhasePairs:
+    """Index pairs (first, second) into one tag's reads: same antenna, same channel, close in time."""
+
+    first: np.ndarray   # (P,) indices
+    second: np.ndarray  # (P,) indices
+
+    def __len__(self):
+        return len(self.first)
+
+
+def consecutive_pairs(reads, max_dt_s, min_baseline_m=0.0):
+    """Consecutive reads of one tag by one antenna on one channel at most `max_dt_s` apart [s].
+
+    `reads` holds one tag's reads (any order). Each read is paired with the next read of the same antenna and
+    frequency only, so P pairs carry P independent phase differences (no read is used twice as the later one).
+    Pairs whose antenna moved less than `min_baseline_m` [m] carry no geometry and are dropped.
+    """
+    if len(reads) < 2:
+        return PhasePairs(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
+    order = np.lexsort((reads.stamp, reads.frequency, reads.antenna))
+    ant, freq, t = reads.antenna[order], reads.frequency[order], reads.stamp[order]
+    same = (ant[1:] == ant[:-1]) & (freq[1:] == freq[:-1]) & (t[1:] - t[:-1] <= max_dt_s) & (t[1:] > t[:-1])
+    first, second = order[:-1][same], order[1:][same]
+    if min_baseline_m > 0 and len(first):
+        moved = np.linalg.norm(reads.position[second] - reads.position[first], axis=1)
+        keep = moved >= min_baseline_m
+        first, second = first[keep], second[keep]
+    return PhasePairs(first, second)
+
+
+def measured_change(reads, pairs):
+    """Wrapped measured phase change of each pair [rad]."""
+    return wrap(reads.phase[pairs.second] - reads.phase[pairs.first])
+
+
+def predicted_change(points, pos_first, pos_second, frequency_khz, sign=1.0):
+    """Predicted phase change [rad] (P, C) of pairs (antenna positions (P, 3)) for points (C, 3), unwrapped."""
+    d1 = np.linalg.norm(points[None, :, :] - pos_first[:, None, :], axis=2)
+    d2 = np.linalg.norm(points[None, :, :] - pos_second[:, None, :], axis=2)
+    return sign * 4 * np.pi * (d2 - d1) / wavelength_m(frequency_khz)[:, None]
+
+
+def grid_phase_sd(points, pos_first, pos_second, frequency_khz, spacing_m):
+    """Std [rad] (P, C) of the predicted change over a cube of edge `spacing_m` around each point.
+
+    The gradient of |x - p2| - |x - p1| is u2 - u1 (unit vectors from the antennas); a uniform offset in a cube of
+    edge h has variance h^2/12 per axis, so the std is (4 pi / lambda) |u2 - u1| h / sqrt(12).
+    """
+    u1 = points[None, :, :] - pos_first[:, None, :]
+    u2 = points[None, :, :] - pos_second[:, None, :]
+    u1 /= np.maximum(np.linalg.norm(u1, axis=2, keepdims=True), 1e-6)
+    u2 /= np.maximum(np.linalg.norm(u2, axis=2, keepdims=True), 1e-6)
+    grad = np.linalg.norm(u2 - u1, axis=2)
+    return 4 * np.pi / wavelength_m(frequency_khz)[:, None] * grad * spacing_m / np.sqrt(12.0)
+
+
+def log_likelihood(points, reads, pairs, kappa, sign=1.0, spacing_m=0.0):
+    """Sum over pairs of kappa_eff * cos(measured - predicted) (P pairs, C points) -> (C,).
+
+    The von Mises normaliser depends on kappa_eff, which varies with the point through the grid term, so it is
+    kept: log vM = kappa cos(.) - log(2 pi I0(kappa)) (scipy's i0e keeps it finite for large kappa).
+    """
+    if len(pairs) == 0 or kappa <= 0:
+        return np.zeros(len(points))
+    p1, p2 = reads.position[pairs.first], reads.position[pairs.second]
+    freq = reads.frequency[pairs.first]
+    resid = measured_change(reads, pairs)[:, None] - predicted_change(points, p1, p2, freq, sign)
+    if spacing_m > 0:
+        sd = grid_phase_sd(points, p1, p2, freq, spacing_m)
+        k_eff = 1.0 / (1.0 / kappa + sd ** 2)
+    else:
+        k_eff = np.full(resid.shape, float(kappa))
+    log_norm = np.log(2 * np.pi * i0e(k_eff)) + k_eff  # log(2 pi I0(k)) = log(2 pi i0e(k)) + k
+    return (k_eff * np.cos(resid) - log_norm).sum(axis=0)
+
+
+@dataclass(frozen=True)
+class PhaseFit:
+    """What the reference tags say about the phase: concentration, sign convention, how many pairs."""
+
+    kappa: float        # von Mises concentration of the residuals at the true positions
+    sign: float         # +1: phase grows with distance, -1: it falls
+    loc_rad: float      # mean residual [rad] (near 0 when the model fits)
+    resultant: float    # mean resultant length of the residuals (0: no geometry in the phase, 1: all of it)
+    pairs: int
+
+    def as_dict(self):
+        return {"kappa": self.kappa, "sign": self.sign, "loc_rad": self.loc_rad, "resultant": self.resultant,
+                "pairs": self.pairs}
+
+
+def residuals(reads_by_tag, position_by_epc, max_dt_s, sign=1.0, min_baseline_m=0.0):
+    """Residuals [rad] of all pairs of the given tags at their true positions."""
+    out = []
+    for epc, r in reads_by_tag:
+        pairs = consecutive_pairs(r, max_dt_s, min_baseline_m)
+        if len(pairs) == 0:
+            continue
+        x = np.asarray(position_by_epc[epc], dtype=float)[None, :]
+        pred = predicted_change(x, r.position[pairs.first], r.position[pairs.second], r.frequency[pairs.first],
+                                sign)[:, 0]
+        out.append(wrap(measured_change(r, pairs) - pred))
+    return np.concatenate(out) if out else np.zeros(0)
+
+
+def fit(reads_by_tag, position_by_epc, max_dt_s, min_baseline_m=0.0, kappa_max=50.0):
+    """Learn kappa and the sign convention from reference tags (von Mises fit with scipy.stats.vonmises).
+
+    `reads_by_tag`: iterable of (epc, Reads of that tag). Too few pairs (< 10) gives kappa 0: no phase term.
+    """
+    reads_by_tag = list(reads_by_tag)
+    best = None
+    for sign in (1.0, -1.0):
+        res = residuals(reads_by_tag, position_by_epc, max_dt_s, sign, min_baseline_m)
+        r_len = float(np.abs(np.mean(np.exp(1j * res)))) if len(res) else 0.0
+        if best is None or r_len > best[1]:
+            best = (sign, r_len, res)
+    sign, r_len, res = best
+    if len(res) < 10:
+        return PhaseFit(0.0, sign, 0.0, r_len, int(len(res)))
+    kappa, loc, _scale = stats.vonmises.fit(res, fscale=1)
+    return PhaseFit(float(min(max(kappa, 0.0), kappa_max)), sign, float(wrap(loc)), r_len, int(len(res)))
