@@ -46,8 +46,9 @@ def parse_args(argv):
     p.add_argument("--rtf", type=float, default=10.0, help="real-time factor of the simulation")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--out", default=str(ROOT / "out" / "demo"), help="output folder (report, database, bags)")
-    p.add_argument("--hri", action="store_true", help="keep the stack up at the end (the web interface is "
-                                                      "not built yet: says so)")
+    p.add_argument("--hri", action="store_true", help="run the web interface during the inventory and keep the "
+                                                      "stack up at the end until Ctrl-C (prints address, logins)")
+    p.add_argument("--hri-port", type=int, default=8080, help="port of the web interface on 127.0.0.1")
     p.add_argument("--timeout", type=float, default=540.0, help="wall-clock budget of the whole run [s]")
     args = p.parse_args(argv)
     if args.rtf <= 0:
@@ -64,6 +65,7 @@ class Stack:
         self.out = out
         self.master = PrivateMaster(str(out / "ros"))
         self.procs = {}
+        self.closed = False
 
     def start(self):
         import xmlrpc.client
@@ -92,6 +94,9 @@ class Stack:
     def close(self):
         from tests.harness.master import processes_using_master
 
+        if self.closed:
+            return []
+        self.closed = True
         for name in list(self.procs)[::-1]:
             self.stop(name)
         self.master.stop()
@@ -248,8 +253,11 @@ def inventory(rospy, stack, site, start_zone, zones, args):
 
     stack.launch("inventory", "advanrobot_bringup", "inventory.launch", "sim:=true", f"site_dir:={site}",
                  f"map_file:={site / 'zones' / start_zone / 'map.yaml'}", f"db_path:={args.out_dir / 'tasks.sqlite'}",
-                 f"bag_dir:={args.out_dir / 'bags'}", f"store_dir:={args.out_dir / 'live_inventory'}")
+                 f"bag_dir:={args.out_dir / 'bags'}", f"store_dir:={args.out_dir / 'live_inventory'}",
+                 f"hri:={'true' if args.hri else 'false'}", f"hri_port:={args.hri_port}")
     client = _task_client(rospy, stack)
+    if args.hri:
+        say(f"web interface: {hri_address(args)} ({HRI_LOGINS}); the inventory below can be followed there")
     for service in ("/change_map", "/rfid_driven_nav/enable", "/rfid_driven_nav/reset"):
         rospy.wait_for_service(service, timeout=180)
     say(f"inventory of {', '.join(zones)} from {start_zone} (task INVENTORY, RFID-driven navigation C)")
@@ -435,10 +443,43 @@ def run(args):
         start_zone = world.zone(zones[0])
         result = inventory(rospy, stack, out / "site", start_zone.name, selected, args)
         stack.check()
+        if not args.hri:
+            _close(stack)
+        summary = assess_and_report(args, world, out, result, selected, t_start, recognition_wall_s)
+        if args.hri:
+            keep_up(stack, args)
+        return summary
     finally:
-        left = stack.close()
-        if left:
-            say(f"warning: {len(left)} processes outlived the stack and were killed")
+        _close(stack)
+
+
+HRI_LOGINS = "login operator / operator-demo, or admin / admin-demo for Administration"
+
+
+def hri_address(args):
+    return f"http://127.0.0.1:{args.hri_port}/"
+
+
+def keep_up(stack, args):
+    """HRI=1: the simulated robot stays up with its web interface until the user stops the demo."""
+    print(f"\nHRI=1: the simulated robot and its web interface stay up at {hri_address(args)}\n"
+          f"  {HRI_LOGINS}\n  Reports shows this inventory; Ctrl-C ends the demo and stops every process.")
+    try:
+        while True:
+            stack.check()
+            time.sleep(1.0)
+    except KeyboardInterrupt:
+        print("\nstopping the demo")
+
+
+def _close(stack):
+    left = stack.close()
+    if left:
+        say(f"warning: {len(left)} processes outlived the stack and were killed")
+
+
+def assess_and_report(args, world, out, result, selected, t_start, recognition_wall_s):
+    """Accuracy against the world's ground truth, location from the bag, the report and the summary."""
     say("assessing the inventory against the world's ground truth")
     zone_csv, loc_csv, refs = ground_truth_files(world, out, 0.1, args.seed)
     rows = inventory_rows(out / "tasks.sqlite", result.task_id)
@@ -477,8 +518,6 @@ def run(args):
     if em.get("n"):
         print(f"location of {location['tags']} items: mean error {em['mean_m']:.2f} m, p95 {em['p95_m']:.2f} m")
     print(f"wall time {durations['total_wall_s']:.0f} s; report: {report}")
-    if args.hri:
-        print("HRI=1: the web interface (advanrobot_hri) is not built yet; nothing is kept running.")
     return summary
 
 
