@@ -82,9 +82,13 @@ class HriStack:
         site = write_site(self.work / "site")
         self.spawn(["roslaunch", "advanrobot_bringup", "robot.launch", *SIM_ARGS], "robot")
         wait_for(lambda: self.rospy.has_param("/use_sim_time"), 60, what="robot.launch (simulator) up")
+        # configuration B (stop, no twist, Table 5.3): rfid_driven_nav starts enabled and in TWIST (Algorithm 2 line
+        # 1) when its node starts; in C it would turn the robot in place away from zone 1's QR code before the page
+        # asks to detect it.
         self.spawn(["roslaunch", "advanrobot_bringup", "inventory.launch", "sim:=true", f"site_dir:={site}",
                     f"map_file:={site}/zones/zone_1/map.yaml", f"db_path:={self.db_path}",
-                    f"bag_dir:={self.work / 'bags'}", f"store_dir:={self.work / 'live'}"], "inventory")
+                    f"bag_dir:={self.work / 'bags'}", f"store_dir:={self.work / 'live'}", "configuration:=B",
+                    "hri:=false"], "inventory")
         for service in ("/detect_zone", "/change_map", "/rfid_driven_nav/enable"):
             self.rospy.wait_for_service(service, timeout=120)
         self.hri()

@@ -142,8 +142,9 @@ def test_page_reconnects_and_resubscribes(ui, hri_stack, ros_client):
         estop.publish(Bool(data=False))
         page.wait_for_selector("[data-test=estop]:has-text('released')", timeout=20000)
         # ... and advertises again: a cancel from the page reaches ROS
-        page.evaluate("() => window.advanrobotApp.cancelAllTasks()")
-        wait_for(lambda: cancels.msgs, 20, what="the page's cancel on /task_manager/cancel after reconnecting")
+        # (sent again until it arrives: the first may go out before ROS has connected the new publisher to us)
+        wait_for(lambda: page.evaluate("() => window.advanrobotApp.cancelAllTasks()") or cancels.msgs, 20,
+                 period_s=0.5, what="the page's cancel on /task_manager/cancel after reconnecting")
 
         # 2. the server restarts: its sessions are gone, so the page asks to log in again, then is back
         hri_stack.stop_hri()

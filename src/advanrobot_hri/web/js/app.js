@@ -22,7 +22,7 @@ class RobotStatus extends EventTarget {
     this.battery = null;     // {fraction 0..1, charging}
     this.estop = null;       // true pressed, false released, null unknown
     this.summary = null;     // /task_manager/summary JSON
-    this.site = null;        // mission_manager/site JSON
+    this.site = null;        // GET /api/site (mission_manager/site JSON)
     this.link = 'idle';      // RosLink state
     this.linkDetail = '';
     this.latencyMs = null;   // HTTP round trip to the robot [ms]
@@ -144,7 +144,9 @@ class App {
     this.ros = ros;
     ros.addEventListener('state', (e) => {
       this.status.set({link: e.detail.state, linkDetail: e.detail.detail});
-      if (e.detail.state === 'unauthorized') this.loggedOut(`The robot closed the connection: ${e.detail.detail}`);
+      if (e.detail.state === 'unauthorized') {
+        this.loggedOut(`The robot ended your session (it may have restarted): log in again. (${e.detail.detail})`);
+      }
     });
     ros.addEventListener('server-status', (e) => {
       const m = e.detail;
@@ -165,10 +167,6 @@ class App {
         this.status.set({estop: summary.task.emergency_stop});
       }
     }, {throttle_rate: 500, queue_length: 1});
-    ros.subscribe('/mission_manager/site', 'std_msgs/String', (m) => {
-      const site = parseJson(m.data);
-      if (site) this.status.set({site});
-    }, {queue_length: 1});
     ros.subscribe('/mission/feedback', 'advanrobot_msgs/MissionActionFeedback', (m) => this.tasks.onMissionFeedback(
       m.feedback), {throttle_rate: 500, queue_length: 1});
     this.cancelPub = ros.advertise('/task_manager/cancel', 'actionlib_msgs/GoalID');
@@ -196,9 +194,11 @@ class App {
     return this._guidelines;
   }
 
-  /** The site's zones: the live topic, else the REST copy. */
+  /**
+   * The site's zones, fresh from GET /api/site (the server's copy of the latched `mission_manager/site`): asked
+   * when a procedure needs them, so a zone mapped a minute ago by a recognition is offered at once.
+   */
   async siteZones() {
-    if (this.status.site && this.status.site.zones) return this.status.site.zones;
     const site = await this.api.get('/api/site');
     this.status.set({site});
     return site.zones || [];
