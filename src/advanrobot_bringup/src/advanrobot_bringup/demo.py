@@ -178,17 +178,31 @@ class Operator:
 # ---------------------------------------------------------------------------------------------- stages
 def _task_client(rospy, stack, timeout_s=180):
     """The task manager's action client, waited for on wall time (sim time runs rtf times faster)."""
-    import actionlib
-
     from advanrobot_msgs.msg import TaskAction
 
-    client = actionlib.SimpleActionClient("task_manager", TaskAction)
+    return _action_client(rospy, stack, "task_manager", TaskAction, "the task manager", timeout_s)
+
+
+def _action_client(rospy, stack, name, action_type, owner, timeout_s=180):
+    """An action client whose server is up, waited for on wall time; a stage that died fails the demo at once."""
+    import actionlib
+
+    client = actionlib.SimpleActionClient(name, action_type)
     deadline = time.monotonic() + timeout_s
     while not client.wait_for_server(rospy.Duration(0.5)):
         stack.check()
         if time.monotonic() > deadline:
-            raise DemoError(f"the task manager's action server 'task_manager' did not come up within {timeout_s} s")
+            raise DemoError(f"{owner}'s action server '{name}' did not come up within {timeout_s} s")
     return client
+
+
+def _wait_mission_manager(rospy, stack, action_name):
+    """The task manager hands tasks to the mission manager: wait until its action server is up too, so that a
+    slow start on a loaded machine is waited for here rather than failing the first task."""
+    from advanrobot_msgs.msg import MissionAction, RecognitionAction
+
+    kind = {"recognition": RecognitionAction, "mission": MissionAction}[action_name]
+    _action_client(rospy, stack, action_name, kind, "the mission manager")
 
 
 def _sim_clock(rospy):
@@ -202,6 +216,7 @@ def recognition(rospy, stack, world, site, zones, op, args):
     stack.launch("recognition", "advanrobot_bringup", "recognition.launch", "sim:=true", f"site_dir:={site}",
                  f"db_path:={args.out_dir / 'tasks.sqlite'}", f"bag_dir:={args.out_dir / 'bags'}")
     client = _task_client(rospy, stack)
+    _wait_mission_manager(rospy, stack, "recognition")
     rospy.wait_for_service("/goal_profiler/recording", timeout=180)
     clock = _sim_clock(rospy)
     for i, zone in enumerate(zones):
@@ -256,6 +271,7 @@ def inventory(rospy, stack, site, start_zone, zones, args):
                  f"bag_dir:={args.out_dir / 'bags'}", f"store_dir:={args.out_dir / 'live_inventory'}",
                  f"hri:={'true' if args.hri else 'false'}", f"hri_port:={args.hri_port}")
     client = _task_client(rospy, stack)
+    _wait_mission_manager(rospy, stack, "mission")
     if args.hri:
         say(f"web interface: {hri_address(args)} ({HRI_LOGINS}); the inventory below can be followed there")
     for service in ("/change_map", "/rfid_driven_nav/enable", "/rfid_driven_nav/reset"):

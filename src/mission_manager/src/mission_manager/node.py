@@ -10,6 +10,7 @@ import os
 import subprocess
 import sys
 import threading
+import time
 
 import actionlib
 import rospy
@@ -138,8 +139,16 @@ class _RosPorts:
     def items_seen(self):
         return len(self._node.mission_epcs)
 
+    def _wait_for_server(self, client):
+        """Wait up to ~server_timeout_s of wall time (a ROS-time timeout shrinks by the real-time factor)."""
+        deadline = time.monotonic() + self._cfg.server_timeout_s
+        while not client.wait_for_server(rospy.Duration(0.1)):
+            if time.monotonic() > deadline or rospy.is_shutdown():
+                return False
+        return True
+
     def _run_action(self, client, name, goal, timeout_s, feedback_cb=None):
-        if not client.wait_for_server(rospy.Duration(self._cfg.server_timeout_s)):
+        if not self._wait_for_server(client):
             return ABORTED, None, f"action server {name} not available within {self._cfg.server_timeout_s} s"
         client.send_goal(goal, feedback_cb=feedback_cb)
         deadline = rospy.get_time() + timeout_s if timeout_s else None

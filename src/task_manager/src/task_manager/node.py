@@ -301,9 +301,19 @@ class TaskManagerNode:
                       f"{self.cfg.server_timeout_s} s (running: {bag.running()}); the first reads may miss the bag")
 
     # ---- task types (each returns (succeeded, message))
+    def _wait_for_server(self, client):
+        """Wait up to ~server_timeout_s of wall time: a ROS-time timeout shrinks by the real-time factor in a
+        simulation (10 s of sim time at 10x is 1 s), too short for a loaded machine to connect."""
+        deadline = time.monotonic() + self.cfg.server_timeout_s
+        while not client.wait_for_server(rospy.Duration(0.1)):
+            if time.monotonic() > deadline or rospy.is_shutdown():
+                return False
+        return True
+
     def _follow(self, client, name, goal, handle, on_feedback=None):
-        if not client.wait_for_server(rospy.Duration(self.cfg.server_timeout_s)):
-            return None, f"{name} action server not available; is the mission manager running?"
+        if not self._wait_for_server(client):
+            return None, (f"{name} action server not available after {self.cfg.server_timeout_s:g} s; "
+                          "is the mission manager running?")
         client.send_goal(goal, feedback_cb=on_feedback)
         cancelled = False
         while not client.wait_for_result(rospy.Duration(0.1)):
