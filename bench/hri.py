@@ -156,17 +156,17 @@ async def run_client(client, ws_url, token, stop, slow_read_s, clock):
                 except TimeoutError:
                     continue
                 client.bytes += len(text)
-                frame = json.loads(text)
-                if frame["op"] == "png":
+                head = text[:64]   # the server writes '{"op":"publish","topic":"...' compactly: no full parse
+                if head.startswith('{"op": "png"'):
                     client.counts["map"] += 1
                     if not client.first_map_checked:   # decode one, as roslibjs would
-                        inner = json.loads(protocol.png_decompress(frame["data"]))
+                        inner = json.loads(protocol.png_decompress(json.loads(text)["data"]))
                         assert inner["topic"] == "/map" and len(inner["msg"]["data"]) > 0
                         client.first_map_checked = True
-                elif frame["op"] == "publish":
-                    client.counts[names[frame["topic"]]] += 1
+                elif head.startswith('{"op":"publish","topic":"'):
+                    client.counts[names[head[25:].split('"', 1)[0]]] += 1
                 else:
-                    client.errors.append(frame)
+                    client.errors.append(text[:300])
                 if client.slow:
                     await asyncio.sleep(slow_read_s)
     except Exception as exc:
@@ -226,7 +226,11 @@ def main(argv=None):
         ws_url = f"ws://127.0.0.1:{port}/rosbridge"
 
         def sample(sim_s):
-            diag = get_json(f"{url}/api/diagnostics", admin)["server"]
+            try:
+                diag = get_json(f"{url}/api/diagnostics", admin)["server"]
+            except OSError as exc:   # a loaded machine: note the miss, keep going
+                print(f"sample at sim {sim_s:.0f} s: the server did not answer ({exc})", file=sys.stderr)
+                return
             samples.append({"wall_s": round(time.monotonic() - t0, 1), "sim_s": round(sim_s, 1),
                             "rss_mb": round(server.memory_info().rss / 2 ** 20, 1),
                             "cpu_percent": server.cpu_percent(None), "queued_bytes": diag["queued_bytes"],
@@ -241,7 +245,7 @@ def main(argv=None):
             while clock.now_s < sim_end:
                 if time.monotonic() >= next_sample:
                     await asyncio.get_running_loop().run_in_executor(None, sample, clock.now_s - sim_start)
-                    next_sample += SAMPLE_PERIOD_S
+                    next_sample = time.monotonic() + SAMPLE_PERIOD_S
                 await asyncio.sleep(0.2)
             await asyncio.get_running_loop().run_in_executor(None, sample, clock.now_s - sim_start)
             end["sim"], end["wall"] = clock.now_s, time.monotonic()

@@ -28,7 +28,7 @@ class HriServer:
                 "_service_timeout_s:=2.0"]
         argv += [f"_{k}:={v}" for k, v in params.items()]
         self.proc = spawn(argv, name="hri_server")
-        wait_for(self._up, 60, period_s=0.2, what="hri_server answering on its port")
+        wait_for(self._up, 180, period_s=0.2, what="hri_server answering on its port")
 
     def _up(self):
         assert self.proc.running(), f"hri_server exited:\n{self.proc.log_tail(30)}"
@@ -62,4 +62,22 @@ class HriServer:
 
 @pytest.fixture
 def hri(spawn, tmp_path):
+    """A fresh server for one test."""
     return HriServer(spawn, tmp_path)
+
+
+@pytest.fixture(scope="module")
+def shared_hri(request, ros_master, tmp_path_factory):
+    """One server for a module (keeps the suite short on two cores); the module's HRI_PARAMS are its parameters."""
+    procs = []
+
+    def spawn(argv, name=None):
+        proc = ros_master.spawn(argv, name=name)
+        procs.append(proc)
+        return proc
+
+    try:
+        yield HriServer(spawn, tmp_path_factory.mktemp("hri"), **getattr(request.module, "HRI_PARAMS", {}))
+    finally:
+        for proc in procs:
+            proc.stop()

@@ -11,8 +11,8 @@ ADMIN = {("post", "/api/schedules"), ("delete", "/api/schedules/{schedule_id}"),
          ("get", "/api/settings/wifi"), ("put", "/api/settings/wifi"), ("get", "/api/diagnostics")}
 
 
-def operations(hri):
-    status, spec, _headers = hri.request("GET", "/openapi.json")
+def operations(shared_hri):
+    status, spec, _headers = shared_hri.request("GET", "/openapi.json")
     assert status == 200
     return {(method, path) for path, item in spec["paths"].items() for method in item}
 
@@ -21,25 +21,25 @@ def concrete(path):
     return path.replace("{task_id}", "1").replace("{schedule_id}", "1")
 
 
-def test_every_rest_endpoint_needs_a_session(hri):
-    ops = operations(hri)
+def test_every_rest_endpoint_needs_a_session(shared_hri):
+    ops = operations(shared_hri)
     assert ops >= ADMIN and len(ops) >= 13
     for method, path in sorted(ops - OPEN):
         for token in (None, "forged-token"):
-            status, body, headers = hri.request(method.upper(), concrete(path), body={}, token=token)
+            status, body, headers = shared_hri.request(method.upper(), concrete(path), body={}, token=token)
             assert status == 401, (method, path, status, body)
             assert headers["WWW-Authenticate"] == "Bearer"
-    status, _body, _headers = hri.request("GET", "/api/session", token=hri.login("operator"))
+    status, _body, _headers = shared_hri.request("GET", "/api/session", token=shared_hri.login("operator"))
     assert status == 200
 
 
-def test_operator_gets_403_on_admin_endpoints(hri):
-    token = hri.login("operator")
+def test_operator_gets_403_on_admin_endpoints(shared_hri):
+    token = shared_hri.login("operator")
     for method, path in sorted(ADMIN):
-        status, body, _headers = hri.request(method.upper(), concrete(path), body={}, token=token)
+        status, body, _headers = shared_hri.request(method.upper(), concrete(path), body={}, token=token)
         assert status == 403 and "admin role" in body["detail"], (method, path, status, body)
-    admin = hri.login("admin")
-    status, _body, _headers = hri.request("GET", "/api/diagnostics", token=admin)
+    admin = shared_hri.login("admin")
+    status, _body, _headers = shared_hri.request("GET", "/api/diagnostics", token=admin)
     assert status == 200
 
 
@@ -61,20 +61,20 @@ OPS = [{"op": "subscribe", "topic": "/task_manager/summary", "type": "std_msgs/S
 
 @pytest.mark.parametrize("op", OPS, ids=[o["op"] for o in OPS])
 @pytest.mark.parametrize("query", ["", "?token=forged"])
-def test_no_websocket_op_works_without_a_session(hri, op, query):
-    with connect(hri.ws_url + query, open_timeout=20) as ws:
+def test_no_websocket_op_works_without_a_session(shared_hri, op, query):
+    with connect(shared_hri.ws_url + query, open_timeout=20) as ws:
         ws.send(json.dumps(op))
         frames, code = frames_until_close(ws)
     assert code == 4401
     assert [f["op"] for f in frames] == ["status"] and frames[0]["level"] == "error"
 
 
-def test_operator_refused_admin_task_goal_without_losing_the_socket(ros_client, hri):
+def test_operator_refused_admin_task_goal_without_losing_the_socket(ros_client, shared_hri):
     from advanrobot_msgs.msg import TaskActionGoal
 
     goals = []
     ros_client.Subscriber("/task_manager/goal", TaskActionGoal, goals.append)
-    with connect(f"{hri.ws_url}?token={hri.login('operator')}", open_timeout=20) as ws:
+    with connect(f"{shared_hri.ws_url}?token={shared_hri.login('operator')}", open_timeout=20) as ws:
         ws.send(json.dumps({"op": "advertise", "topic": "/task_manager/goal",
                             "type": "advanrobot_msgs/TaskActionGoal"}))
         for task_type in (4, 5, 3, 2):   # HALT, REBOOT, TELEOP, MANUAL_INVENTORY

@@ -8,14 +8,16 @@ from schemathesis.checks import not_a_server_error  # noqa: E402
 from schemathesis.runner import events  # noqa: E402
 
 EXAMPLES_PER_OPERATION = 25
+# the fuzzer sends wrong logins: keep the rate limit (tested in test_server.py) from locking the next role out
+HRI_PARAMS = {"login_max_failures": 1000}
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")   # schemathesis 3.37 on jsonschema 4.2x
 @pytest.mark.parametrize("role", ["admin", "operator", None])
-def test_rest_api_fuzz_has_no_server_error(hri, role):
-    headers = {"Authorization": f"Bearer {hri.login(role)}"} if role else {}
+def test_rest_api_fuzz_has_no_server_error(shared_hri, role):
+    headers = {"Authorization": f"Bearer {shared_hri.login(role)}"} if role else {}
     schemathesis.experimental.OPEN_API_3_1.enable()   # FastAPI writes OpenAPI 3.1
-    schema = schemathesis.from_uri(f"{hri.url}/openapi.json", base_url=hri.url)
+    schema = schemathesis.from_uri(f"{shared_hri.url}/openapi.json", base_url=shared_hri.url)
     settings = hypothesis.settings(max_examples=EXAMPLES_PER_OPERATION if role == "admin" else 8, deadline=None,
                                    database=None, derandomize=True,
                                    suppress_health_check=list(hypothesis.HealthCheck))

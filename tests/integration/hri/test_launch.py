@@ -23,7 +23,7 @@ def test_sim_launch_serves_demo_users(spawn, tmp_path, ros_master):
     proc = spawn(["roslaunch", "advanrobot_hri", "hri.launch", "sim:=true", f"port:={port}",
                   f"db_path:={tmp_path / 'tasks.sqlite'}", f"settings_file:={tmp_path / 'settings.yaml'}"],
                  name="hri_launch")
-    body = wait_for(lambda: proc.running() and _login(port), 60, period_s=0.3, what="hri.launch serving logins")
+    body = wait_for(lambda: proc.running() and _login(port), 180, period_s=0.3, what="hri.launch serving logins")
     assert body["role"] == "operator"
     demo_file = ros_master.env()["ROS_HOME"] + "/advanrobot/hri_demo_users.yaml"
     with open(demo_file) as f:
@@ -34,7 +34,7 @@ def test_missing_users_file_exits_with_a_hint(spawn, tmp_path):
     missing = tmp_path / "nobody.yaml"
     proc = spawn(["rosrun", "advanrobot_hri", "hri_server", f"_port:={free_port()}", f"_users_file:={missing}"],
                  name="hri_no_users")
-    wait_for(lambda: not proc.running(), 60, what="hri_server exiting without users")
+    wait_for(lambda: not proc.running(), 180, what="hri_server exiting without users")
     assert proc.returncode() != 0
     assert "python -m advanrobot_hri.users add" in proc.log_tail()
 

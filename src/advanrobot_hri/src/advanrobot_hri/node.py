@@ -263,6 +263,7 @@ class HriNode:
         finally:
             rospy.signal_shutdown("hri_server stopped")
             self.services.executor.shutdown(wait=False, cancel_futures=True)
+            self.services.op_executor.shutdown(wait=False, cancel_futures=True)
 
 
 def main():

@@ -46,11 +46,13 @@ class HriServices:
     clients: set = dataclasses.field(default_factory=set)
     dropped_closed: int = 0   # frames dropped by clients that have gone
     hub: typing.Any = None
-    executor: typing.Any = None
+    executor: typing.Any = None      # call_service jobs (they may wait service_timeout_s)
+    op_executor: typing.Any = None   # the other ops (quick, but they may talk to the master)
 
     def __post_init__(self):
         self.hub = self.hub or bridge.TopicHub(self.backend, self.clock)
         self.executor = self.executor or concurrent.futures.ThreadPoolExecutor(8, thread_name_prefix="hri-service")
+        self.op_executor = self.op_executor or concurrent.futures.ThreadPoolExecutor(4, thread_name_prefix="hri-op")
 
     def stats(self):
         clients = list(self.clients)
@@ -407,7 +409,8 @@ async def serve_rosbridge(ws, services):
             except protocol.ProtocolError as exc:
                 client.reply_error(str(exc), exc.request_id, exc.op)
                 continue
-            job = client.handle(op)
+            # ops may call the master (rospy.Subscriber, Publisher): off the event loop, one at a time per client
+            job = await loop.run_in_executor(services.op_executor, client.handle, op)
             if job is not None:
                 loop.run_in_executor(services.executor, job)
     except bridge.SessionExpiredError as exc:
@@ -415,7 +418,11 @@ async def serve_rosbridge(ws, services):
     except (WebSocketDisconnect, RuntimeError):
         pass
     finally:
-        client.close()
+        client.closed = True   # no more replies queued; the unsubscribes talk to the master, off the loop
+        try:
+            await loop.run_in_executor(services.op_executor, client.close)
+        except RuntimeError:   # the executor is shut down (server stopping)
+            client.close()
         services.clients.discard(client)
         services.dropped_closed += queue.total_dropped()
         sender.cancel()
