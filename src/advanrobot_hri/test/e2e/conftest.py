@@ -80,8 +80,10 @@ class HriStack:
 
         write_demo_users(str(self.users_file))
         site = write_site(self.work / "site")
+        # everything starts at once (two shared cores: waiting for each in turn costs tens of seconds); sim time is
+        # set first so that no node of the second launch starts on wall time before the simulator's launch sets it
+        self.rospy.set_param("/use_sim_time", True)
         self.spawn(["roslaunch", "advanrobot_bringup", "robot.launch", *SIM_ARGS], "robot")
-        wait_for(lambda: self.rospy.has_param("/use_sim_time"), 60, what="robot.launch (simulator) up")
         # configuration B (stop, no twist, Table 5.3): rfid_driven_nav starts enabled and in TWIST (Algorithm 2 line
         # 1) when its node starts; in C it would turn the robot in place away from zone 1's QR code before the page
         # asks to detect it.
@@ -89,19 +91,24 @@ class HriStack:
                     f"map_file:={site}/zones/zone_1/map.yaml", f"db_path:={self.db_path}",
                     f"bag_dir:={self.work / 'bags'}", f"store_dir:={self.work / 'live'}", "configuration:=B",
                     "hri:=false"], "inventory")
+        self.hri(wait=False)
         for service in ("/detect_zone", "/change_map", "/rfid_driven_nav/enable"):
             self.rospy.wait_for_service(service, timeout=120)
-        self.hri()
+        self.wait_hri()
 
-    def hri(self):
-        """Start the HRI server and wait until it answers."""
-        import urllib.error
-        import urllib.request
-
+    def hri(self, wait=True):
+        """Start the HRI server (and wait until it answers)."""
         self.server = self.spawn(["rosrun", "advanrobot_hri", "hri_server", "_bind_address:=127.0.0.1",
                                   f"_port:={self.port}", f"_users_file:={self.users_file}",
                                   f"_db_path:={self.db_path}", f"_settings_file:={self.work / 'settings.yaml'}"],
                                  "hri_server")
+        if wait:
+            self.wait_hri()
+        return self.server
+
+    def wait_hri(self):
+        import urllib.error
+        import urllib.request
 
         def up():
             assert self.server.running(), f"hri_server exited:\n{self.server.log_tail(30)}"
@@ -113,8 +120,7 @@ class HriStack:
             except OSError:
                 return False
 
-        wait_for(up, 60, period_s=0.2, what="hri_server answering")
-        return self.server
+        wait_for(up, 90, period_s=0.2, what="hri_server answering")
 
     def stop_hri(self):
         self.server.stop()

@@ -78,6 +78,12 @@ def test_operator_runs_an_inventory_and_opens_its_report(ui, hri_stack):
     ui.go("reports/maps")
     page.wait_for_selector("tr[data-zone=zone_2]:has-text('not mapped')")
     ui.shot("07-report-maps")
+    page.set_viewport_size({"width": 1280, "height": 800})   # the same page on a desktop: guide beside the procedure
+    ui.go("recognition")
+    page.wait_for_selector("[data-test=detect-zone]")
+    guide, work = page.locator("aside.guide").bounding_box(), page.locator("section.detector").bounding_box()
+    assert guide["x"] > work["x"] + work["width"] - 1, "on a desktop the guide sits beside the procedure"
+    ui.shot("07b-recognition-desktop")
     ui.check_no_js_errors()
 
 
@@ -143,7 +149,7 @@ def test_page_reconnects_and_resubscribes(ui, hri_stack, ros_client):
         page.wait_for_selector("[data-test=estop]:has-text('released')", timeout=20000)
         # ... and advertises again: a cancel from the page reaches ROS
         # (sent again until it arrives: the first may go out before ROS has connected the new publisher to us)
-        wait_for(lambda: page.evaluate("() => window.advanrobotApp.cancelAllTasks()") or cancels.msgs, 20,
+        wait_for(lambda: page.evaluate("() => window.advanrobotApp.cancelAllTasks()") or cancels.msgs, 60,
                  period_s=0.5, what="the page's cancel on /task_manager/cancel after reconnecting")
 
         # 2. the server restarts: its sessions are gone, so the page asks to log in again, then is back
