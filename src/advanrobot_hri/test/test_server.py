@@ -221,6 +221,8 @@ def test_websocket_png_subscription_and_latched_message(world):
         with client.websocket_connect(f"/rosbridge?token={token}") as late:   # a later client gets the latched map
             late.send_text(json.dumps({"op": "subscribe", "topic": "/map"}))
             assert receive(late)["msg"]["info"]["height"] == 200
+            late.send_text(json.dumps({"op": "subscribe", "id": "again", "topic": "/map"}))   # and again, on a
+            assert receive(late)["msg"]["info"]["height"] == 200                           # second subscription
     assert backend.subscriber_count("/map") == 0   # both clients gone: the ROS subscription is released
 
 

@@ -87,6 +87,14 @@ class TopicHub:
         if latched is not None:
             listener.offer(latched, self._clock())
 
+    def replay(self, topic, listener):
+        """Hands a latched topic's last message to `listener` again (a client subscribing a second time)."""
+        with self._lock:
+            entry = self._topics.get(topic)
+            latched = entry["latched"] if entry is not None else None
+        if latched is not None:
+            listener.offer(latched, self._clock())
+
     def remove(self, topic, listener):
         with self._lock:
             entry = self._topics.get(topic)
@@ -197,6 +205,7 @@ class ClientBridge:
         old = self._listeners.get(topic)
         listener = Subscription(self.queue, topic, throttle, compression)
         if old is not None and (old.throttle.rate_s, old.compression) == (listener.throttle.rate_s, compression):
+            self._hub.replay(topic, Subscription(self.queue, topic, 0, compression))   # as a new subscriber would
             return
         try:
             self._hub.add(topic, type_name, listener)
