@@ -6,6 +6,14 @@ th_twist: 1.0                    # R >= th_twist enters TWIST [items/s]
 th_journey: 0.0                  # R <= th_journey returns to JOURNEY; must be < th_twist [items/s]
 window_s: 1.0                    # T, width of the window of new identifications [s]
 start_in_twist: true             # Algorithm 2 line 1: start each inventory in TWIST
+threshold_mode: fixed            # fixed: th_twist / th_journey as set; auto: per zone from rho * v (README)
+auto_twist_fraction: 0.1         # auto: th_twist = this * rho [new ids/m] * v [m/s]
+auto_journey_ratio: 0.2          # auto: th_journey = this * th_twist; 0 <= ratio < 1
+auto_horizon_m: 1.0              # auto: rho and v over the last this many metres travelled [m]
+auto_min_th_twist: 1.0           # auto: lower clamp of th_twist [items/s]
+auto_max_th_twist: 64.0          # auto: upper clamp of th_twist [items/s]
+auto_deadband_m: 0.02            # auto: position steps below this are jitter, not travel [m]
+auto_max_step_m: 0.5             # auto: a larger step is a relocalisation jump, not travel [m]
 max_twist_s: 30.0                # longest stop per TWIST, then the journey resumes [s]
 cooldown_s: 10.0                 # after a forced resume TWIST is held off this long at most [s]
 watchdog_s: 5.0                  # no reads at all for this long: warn, never stay stopped [s]

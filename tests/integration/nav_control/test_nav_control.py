@@ -128,3 +128,45 @@ def test_bad_parameter_exits_non_zero_naming_it(ros_client, spawn, tmp_path):
     wait_for(lambda: not proc.running(), 30, what="the node to refuse th_journey >= th_twist")
     assert proc.returncode() == 2
     assert "parameter 'th_journey'" in proc.log_tail()
+
+
+def test_auto_thresholds_follow_the_measured_density(ros_client, spawn, tmp_path):
+    """threshold_mode auto: after auto_horizon_m of travel (tf map -> base_footprint) th_twist = f * rho * v."""
+    import tf2_ros
+    from geometry_msgs.msg import TransformStamped
+
+    from advanrobot_msgs.msg import NavControlState, TagReadArray
+
+    rospy = ros_client
+    states = Recorder()
+    sub = rospy.Subscriber("/rfid_nav/state", NavControlState, states)
+    pub = rospy.Publisher("/rfid/reads", TagReadArray, queue_size=100)
+    proc = spawn([*NODE, "_threshold_mode:=auto", "_th_twist:=1000.0", "_th_journey:=999.0", "_start_in_twist:=false",
+                  "_auto_twist_fraction:=2.0", "_auto_journey_ratio:=0.25", "_auto_horizon_m:=0.5",
+                  f"_store_dir:={tmp_path}"], name="rfid_driven_nav_auto")
+    wait_for(lambda: states.last is not None and pub.get_num_connections() > 0, 30,
+             what=f"the node's first state\n{proc.log_tail()}")
+    assert (states.last.th_twist, states.last.th_journey) == (1000.0, 999.0)  # the fixed pair before calibration
+    broadcaster = tf2_ros.TransformBroadcaster()
+    serial = itertools.count()
+    t0 = rospy.get_time()
+
+    def step():
+        # the base moves along x at 0.5 m/s; 2 new EPCs per 0.1 s = 40 new ids per metre
+        transform = TransformStamped()
+        transform.header.stamp = rospy.Time.now()
+        transform.header.frame_id, transform.child_frame_id = "map", "base_footprint"
+        transform.transform.translation.x = 0.5 * (rospy.get_time() - t0)
+        transform.transform.rotation.w = 1.0
+        broadcaster.sendTransform(transform)
+        pub.publish(batch(rospy, *[f"F{next(serial):023d}" for _ in range(2)]))
+        return states.last.th_twist < 1000.0
+
+    wait_for(step, 30, period_s=0.1, what=f"automatic thresholds after 0.5 m of travel\n{proc.log_tail()}")
+    wait_for(lambda: step() and rospy.get_time() - t0 > 3.0, 10, period_s=0.1, what="3 s of travel")
+    # rho = 40 items/m, v = 0.5 m/s: th_twist = 2 * 40 * 0.5 = 40 items/s, above R = 20: the base never stops
+    assert 30.0 < states.last.th_twist < 50.0, states.last
+    assert states.last.state == NavControlState.JOURNEY
+    assert abs(states.last.th_journey - 0.25 * states.last.th_twist) < 1e-3
+    sub.unregister()
+    pub.unregister()

@@ -30,6 +30,15 @@ class NavConfig:
     th_journey: float = 0.0                 # R <= th_journey returns to JOURNEY [items/s]
     window_s: float = 1.0                   # T, width of the window of new identifications [s]
     start_in_twist: bool = True             # Algorithm 2 line 1: State <- Twist at the start of an inventory
+    # automatic thresholds per zone (auto.py; issue item 8, beyond the thesis)
+    threshold_mode: str = "fixed"           # "fixed": th_twist / th_journey as set; "auto": set per zone from rho * v
+    auto_twist_fraction: float = 0.1        # th_twist = this * rho * v (rho: new ids per metre, v: journey speed)
+    auto_journey_ratio: float = 0.2         # th_journey = this * th_twist; 0 <= ratio < 1
+    auto_horizon_m: float = 1.0             # rho and v are measured over the last this many metres travelled [m]
+    auto_min_th_twist: float = 1.0          # lower clamp of the automatic th_twist [items/s]
+    auto_max_th_twist: float = 64.0         # upper clamp of the automatic th_twist [items/s]
+    auto_deadband_m: float = 0.02           # position steps below this are localisation jitter, not travel [m]
+    auto_max_step_m: float = 0.5            # a larger step between observations is a relocalisation jump [m]
     # safeguards
     max_twist_s: float = 30.0               # longest stop per TWIST [s]; then JOURNEY is forced
     cooldown_s: float = 10.0                # after a forced resume, TWIST is held off this long at most [s]
@@ -66,16 +75,29 @@ class NavConfig:
             if not ok:
                 raise ConfigError(field.name, f"must be a finite {expected.__name__}, got {value!r}")
         positive = ("window_s", "max_twist_s", "watchdog_s", "control_rate_hz", "state_rate_hz", "pose_rate_hz",
-                    "store_flush_s", "twist_angular_speed_rad_s")
+                    "store_flush_s", "twist_angular_speed_rad_s", "auto_twist_fraction", "auto_horizon_m",
+                    "auto_min_th_twist", "auto_max_step_m")
         for name in positive:
             if getattr(self, name) <= 0:
                 raise ConfigError(name, f"must be > 0, got {getattr(self, name)!r}")
-        for name in ("th_journey", "cooldown_s", "max_stamp_ahead_s", "twist_amplitude_rad", "task_id"):
+        for name in ("th_journey", "cooldown_s", "max_stamp_ahead_s", "twist_amplitude_rad", "task_id",
+                     "auto_journey_ratio", "auto_deadband_m"):
             if getattr(self, name) < 0:
                 raise ConfigError(name, f"must be >= 0, got {getattr(self, name)!r}")
         if self.th_journey >= self.th_twist:
             raise ConfigError("th_journey", f"must be < th_twist (hysteresis of Algorithm 2), got th_journey="
                                             f"{self.th_journey!r} >= th_twist={self.th_twist!r}")
+        if self.threshold_mode not in ("fixed", "auto"):
+            raise ConfigError("threshold_mode", f"must be 'fixed' or 'auto', got {self.threshold_mode!r}")
+        if self.auto_journey_ratio >= 1.0:
+            raise ConfigError("auto_journey_ratio",
+                              f"must be < 1 (th_journey < th_twist), got {self.auto_journey_ratio!r}")
+        if self.auto_max_th_twist < self.auto_min_th_twist:
+            raise ConfigError("auto_max_th_twist", f"must be >= auto_min_th_twist={self.auto_min_th_twist!r}, "
+                                                   f"got {self.auto_max_th_twist!r}")
+        if self.auto_max_step_m <= self.auto_deadband_m:
+            raise ConfigError("auto_max_step_m", f"must be > auto_deadband_m={self.auto_deadband_m!r}, "
+                                                 f"got {self.auto_max_step_m!r}")
         if self.twist_amplitude_rad > math.pi:
             raise ConfigError("twist_amplitude_rad", f"must be <= pi, got {self.twist_amplitude_rad!r}")
         for name in ("map_frame", "base_frame"):

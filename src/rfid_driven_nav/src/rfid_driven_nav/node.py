@@ -22,6 +22,7 @@ from std_srvs.srv import SetBool, SetBoolResponse, Trigger, TriggerResponse
 
 from advanrobot_msgs.msg import NavControlState, TagReadArray
 from rfid_driven_nav import conversions
+from rfid_driven_nav.auto import AutoThresholds
 from rfid_driven_nav.config import ConfigError, NavConfig
 from rfid_driven_nav.control import NavControl, NavState
 from rfid_driven_nav.reconfigure import RECONFIGURABLE, config_type
@@ -51,6 +52,8 @@ class RfidNavNode:
         self._control = None
         self._twist = TwistGenerator(config.twist_amplitude_rad, config.twist_angular_speed_rad_s)
         self._twist_start_s = 0.0
+        # threshold_mode auto: th_twist / th_journey set per zone from the measured density (auto.py)
+        self._auto = AutoThresholds(config) if config.threshold_mode == "auto" else None
         self._store = None
         self._zone = config.zone
         self._pose = None  # (x, y, yaw) in map_frame, None while tf is missing
@@ -165,10 +168,26 @@ class RfidNavNode:
             change = self._control.tick(now_s)
             if change is not None:
                 self._on_change(change, now_s)
+            if self._auto is not None:
+                self._apply_auto(now_s)
             if self._control.state == NavState.TWIST and self._config.twist_enabled:
                 dt_s = 1.0 / self._config.control_rate_hz
                 omega = self._twist.angular_velocity(now_s - self._twist_start_s, dt_s)
                 self._cmd_pub.publish(conversions.twist_msg(omega))
+
+    def _apply_auto(self, now_s):
+        """threshold_mode auto: feed the measurement, give the control the pair it chose (auto.py)."""
+        x_m, y_m = (self._pose[0], self._pose[1]) if self._pose is not None else (float("nan"), float("nan"))
+        th_twist, th_journey = self._auto.observe(now_s, x_m, y_m, self._control.inventory_size,
+                                                  self._control.state == NavState.TWIST)
+        current = self._control.config
+        if (th_twist, th_journey) == (current.th_twist, current.th_journey):
+            return
+        change = self._control.reconfigure(current.replace(th_twist=th_twist, th_journey=th_journey), now_s)
+        rospy.loginfo_throttle(10.0, f"rfid_driven_nav: auto thresholds th_twist={th_twist:.3g} "
+                                     f"th_journey={th_journey:.3g} items/s ({self._auto.estimate()})")
+        if change is not None:
+            self._on_change(change, now_s)
 
     def _on_state_tick(self, event):
         del event
@@ -218,6 +237,9 @@ class RfidNavNode:
             except StoreError as exc:
                 rospy.logerr(f"rfid_driven_nav: ~reset refused, the previous inventory continues: {exc}")
                 return TriggerResponse(success=False, message=str(exc))
+            if self._auto is not None:  # a new zone: measure again, the fixed pair applies until then
+                self._auto.reset()
+                self._control.reconfigure(self._config, now_s)
             change = self._control.reset(now_s)
             self._on_change(change, now_s)
             self._store_pub.publish(String(self._store.path))
@@ -241,7 +263,13 @@ class RfidNavNode:
                 values[name] = getattr(config, name)  # floats stay floats on the parameter server
             self._twist = TwistGenerator(config.twist_amplitude_rad, config.twist_angular_speed_rad_s)
             now_s = rospy.get_time()
-            change = self._control.reconfigure(config, now_s)
+            control_config = config
+            if self._auto is not None:  # th_twist / th_journey are the pair before calibration; keep the auto pair
+                self._auto.reconfigure(config)
+                if self._auto.calibrated:
+                    current = self._control.config
+                    control_config = config.replace(th_twist=current.th_twist, th_journey=current.th_journey)
+            change = self._control.reconfigure(control_config, now_s)
             if change is not None:
                 self._on_change(change, now_s)
             elif was_twisting and not config.twist_enabled:
@@ -275,6 +303,14 @@ class RfidNavNode:
         stat.add("late / stale / unstamped / clamped new reads",
                  f"{status.late_new_reads} / {status.stale_new_reads} / {status.unstamped_reads} / "
                  f"{status.clamped_reads}")
+        stat.add("threshold mode", self._config.threshold_mode)
+        if self._auto is not None:
+            estimate = self._auto.estimate()
+            stat.add("auto: calibrated", str(estimate.calibrated))
+            stat.add("auto: new ids per metre [items/m]", f"{estimate.density_items_m:.1f}")
+            stat.add("auto: journey speed [m/s]", f"{estimate.journey_speed_m_s:.3f}")
+            stat.add("auto: fraction of time in TWIST", f"{estimate.paused_fraction:.2f}")
+            stat.add("auto: distance in zone [m]", f"{estimate.distance_m:.2f}")
         stat.add("pose known", str(self._pose is not None))
         stat.add("store", store_path)
         return stat

@@ -1,0 +1,126 @@
+"""Offline screening of threshold policies on library_aisle, without ROS (a quick stand-in for experiment_nav.py).
+
+    tools/run python bench/nav/offline_nav.py [--runs 2] [--passes 2] [--seed 0] [--jobs 1] POLICY ...
+
+POLICY is `a,b` (a fixed pair th_twist,th_journey), `A` (no control) or `auto[:fraction[:ratio]]`. The simulator's
+RFID model (advanrobot_sim.rfid_model) is stepped in-process every 50 ms; rfid_driven_nav's own logic
+(NavControl, AutoThresholds, TwistGenerator) decides; the base is scripted: it cruises at 0.3 m/s along the
+aisle centre line (with a per-pass lateral offset of σ 5 cm and a 3 cm weave, as bench/sim_rfid.py), stops
+dead in TWIST and turns by the twist's yaw offset. No move_base, amcl, acceleration limits, turnarounds or
+message latency: the durations are shorter than in the ROS experiment and only the ranking of policies is
+meant to carry over. Used to choose the automatic mode's defaults before the (slow) ROS runs.
+"""
+import argparse
+import json
+import math
+import pathlib
+import statistics
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+WORLD, ZONE = "library_aisle", "aisle"
+SPEED_M_S, DT_S = 0.3, 0.05
+
+
+def parse_policy(text):
+    """'A' | 'a,b' | 'auto[:fraction[:ratio]]' -> NavConfig keyword arguments."""
+    if text == "A":
+        return {"enabled": False}
+    if text.startswith("auto"):
+        parts = text.split(":")
+        kw = {"threshold_mode": "auto"}
+        if len(parts) > 1:
+            kw["auto_twist_fraction"] = float(parts[1])
+        if len(parts) > 2:
+            kw["auto_journey_ratio"] = float(parts[2])
+        return kw
+    a, b = (float(v) for v in text.split(","))
+    return {"th_twist": a, "th_journey": b}
+
+
+def one_run(job):
+    from advanrobot_sim.rfid_model import RfidConfig, RfidSimulator
+    from advanrobot_sim.rfid_scenarios import antenna_poses, robot_antennas
+    from advanrobot_sim.world import load_world
+    from rfid_driven_nav.auto import AutoThresholds
+    from rfid_driven_nav.config import NavConfig
+    from rfid_driven_nav.control import NavControl, NavState
+    from rfid_driven_nav.reads import Read
+    from rfid_driven_nav.twist import TwistGenerator
+
+    policy, passes, seed = job
+    world = load_world(WORLD)
+    truth = {i.epc for i in world.items if i.zone == ZONE}
+    zone = world.zone(ZONE)
+    ports, mounts = robot_antennas()
+    sim = RfidSimulator(world, ports, RfidConfig.from_dict({}), seed=seed)
+    config = NavConfig(**parse_policy(policy))
+    control = NavControl(config, 0.0)
+    auto = AutoThresholds(config) if config.threshold_mode == "auto" else None
+    twist = TwistGenerator(config.twist_amplitude_rad, config.twist_angular_speed_rad_s)
+    rng = np.random.default_rng([seed, 11])
+    t, twist_start, twist_total = 0.0, 0.0, 0.0
+    rows = []
+    for p in range(passes):
+        forward = p % 2 == 0
+        x = zone.start.x if forward else zone.end.x
+        goal = zone.end.x if forward else zone.start.x
+        direction = 1.0 if forward else -1.0
+        offset = 0.05 * float(rng.standard_normal())
+        phase = float(rng.uniform(0, 2 * math.pi))
+        while (goal - x) * direction > 0:
+            y = zone.start.y + offset + 0.03 * math.sin(math.pi * x + phase)
+            heading = 0.0 if forward else math.pi
+            twisting = control.state == NavState.TWIST
+            if twisting and config.twist_enabled:
+                heading += twist.yaw_offset(t - twist_start)
+            out = sim.step(t, DT_S, antenna_poses(mounts, x, y, heading))
+            t += DT_S
+            _new, change = control.process([Read(r.epc, r.stamp_s) for r in out], t, batch_stamp_s=t)
+            change = control.tick(t) or change
+            if auto is not None:
+                pair = auto.observe(t, x, y, control.inventory_size, control.state == NavState.TWIST)
+                if pair != (control.config.th_twist, control.config.th_journey):
+                    control.reconfigure(control.config.replace(th_twist=pair[0], th_journey=pair[1]), t)
+            if control.state == NavState.TWIST:
+                if not twisting:
+                    twist_start = t
+                twist_total += DT_S
+            else:
+                x += direction * SPEED_M_S * DT_S
+        found = {e for e in truth if e in control}
+        rows.append({"pass": p + 1, "accuracy": len(found) / len(truth), "time_s": t, "twist_s": twist_total})
+    return {"policy": policy, "seed": seed, "passes": rows}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("policies", nargs="+")
+    ap.add_argument("--runs", type=int, default=2)
+    ap.add_argument("--passes", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--out", default="", help="JSON file for the raw results (optional)")
+    args = ap.parse_args()
+    jobs = [(policy, args.passes, args.seed + k) for policy in args.policies for k in range(args.runs)]
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        results = list(pool.map(one_run, jobs))
+    print("| policy | pass | mean Acc [%] | min Acc [%] | mean time [s] | mean twist [s] |")
+    print("|---|---|---|---|---|---|")
+    for policy in args.policies:
+        runs = [r for r in results if r["policy"] == policy]
+        for p in range(args.passes):
+            acc = [100 * r["passes"][p]["accuracy"] for r in runs]
+            print(f"| {policy} | {p + 1} | {statistics.mean(acc):.2f} | {min(acc):.2f} | "
+                  f"{statistics.mean(r['passes'][p]['time_s'] for r in runs):.0f} | "
+                  f"{statistics.mean(r['passes'][p]['twist_s'] for r in runs):.0f} |")
+    if args.out:
+        pathlib.Path(args.out).write_text(json.dumps({"args": vars(args), "runs": results}, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
