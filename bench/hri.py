@@ -233,7 +233,8 @@ def main(argv=None):
                 return
             samples.append({"wall_s": round(time.monotonic() - t0, 1), "sim_s": round(sim_s, 1),
                             "rss_mb": round(server.memory_info().rss / 2 ** 20, 1),
-                            "cpu_percent": server.cpu_percent(None), "queued_bytes": diag["queued_bytes"],
+                            "cpu_percent": server.cpu_percent(None), "bench_cpu_percent": bench_proc.cpu_percent(None),
+                            "load_1min": round(os.getloadavg()[0], 1), "queued_bytes": diag["queued_bytes"],
                             "dropped": diag["dropped"], "clients": diag["clients"],
                             "per_client": {c["peer"]: c for c in diag["per_client"]}})
 
@@ -256,6 +257,8 @@ def main(argv=None):
             await asyncio.gather(*tasks)
 
         end = {}
+        bench_proc = psutil.Process()   # the clients' side: if it lags, the server sees slow readers
+        bench_proc.cpu_percent(None)
         server.cpu_percent(None)
         t0 = time.monotonic()
         sim_start = clock.now_s
@@ -307,10 +310,12 @@ def main(argv=None):
               f"{r['server_sent'] if r['server_sent'] is not None else '-':>8} "
               f"{r['server_dropped'] if r['server_dropped'] is not None else '-':>7}"
               + (f"  errors: {r['errors']}" if r["errors"] else ""))
-    print(f"\n{'wall s':>7} {'sim s':>7} {'RSS MB':>7} {'CPU %':>6} {'queued KB':>9} {'dropped':>8} {'clients':>7}")
+    print(f"\n{'wall s':>7} {'sim s':>7} {'RSS MB':>7} {'CPU %':>6} {'bench %':>7} {'load':>5} {'queued KB':>9} "
+          f"{'dropped':>8} {'clients':>7}")
     for s in samples:
         print(f"{s['wall_s']:>7.0f} {s['sim_s']:>7.0f} {s['rss_mb']:>7.1f} {s['cpu_percent']:>6.0f} "
-              f"{s['queued_bytes'] / 1024:>9.0f} {s['dropped']:>8} {s['clients']:>7}")
+              f"{s['bench_cpu_percent']:>7.0f} {s['load_1min']:>5.1f} {s['queued_bytes'] / 1024:>9.0f} "
+              f"{s['dropped']:>8} {s['clients']:>7}")
     print("\nfast clients' slowest rate / published rate: " + ", ".join(f"{k} {v:.2f}" for k, v in ratio.items()))
     print(f"server RSS: {rss[0]} MB at start, {rss[settle]} MB after settling, max {max(rss)} MB, last {rss[-1]} MB")
     print(f"wrote {args.out}")
