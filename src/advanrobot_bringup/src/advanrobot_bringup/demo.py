@@ -299,7 +299,16 @@ def inventory(rospy, stack, site, start_zone, zones, args):
         raise DemoError(f"the inventory task ended {getattr(result, 'outcome', '?')}: "
                         f"{getattr(result, 'message', '')}")
     say(f"  inventory done: {result.items} items in {result.duration:.0f} s (sim), {result.distance:.1f} m")
-    stack.stop("inventory")
+    if not args.hri:
+        stack.stop("inventory")
+        return result
+    # HRI=1 keeps the interface (part of the inventory stage) up: the task manager closes the task's bag itself
+    deadline = time.monotonic() + 60.0
+    while result.bag_file and not Path(result.bag_file).is_file():
+        stack.check()
+        if time.monotonic() > deadline:
+            raise DemoError(f"the task's bag {result.bag_file} was not closed within 60 s")
+        time.sleep(0.2)
     return result
 
 
