@@ -3,10 +3,12 @@
 
 Two tasks, each in its own child process so that its peak memory (ru_maxrss) and CPU time are its own:
 clustering of every book with one coefficient, bin width and method (aim: < 60 s, < 4 GB), and Bayesian
-location of 1,000 books not used for training (aim: < 30 s). Wall time depends on the machine's load, so the
-CPU time and the load average are recorded too. Results go to out/bench/location.json; nothing here is a test.
+location of 1,000 books not used for training (aim: < 30 s). Then, on the same bags and books, the Bayesian
+location with each combination of the two additions beyond the thesis (negative information, differential
+phase) on and off, to say whether each helps. Wall time depends on the machine's load, so the CPU time and the
+load average are recorded too. Results go to out/bench/location.json; nothing here is a test.
 
-    tools/run python bench/location/bench_location.py [--data out/bench/location/data]
+    tools/run python bench/location/bench_location.py [--data out/bench/location/data] [--train-round training]
 """
 from __future__ import annotations
 
@@ -54,7 +56,8 @@ def task_cluster(data, coefficient, bin_width_s, method):
                        for m, s in scores.items()}}
 
 
-def task_bayes(data, tags, likelihood, k_min, d_max_m, strongest, negative):
+def task_bayes(data, tags, likelihood, k_min, d_max_m, strongest, negative, phase=False,
+               train_round="training"):
     import numpy as np
 
     from rfid_location import bayes
@@ -63,8 +66,9 @@ def task_bayes(data, tags, likelihood, k_min, d_max_m, strongest, negative):
 
     t0 = time.perf_counter()
     gt = load_ground_truth(os.path.join(data, "library_full_ground_truth.csv"))
-    train_run = read_run(os.path.join(data, "library_full_training.bag"), progress=False)
     run = read_run(os.path.join(data, "library_full_inventory.bag"), progress=False)
+    train_run = run if train_round == "inventory" else read_run(os.path.join(data, "library_full_training.bag"),
+                                                                 progress=False)
     t1 = time.perf_counter()
     refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference, strict=True) if r}
     model = bayes.train(train_run.reads, refs, bayes.ModelConfig(k_min=k_min, d_max_m=d_max_m), tf=train_run.tf)
@@ -75,11 +79,16 @@ def task_bayes(data, tags, likelihood, k_min, d_max_m, strongest, negative):
     epcs = epcs[(row >= 0) & ~gt.reference[np.maximum(row, 0)]]
     epcs = np.sort(np.random.default_rng(0).choice(epcs, size=min(tags, len(epcs)), replace=False))
     est = bayes.locate(model, run.reads, cands, epcs, bayes.LocateConfig(likelihood=likelihood, strongest=strongest,
-                                                                         negative=negative),
+                                                                         negative=negative, phase=phase),
                        tf=run.tf, progress=False)
     t3 = time.perf_counter()
     return {"task": "bayes", "likelihood": likelihood, "k_min": k_min, "d_max_m": d_max_m, "strongest": strongest,
-            "negative": negative, "references": len(refs), "tags": len(est), "candidates": len(cands),
+            "negative": negative, "phase": phase, "train_round": train_round,
+            "phase_fit": model.phase_fit.as_dict() if model.phase_fit else None,
+            "reads_per_tag": float(np.mean([e.n_reads for e in est])) if not strongest else None,
+            "phase_pairs_per_tag": float(np.mean([e.phase_pairs for e in est])),
+            "references": len(refs), "reference_reads": int(model.count.sum()), "tags": len(est),
+            "candidates": len(cands),
             "seconds": {"read_bags": t1 - t0, "train": t2 - t1, "locate": t3 - t2},
             "error_map": bayes.error_summary(bayes.errors(est, gt, "map")),
             "error_mean": bayes.error_summary(bayes.errors(est, gt, "mean"))}
@@ -124,17 +133,30 @@ def main(argv=None):
     ap.add_argument("--d-max", type=float, default=1.2)
     ap.add_argument("--strongest", type=int, default=10)
     ap.add_argument("--negative", action="store_true")
+    ap.add_argument("--phase", action="store_true")
+    ap.add_argument("--train-round", choices=("training", "inventory"), default="training",
+                    help="round whose reference books train the model (inventory: the test round's own references)")
+    ap.add_argument("--no-variants", action="store_true", help="skip the negative/phase on/off comparison")
     args = ap.parse_args(argv)
-    for f in ("library_full_inventory.bag", "library_full_training.bag", "library_full_ground_truth.csv"):
+    need = ["library_full_inventory.bag", "library_full_ground_truth.csv"]
+    need += ["library_full_training.bag"] if args.train_round == "training" else []
+    for f in need:
         if not os.path.isfile(os.path.join(args.data, f)):
             raise SystemExit(f"missing {os.path.join(args.data, f)}: run "
                              f"`tools/run python bench/location/make_library_full_bags.py` first")
+    bayes_params = {"tags": args.tags, "likelihood": args.likelihood, "k_min": args.k_min, "d_max_m": args.d_max,
+                    "strongest": args.strongest, "train_round": args.train_round}
     results = [run_child("cluster", args.data, {"coefficient": args.coefficient, "bin_width_s": args.bin_width,
                                                 "method": args.method}),
-               run_child("bayes", args.data, {"tags": args.tags, "likelihood": args.likelihood, "k_min": args.k_min,
-                                              "d_max_m": args.d_max, "strongest": args.strongest,
-                                              "negative": args.negative})]
+               run_child("bayes", args.data, dict(bayes_params, negative=args.negative, phase=args.phase))]
     c, b = results
+    variants = []
+    if not args.no_variants:
+        for negative, phase in ((False, False), (True, False), (False, True), (True, True)):
+            if (negative, phase) == (args.negative, args.phase):
+                variants.append(b)
+            else:
+                variants.append(run_child("bayes", args.data, dict(bayes_params, negative=negative, phase=phase)))
     print(f"{'task':10s} {'wall s':>8s} {'cpu s':>8s} {'peak MB':>8s}  result")
     s3 = c["scores"]["3d"]
     print(f"{'cluster':10s} {c['wall_s']:8.1f} {c['cpu_s']:8.1f} {c['peak_rss_mb']:8.0f}  {c['tags']} tags, "
@@ -143,12 +165,21 @@ def main(argv=None):
     em = b["error_map"]
     print(f"{'bayes':10s} {b['wall_s']:8.1f} {b['cpu_s']:8.1f} {b['peak_rss_mb']:8.0f}  {b['tags']} tags: 3D error "
           f"mean {em['mean_m']:.3f} m, p95 {em['p95_m']:.3f} m (locate {b['seconds']['locate']:.1f} s)")
+    if variants:
+        print(f"\nBayes variants on the same {b['tags']} books ({args.likelihood}, K={args.k_min}, "
+              f"Dmax={args.d_max} m, strongest {args.strongest}; phase fit {b['phase_fit']}):")
+        print(f"{'negative':>8s} {'phase':>5s} {'MAP mean':>9s} {'MAP p95':>8s} {'post. mean':>10s} {'p95':>6s} "
+              f"{'cpu s':>6s} {'pairs/tag':>9s}")
+        for v in variants:
+            em, en = v["error_map"], v["error_mean"]
+            print(f"{int(v['negative']):8d} {int(v['phase']):5d} {em['mean_m']:9.3f} {em['p95_m']:8.3f} "
+                  f"{en['mean_m']:10.3f} {en['p95_m']:6.3f} {v['cpu_s']:6.1f} {v['phase_pairs_per_tag']:9.1f}")
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     tmp = args.out + ".part"
     with open(tmp, "w") as f:
         json.dump({"bench": "rfid_location", "machine_cpus": os.cpu_count(), "max_rss_self_mb":
-                   round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1), "results": results}, f,
-                  indent=2)
+                   round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1), "data": args.data,
+                   "results": results, "bayes_variants": variants}, f, indent=2)
     os.replace(tmp, args.out)
     print(f"wrote {args.out}")
     return 0

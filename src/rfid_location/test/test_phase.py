@@ -116,6 +116,12 @@ def test_fit_recovers_concentration_and_sign():
     expected = np.abs(np.mean(np.exp(1j * res)))
     assert fit.resultant == pytest.approx(expected)
     assert 3.0 < fit.kappa < 5.5 and abs(fit.loc_rad) < 0.1
+    # the noise does not grow with the baseline here: every class with pairs finds about the same kappa
+    learned = [k for k in fit.kappa_by_baseline if k > 0]
+    assert len(learned) >= 3 and all(2.5 < k < 6.5 for k in learned)
+    assert fit.kappa_for([0.0, 0.2, 9.0]).tolist() == [fit.kappa_by_baseline[0], fit.kappa_by_baseline[3],
+                                                       fit.kappa_by_baseline[-1]]
+    assert phase.PhaseFit.from_array(fit.as_array()) == fit
     # pure noise: nothing to learn
     for _, r in tags:
         r.phase[:] = rng.uniform(0, 2 * np.pi, len(r))

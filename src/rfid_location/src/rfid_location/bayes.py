@@ -160,9 +160,7 @@ class DetectionModel:
                                 [self.config.resolution_m, self.config.k_min, self.config.d_max_m,
                                  self.config.sigma_min_db, self.config.slot_s, *self.config.extent_m,
                                  self.config.phase_max_dt_s]),
-                            **({} if self.phase_fit is None else {"phase_fit": np.array(
-                                [self.phase_fit.kappa, self.phase_fit.sign, self.phase_fit.loc_rad,
-                                 self.phase_fit.resultant, self.phase_fit.pairs])}))
+                            **({} if self.phase_fit is None else {"phase_fit": self.phase_fit.as_array()}))
 
     @staticmethod
     def load(path):
@@ -174,8 +172,7 @@ class DetectionModel:
         grid = Grid(z["lo"], float(z["res"]), tuple(int(v) for v in z["shape"]))
         pf = None
         if "phase_fit" in z:
-            f = z["phase_fit"]
-            pf = phase_mod.PhaseFit(float(f[0]), float(f[1]), float(f[2]), float(f[3]), int(f[4]))
+            pf = phase_mod.PhaseFit.from_array(z["phase_fit"])
         return DetectionModel(cfg, grid, [str(a) for a in z["antennas"]], z["count"], z["total"], z["total_sq"],
                               z["visits"], z["hits"], tuple(float(v) for v in z["rssi_range"]), phase_fit=pf)
 
@@ -307,11 +304,16 @@ def _phase_refine(model, reads, candidates, log_post, cfg):
     tells the sub-points apart (and, summed over a cell, the cells).
     """
     fit = model.phase_fit
-    kappa = cfg.phase_kappa or (fit.kappa if fit is not None else 0.0)
-    if kappa <= 0:
+    if not cfg.phase_kappa and (fit is None or fit.kappa <= 0):
         return None
     pairs = phase_mod.consecutive_pairs(reads, model.config.phase_max_dt_s)
     if len(pairs) == 0:
+        return None
+    if cfg.phase_kappa:
+        kappa = np.full(len(pairs), cfg.phase_kappa)
+    else:  # the concentration learned for pairs with this much antenna travel
+        kappa = fit.kappa_for(np.linalg.norm(reads.position[pairs.second] - reads.position[pairs.first], axis=1))
+    if not np.any(kappa > 0):
         return None
     keep = np.flatnonzero(log_post > log_post.max() - 12.0)
     s = cfg.phase_subdivision
@@ -322,7 +324,7 @@ def _phase_refine(model, reads, candidates, log_post, cfg):
     lp = np.repeat(log_post[keep], len(sub))
     lp = lp + phase_mod.log_likelihood(points, reads, pairs, kappa, fit.sign if fit is not None else 1.0,
                                        spacing_m=h if s > 1 else model.grid.resolution)
-    return points, lp - np.logaddexp.reduce(lp), len(pairs)
+    return points, lp - np.logaddexp.reduce(lp), int(np.count_nonzero(kappa > 0))
 
 
 def locate_tag(model, reads, candidates, cfg, negative_slots=None):

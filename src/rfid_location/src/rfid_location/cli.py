@@ -171,7 +171,22 @@ def cmd_sweep(args):
 # ------------------------------------------------------------------------------------------- train / locate
 def _model_config(args):
     return bayes.ModelConfig(resolution_m=args.resolution, k_min=args.k_min, d_max_m=args.d_max,
-                             slot_s=args.slot).validate()
+                             slot_s=args.slot, phase_max_dt_s=args.phase_max_dt).validate()
+
+
+def _phase_fit_text(model):
+    f = model.phase_fit
+    if f is None:
+        return "phase: not learned (model from an older version)"
+    return (f"phase of the references: {f.pairs} read pairs, mean resultant {f.resultant:.3f}, kappa {f.kappa:.2f}, "
+            f"sign {f.sign:+.0f}" + ("" if f.kappa > 0 else " (too few pairs: --phase needs --phase-kappa)"))
+
+
+def _locate_config(args, likelihood=None, negative=None, use_phase=None):
+    return bayes.LocateConfig(likelihood=likelihood or args.likelihood, strongest=args.strongest,
+                              negative=args.negative if negative is None else negative,
+                              phase=args.phase if use_phase is None else use_phase, phase_kappa=args.phase_kappa,
+                              phase_subdivision=args.phase_subdivision).validate()
 
 
 def cmd_train(args):
@@ -187,7 +202,8 @@ def cmd_train(args):
     os.replace(tmp, args.model)
     s = {"model": args.model, "references": len(refs), "antennas": model.antennas,
          "reference_reads": int(model.count.sum()), "grid_shape": list(model.grid.shape),
-         "informed_share": float(model.informed.mean())}
+         "informed_share": float(model.informed.mean()),
+         "phase_fit": model.phase_fit.as_dict() if model.phase_fit else None}
     print(json.dumps(s))
     return 0
 
@@ -208,12 +224,16 @@ def cmd_locate(args):
     model = bayes.DetectionModel.load(args.model).impute(args.k_min, args.d_max)
     cands = bayes.candidate_cells(gt.position, args.candidate_resolution or model.grid.resolution)
     epcs = _test_epcs(run, gt, not args.include_references, args.max_tags, args.seed)
-    cfg = bayes.LocateConfig(likelihood=args.likelihood, strongest=args.strongest, negative=args.negative)
+    cfg = _locate_config(args)
+    if args.phase:
+        print(_phase_fit_text(model))
     t = time.time()
     est = bayes.locate(model, run.reads, cands, epcs, cfg, tf=run.tf, progress=not args.quiet)
     elapsed = time.time() - t
     _write_estimates(args.out_dir, est, gt, {"bag": args.bag, "model": args.model, "likelihood": args.likelihood,
                                              "strongest": args.strongest, "negative": args.negative,
+                                             "phase": args.phase, "phase_kappa": args.phase_kappa,
+                                             "phase_fit": model.phase_fit.as_dict() if model.phase_fit else None,
                                              "k_min": args.k_min, "d_max_m": args.d_max,
                                              "candidates": len(cands), "seconds": round(elapsed, 3)})
     return 0
@@ -225,9 +245,9 @@ def _write_estimates(out_dir, est, gt, meta, name="estimates"):
     err_mean = bayes.errors(est, gt, "mean")
     write_csv(os.path.join(out_dir, f"{name}.csv"),
               ["epc", "map_x", "map_y", "map_z", "mean_x", "mean_y", "mean_z", "spread_m", "map_prob", "reads",
-               "error_map_m", "error_mean_m"],
+               "phase_pairs", "error_map_m", "error_mean_m"],
               [[e.epc, *np.round(e.map_xyz, 3), *np.round(e.mean_xyz, 3), round(e.spread_m, 3),
-                round(e.map_prob, 4), e.n_reads, round(a, 3), round(b, 3)]
+                round(e.map_prob, 4), e.n_reads, e.phase_pairs, round(a, 3), round(b, 3)]
                for e, a, b in zip(est, err_map, err_mean, strict=True)])
     summary = dict(meta, tags=len(est), error_map=bayes.error_summary(err_map),
                    error_mean=bayes.error_summary(err_mean))
@@ -252,36 +272,43 @@ def cmd_evaluate(args):
     cands = bayes.candidate_cells(gt.position, base.grid.resolution)
     epcs = _test_epcs(run, gt, True, args.max_tags, args.seed)
     results, panels = [], {}
-    variants = [(lik, k, dm, False) for lik in _words(args.likelihoods) for k in _ints(args.k_values)
+    print(_phase_fit_text(base))
+    variants = [(lik, k, dm, False, False) for lik in _words(args.likelihoods) for k in _ints(args.k_values)
                 for dm in _floats(args.d_max_values)]
-    if args.negative:
-        variants += [(lik, k, dm, True) for lik, k, dm, _ in variants]
-    for lik, k, dm, neg in tqdm(variants, desc="evaluate", disable=args.quiet):
+    if args.negative:  # each configuration also with negative information
+        variants += [(lik, k, dm, True, False) for lik, k, dm, _, _ in variants]
+    if args.phase:     # ... and with the phase term
+        variants += [(lik, k, dm, neg, True) for lik, k, dm, neg, _ in variants]
+    for lik, k, dm, neg, ph in tqdm(variants, desc="evaluate", disable=args.quiet):
         base.impute(k, dm)
         t = time.time()
-        est = bayes.locate(base, run.reads, cands, epcs, bayes.LocateConfig(likelihood=lik, strongest=args.strongest,
-                                                                            negative=neg),
-                           tf=run.tf, progress=False)
+        est = bayes.locate(base, run.reads, cands, epcs, _locate_config(args, lik, neg, ph), tf=run.tf,
+                           progress=False)
         err = bayes.errors(est, gt, "map")
         s = bayes.error_summary(err)
         sm = bayes.error_summary(bayes.errors(est, gt, "mean"))
-        results.append({"likelihood": lik, "k_min": k, "d_max_m": dm, "negative": neg, "strongest": args.strongest,
-                        "seconds": round(time.time() - t, 3), "error_map": s, "error_mean": sm})
-        panels.setdefault((lik, neg), []).append((f"{lik}{' +neg' if neg else ''} K={k} Dmax={dm * 100:.0f} cm",
-                                                  err))
-        print(f"{lik:8s} K={k:2d} Dmax={dm:.2f} m neg={int(neg)}: MAP mean {s.get('mean_m', float('nan')):.3f} m "
+        results.append({"likelihood": lik, "k_min": k, "d_max_m": dm, "negative": neg, "phase": ph,
+                        "strongest": args.strongest, "seconds": round(time.time() - t, 3), "error_map": s,
+                        "error_mean": sm, "phase_pairs_mean": float(np.mean([e.phase_pairs for e in est]))
+                        if est else 0.0})
+        tag = (" +neg" if neg else "") + (" +phase" if ph else "")
+        panels.setdefault((lik, neg, ph), []).append((f"{lik}{tag} K={k} Dmax={dm * 100:.0f} cm", err))
+        print(f"{lik:8s} K={k:2d} Dmax={dm:.2f} m neg={int(neg)} phase={int(ph)}: MAP mean "
+              f"{s.get('mean_m', float('nan')):.3f} m "
               f"p95 {s.get('p95_m', float('nan')):.3f} m | posterior mean {sm.get('mean_m', float('nan')):.3f} m")
     os.makedirs(args.out_dir, exist_ok=True)
-    write_json({"bag": args.bag, "train_bag": args.train_bag or args.bag, "tags": len(epcs), "results": results},
+    write_json({"bag": args.bag, "train_bag": args.train_bag or args.bag, "tags": len(epcs),
+                "phase_fit": base.phase_fit.as_dict() if base.phase_fit else None, "results": results},
                os.path.join(args.out_dir, "evaluate.json"))
     write_csv(os.path.join(args.out_dir, "evaluate.csv"),
-              ["likelihood", "k_min", "d_max_m", "negative", "strongest", "mean_m", "median_m", "p95_m",
+              ["likelihood", "k_min", "d_max_m", "negative", "phase", "strongest", "mean_m", "median_m", "p95_m",
                "posterior_mean_mean_m", "posterior_mean_p95_m"],
-              [[r["likelihood"], r["k_min"], r["d_max_m"], int(r["negative"]), r["strongest"],
+              [[r["likelihood"], r["k_min"], r["d_max_m"], int(r["negative"]), int(r["phase"]), r["strongest"],
                 r["error_map"].get("mean_m"), r["error_map"].get("median_m"), r["error_map"].get("p95_m"),
                 r["error_mean"].get("mean_m"), r["error_mean"].get("p95_m")] for r in results])
-    for (lik, neg), pan in panels.items():
-        plots.error_histograms(pan, os.path.join(args.out_dir, f"errors_{lik}{'_neg' if neg else ''}.png"))
+    for (lik, neg, ph), pan in panels.items():
+        plots.error_histograms(pan, os.path.join(args.out_dir,
+                                                 f"errors_{lik}{'_neg' if neg else ''}{'_phase' if ph else ''}.png"))
     print(f"results in {args.out_dir}/evaluate.csv, evaluate.json, errors_*.png")
     return 0
 
@@ -333,6 +360,8 @@ def _model_args(p, defaults=True):
     p.add_argument("--k-min", type=int, default=5, help="K of Algorithm 3: minimum samples per voxel")
     p.add_argument("--d-max", type=float, default=1.20, help="Dmax of Algorithm 3: maximum expansion [m]")
     p.add_argument("--slot", type=float, default=1.0, help="time slot of the negative information [s]")
+    p.add_argument("--phase-max-dt", type=float, default=8.0,
+                   help="phase pairs: longest time between two reads of one antenna on one channel [s]")
 
 
 def build_parser():
@@ -387,6 +416,12 @@ def build_parser():
         p.add_argument("--likelihood", choices=bayes.LIKELIHOODS, default="uniform")
         p.add_argument("--strongest", type=int, default=0, help="use only the N strongest reads per tag (0: all)")
         p.add_argument("--negative", action="store_true", help="also use slots where the tag was not read")
+        p.add_argument("--phase", action="store_true",
+                       help="also use the differential phase of consecutive reads (same antenna and channel)")
+        p.add_argument("--phase-kappa", type=float, default=0.0,
+                       help="von Mises concentration of the phase term (default 0: learned from the references)")
+        p.add_argument("--phase-subdivision", type=int, default=3,
+                       help="phase term: sub-grid points per candidate cell edge (3: 0.10 m in 0.30 m cells)")
         p.add_argument("--max-tags", type=int, default=1000, help="locate N random tags (0: all)")
         p.add_argument("--seed", type=int, default=0)
 

@@ -8,9 +8,10 @@ difference of two reads of one tag by the same antenna on the same channel. That
     delta_phi_pred(x) = sign * 4*pi*(|x - p_j| - |x - p_i|) / lambda,
 
 with a von Mises likelihood exp(kappa * cos(delta_phi - delta_phi_pred)). The concentration kappa is learned from
-the reference tags (scipy.stats.vonmises fit of the residuals at their known positions), and so is the sign
-convention (readers differ in whether phase grows or falls with distance). Multipath adds a phase that is not
-4*pi*d/lambda and changes as the antenna moves; the learned kappa says how much of the phase is geometry.
+the reference tags (scipy.stats.vonmises fit of the residuals at their known positions), per class of baseline
+(how far the antenna moved between the two reads), and so is the sign convention (readers differ in whether
+phase grows or falls with distance). Multipath adds a phase that is not 4*pi*d/lambda and that changes as the
+antenna moves, the more the farther it moves; the learned kappas say how much of the phase is geometry.
 
 The candidates are 0.30 m cells while the phase wraps every lambda/2 = 0.17 m of path change, so the term is
 evaluated on a sub-grid of each plausible cell, and each pair's concentration is lowered by the phase error that
@@ -100,8 +101,13 @@ def log_likelihood(points, reads, pairs, kappa, sign=1.0, spacing_m=0.0):
     The von Mises normaliser depends on kappa_eff, which varies with the point through the grid term, so it is
     kept: log vM = kappa cos(.) - log(2 pi I0(kappa)) (scipy's i0e keeps it finite for large kappa).
     """
-    if len(pairs) == 0 or kappa <= 0:
+    kappa = np.asarray(kappa, dtype=float)
+    if len(pairs) == 0 or not np.any(kappa > 0):
         return np.zeros(len(points))
+    kappa = np.broadcast_to(kappa, (len(pairs),))[:, None]  # per pair
+    use = kappa[:, 0] > 0
+    if not use.all():
+        pairs, kappa = PhasePairs(pairs.first[use], pairs.second[use]), kappa[use]
     p1, p2 = reads.position[pairs.first], reads.position[pairs.second]
     freq = reads.frequency[pairs.first]
     resid = measured_change(reads, pairs)[:, None] - predicted_change(points, p1, p2, freq, sign)
@@ -109,7 +115,7 @@ def log_likelihood(points, reads, pairs, kappa, sign=1.0, spacing_m=0.0):
         sd = grid_phase_sd(points, p1, p2, freq, spacing_m)
         k_eff = 1.0 / (1.0 / kappa + sd ** 2)
     else:
-        k_eff = np.full(resid.shape, float(kappa))
+        k_eff = np.broadcast_to(kappa, resid.shape)
     log_norm = np.log(2 * np.pi * i0e(k_eff)) + k_eff  # log(2 pi I0(k)) = log(2 pi i0e(k)) + k
     return (k_eff * np.cos(resid) - log_norm).sum(axis=0)
 
@@ -118,20 +124,46 @@ def log_likelihood(points, reads, pairs, kappa, sign=1.0, spacing_m=0.0):
 class PhaseFit:
     """What the reference tags say about the phase: concentration, sign convention, how many pairs."""
 
-    kappa: float        # von Mises concentration of the residuals at the true positions
+    kappa: float        # von Mises concentration of all residuals at the true positions
     sign: float         # +1: phase grows with distance, -1: it falls
     loc_rad: float      # mean residual [rad] (near 0 when the model fits)
     resultant: float    # mean resultant length of the residuals (0: no geometry in the phase, 1: all of it)
     pairs: int
+    baseline_edges_m: tuple = ()     # classes of antenna travel between the two reads [m], ascending, from 0
+    kappa_by_baseline: tuple = ()    # kappa per class (0: too few pairs to learn it: not used)
+
+    def kappa_for(self, baseline_m):
+        """Concentration of pairs whose antenna moved `baseline_m` [m]: the class's, or the overall one."""
+        b = np.asarray(baseline_m, dtype=float)
+        if not self.kappa_by_baseline:
+            return np.full(b.shape, self.kappa)
+        i = np.clip(np.searchsorted(np.asarray(self.baseline_edges_m), b, side="right") - 1, 0,
+                    len(self.kappa_by_baseline) - 1)
+        return np.asarray(self.kappa_by_baseline)[i]
+
+    def as_array(self):
+        n = len(self.kappa_by_baseline)
+        return np.array([self.kappa, self.sign, self.loc_rad, self.resultant, self.pairs, n,
+                         *self.baseline_edges_m, *self.kappa_by_baseline], dtype=float)
+
+    @staticmethod
+    def from_array(a):
+        a = [float(v) for v in a]
+        n = int(a[5]) if len(a) > 5 else 0
+        return PhaseFit(a[0], a[1], a[2], a[3], int(a[4]), tuple(a[6:6 + n]), tuple(a[6 + n:6 + 2 * n]))
 
     def as_dict(self):
         return {"kappa": self.kappa, "sign": self.sign, "loc_rad": self.loc_rad, "resultant": self.resultant,
-                "pairs": self.pairs}
+                "pairs": self.pairs, "baseline_edges_m": list(self.baseline_edges_m),
+                "kappa_by_baseline": list(self.kappa_by_baseline)}
 
 
-def residuals(reads_by_tag, position_by_epc, max_dt_s, sign=1.0, min_baseline_m=0.0):
-    """Residuals [rad] of all pairs of the given tags at their true positions."""
-    out = []
+BASELINE_EDGES_M = (0.0, 0.03, 0.06, 0.12, 0.25, 0.5)  # classes of antenna travel for kappa [m]
+
+
+def residuals(reads_by_tag, position_by_epc, max_dt_s, sign=1.0, min_baseline_m=0.0, with_baselines=False):
+    """Residuals [rad] of all pairs of the given tags at their true positions (and the pairs' baselines [m])."""
+    out, base = [], []
     for epc, r in reads_by_tag:
         pairs = consecutive_pairs(r, max_dt_s, min_baseline_m)
         if len(pairs) == 0:
@@ -140,23 +172,37 @@ def residuals(reads_by_tag, position_by_epc, max_dt_s, sign=1.0, min_baseline_m=
         pred = predicted_change(x, r.position[pairs.first], r.position[pairs.second], r.frequency[pairs.first],
                                 sign)[:, 0]
         out.append(wrap(measured_change(r, pairs) - pred))
-    return np.concatenate(out) if out else np.zeros(0)
+        base.append(np.linalg.norm(r.position[pairs.second] - r.position[pairs.first], axis=1))
+    res = np.concatenate(out) if out else np.zeros(0)
+    if with_baselines:
+        return res, (np.concatenate(base) if base else np.zeros(0))
+    return res
 
 
-def fit(reads_by_tag, position_by_epc, max_dt_s, min_baseline_m=0.0, kappa_max=50.0):
-    """Learn kappa and the sign convention from reference tags (von Mises fit with scipy.stats.vonmises).
+def _vonmises_kappa(res, kappa_max, min_pairs=10):
+    if len(res) < min_pairs:
+        return 0.0, 0.0
+    kappa, loc, _scale = stats.vonmises.fit(res, fscale=1)
+    return float(min(max(kappa, 0.0), kappa_max)), float(wrap(loc))
 
-    `reads_by_tag`: iterable of (epc, Reads of that tag). Too few pairs (< 10) gives kappa 0: no phase term.
+
+def fit(reads_by_tag, position_by_epc, max_dt_s, min_baseline_m=0.0, kappa_max=50.0,
+        baseline_edges_m=BASELINE_EDGES_M):
+    """Learn kappa (overall and per baseline class) and the sign convention from reference tags.
+
+    Von Mises fits with scipy.stats.vonmises. `reads_by_tag`: iterable of (epc, Reads of that tag). A class with
+    fewer than 10 pairs gets kappa 0 (its pairs are not used); fewer than 10 pairs in all gives no phase term.
     """
     reads_by_tag = list(reads_by_tag)
     best = None
     for sign in (1.0, -1.0):
-        res = residuals(reads_by_tag, position_by_epc, max_dt_s, sign, min_baseline_m)
+        res, base = residuals(reads_by_tag, position_by_epc, max_dt_s, sign, min_baseline_m, with_baselines=True)
         r_len = float(np.abs(np.mean(np.exp(1j * res)))) if len(res) else 0.0
         if best is None or r_len > best[1]:
-            best = (sign, r_len, res)
-    sign, r_len, res = best
-    if len(res) < 10:
-        return PhaseFit(0.0, sign, 0.0, r_len, int(len(res)))
-    kappa, loc, _scale = stats.vonmises.fit(res, fscale=1)
-    return PhaseFit(float(min(max(kappa, 0.0), kappa_max)), sign, float(wrap(loc)), r_len, int(len(res)))
+            best = (sign, r_len, res, base)
+    sign, r_len, res, base = best
+    kappa, loc = _vonmises_kappa(res, kappa_max)
+    edges = tuple(float(e) for e in baseline_edges_m)
+    cls = np.searchsorted(np.asarray(edges), base, side="right") - 1
+    by_class = tuple(_vonmises_kappa(res[cls == i], kappa_max)[0] for i in range(len(edges)))
+    return PhaseFit(kappa, sign, loc, r_len, int(len(res)), edges, by_class)
