@@ -10,6 +10,10 @@ from tests.harness.plugin import wait_for
 OPERATOR = ("operator", "operator-demo")
 ADMIN = ("admin", "admin-demo")
 pytestmark = pytest.mark.integration
+# how many white pixels a canvas holds (a drawn map's free space; the camera's card): (selector) => count
+WHITE_PIXELS = """(sel) => { const c = document.querySelector(sel); if (!c || !c.width) return 0;
+  const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data; let n = 0;
+  for (let i = 0; i < d.length; i += 4) if (d[i] > 250 && d[i + 1] > 250 && d[i + 2] > 250) n += 1; return n; }"""
 
 
 class Recorder:
@@ -52,6 +56,9 @@ def test_operator_runs_an_inventory_and_opens_its_report(ui, hri_stack):
     page.wait_for_selector("[data-test=current-zone]:has-text('zone_1')", timeout=60000)
     page.wait_for_function("() => Number(document.querySelector('[data-test=items]').textContent) > 0",
                            timeout=90000)
+    # the zone's map (OccupancyGrid PNG-compressed through the server) drawn on the canvas: its free cells are white
+    page.wait_for_function(f"(sel) => ({WHITE_PIXELS})(sel) > 2000", arg="#view-inventory canvas.map",
+                           timeout=30000)
     ui.shot("04-inventory-progress")
     page.wait_for_selector("[data-test=open-report]", timeout=150000)
     status = page.inner_text("[data-test=mission-status]")
@@ -116,6 +123,29 @@ def test_operator_is_refused_administration_and_admin_tasks(ui, hri_stack, ros_c
     page.click("form button[type=submit]")
     assert "must be below the twist threshold" in page.inner_text(".field-error")
     ui.shot("09-admin-operation-validation")
+
+    # teleoperation: the live camera on a canvas, the pad driving /cmd_vel, stopped by the operator
+    from geometry_msgs.msg import Twist
+
+    cmd_vel = Recorder(ros_client, "/cmd_vel", Twist)
+    try:
+        ui.go("admin/teleop")
+        page.click("text=Start teleoperation")
+        page.wait_for_selector("text=Camera 640×480", timeout=30000)
+        # a zone's white QR card is in view (zone 1's at the start, zone 2's at the end of zone 1)
+        page.wait_for_function(f"(sel) => ({WHITE_PIXELS})(sel) > 1000", arg="canvas.camera")
+        forward = page.locator(".pad-btn[data-dir=forward]")
+        wait_for(lambda: forward.dispatch_event("pointerdown") or any(m.linear.x > 0.05 for m in cmd_vel.msgs), 30,
+                 period_s=0.5, what="the pad's forward command on /cmd_vel")
+        forward.dispatch_event("pointerup")
+        ui.shot("09b-admin-teleoperation")
+        page.click("text=Stop teleoperation")
+        page.wait_for_selector("text=Teleoperation succeeded", timeout=30000)
+    finally:
+        cmd_vel.close()
+    row = hri_stack.query("SELECT * FROM tasks WHERE type = 'TELEOP' ORDER BY id DESC LIMIT 1")[0]
+    assert (row["status"], row["requested_by"]) == ("SUCCEEDED", "admin")
+    ui.check_no_js_errors()
 
 
 def test_page_reconnects_and_resubscribes(ui, hri_stack, ros_client):

@@ -51,13 +51,13 @@ function fieldErrors(form, errors) {
   }
 }
 
-/** A camera canvas fed by /camera/color/image_raw, throttled (a raw image is large). */
+/** A camera canvas fed by /camera/color/image_raw at 1 Hz: a raw 640x480 frame is about 1.2 MB as rosbridge JSON. */
 function camera(app) {
   const canvas = h('canvas.camera', {'aria-label': 'live camera'});
   const state = h('p.muted', {}, 'Waiting for the camera…');
   const sub = app.ros.subscribe('/camera/color/image_raw', 'sensor_msgs/Image', (m) => {
     fill(state, drawImage(canvas, m) ? `Camera ${m.width}×${m.height}` : `Unsupported image encoding ${m.encoding}`);
-  }, {throttle_rate: 500, queue_length: 1});
+  }, {throttle_rate: 1000, queue_length: 1});
   return {el: h('section.card', {}, h('h3', {}, 'Camera'), canvas, state), close: () => sub.unsubscribe()};
 }
 
