@@ -59,6 +59,7 @@ def test_array_of_messages():
     ({"linear": {"w": 1.0}}, "has no field"),
     ({"angular": 3}, "msg.angular: expected an object"),
     ({"linear": {"x": True}}, "msg.linear.x"),
+    ({"linear": {"x": 10 ** 400}}, "too large for float64"),
 ])
 def test_bad_input_names_the_field(data, where):
     with pytest.raises(conversions.ConversionError, match=where):

@@ -116,7 +116,10 @@ def _value_from_json(value, slot_type, resolve, path, current):
             return math.nan
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConversionError(f"{path}: expected a number ({base}), got {value!r}")
-        return float(value)
+        try:
+            return float(value)
+        except OverflowError:
+            raise ConversionError(f"{path}: {value} is too large for {base}") from None
     if base == "bool":
         if not isinstance(value, bool):
             raise ConversionError(f"{path}: expected true or false, got {value!r}")
