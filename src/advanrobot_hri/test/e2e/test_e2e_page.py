@@ -175,8 +175,12 @@ def test_page_reconnects_and_resubscribes(ui, hri_stack, ros_client):
         assert len(live) >= 2
         estop.publish(Bool(data=True))
         page.wait_for_selector("[data-test=estop]:has-text('PRESSED')", timeout=20000)
+        # ... and the home page brings the procedure for a pressed emergency stop (Guidelines, in context)
+        page.wait_for_selector("[data-guide=emergency_stop]")
+        ui.shot("10b-estop-pressed-guide")
         estop.publish(Bool(data=False))
         page.wait_for_selector("[data-test=estop]:has-text('released')", timeout=20000)
+        page.wait_for_selector("[data-guide=emergency_stop]", state="detached")
         # ... and advertises again: a cancel from the page reaches ROS
         # (sent again until it arrives: the first may go out before ROS has connected the new publisher to us)
         wait_for(lambda: page.evaluate("() => window.advanrobotApp.cancelAllTasks()") or cancels.msgs, 60,

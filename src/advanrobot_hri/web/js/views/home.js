@@ -4,8 +4,18 @@ import {fill, fmtDate, h} from '../dom.js';
 export function mount(app, root) {
   const grid = h('div.status-grid');
   const next = h('p.muted');
+  const help = h('div', {'aria-live': 'polite'});
+  let guidelines = [];
+  app.guidelines().then((all) => { guidelines = all; render(); }).catch(() => { /* the Guidelines view says why */ });
   const render = () => {
     const s = app.status;
+    // a problem on the robot brings its procedure to the home page (the Guidelines "what to do when")
+    const problems = [];
+    if (s.estop === true) problems.push('emergency_stop');
+    if (s.summary && s.summary.task && s.summary.task.battery_low) problems.push('low_battery');
+    fill(help, guidelines.filter((g) => problems.includes(g.id)).map((g) => h('section.card.notice.warn',
+      {dataset: {guide: g.id}}, h('h3', {}, g.title),
+      h('ol', {}, (g.steps || []).map((st) => h('li', {}, h('strong', {}, st.title), st.text ? ` — ${st.text}` : ''))))));
     const task = s.summary && s.summary.task;
     const pct = s.battery && Number.isFinite(s.battery.fraction) ? Math.round(100 * s.battery.fraction) : null;
     const card = (title, value, cls, hint) => h('div.card', {}, h('div.muted', {}, title),
@@ -31,7 +41,7 @@ export function mount(app, root) {
   app.status.addEventListener('change', render);
   render();
   const tile = (href, title, text, cls = '') => h(`a.tile${cls}`, {href}, title, h('small', {}, text));
-  fill(root, h('h2', {}, `Hello ${app.session.username}`), grid, next,
+  fill(root, h('h2', {}, `Hello ${app.session.username}`), help, grid, next,
     h('h3', {style: 'margin-top:1rem'}, 'What do you want to do?'),
     h('div.tiles', {},
       tile('#/inventory', 'Inventory', 'Take stock of the zones, autonomously.'),
