@@ -105,9 +105,12 @@ def test_queue_notifies_and_forgets():
     calls = []
     queue = protocol.OutgoingQueue(10, 10 ** 6, notify=lambda: calls.append(1))
     queue.put("/a", "x")
-    queue.put("/b", "y")
+    queue.put("/b", "y")   # not empty: the sender has not drained it yet, no wake-up needed
     queue.forget("/a")
-    assert calls == [1, 1] and len(queue) == 1 and queue.pop() == "y"
+    assert calls == [1] and len(queue) == 1 and queue.pop() == "y"
+    assert queue.pop() is None
+    queue.put("/a", "z")
+    assert calls == [1, 1]
 
 
 def test_replies():

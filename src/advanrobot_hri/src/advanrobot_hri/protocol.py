@@ -189,7 +189,7 @@ class OutgoingQueue:
     oldest frame goes (of that key, or the oldest of all for the global bounds) and is counted in `dropped`.
     `pop()` serves the keys round-robin, so one large OccupancyGrid never holds back the small status topics
     queued behind it. Thread-safe: ROS callbacks put, the server's sender pops; `notify` is called after a put
-    (the server wakes its sender with it).
+    into an empty queue (the server wakes its sender with it).
     """
 
     def __init__(self, max_messages, max_bytes, notify=None, default_key_length=20):
@@ -221,6 +221,7 @@ class OutgoingQueue:
 
     def put(self, key, text):
         with self._lock:
+            was_empty = self._count == 0
             frames = self._frames.get(key)
             if frames is None:
                 frames = self._frames[key] = collections.deque()
@@ -234,7 +235,9 @@ class OutgoingQueue:
             while (self._count > self.max_messages or self._bytes > self.max_bytes) and self._count > 1:
                 self._drop_oldest()
             self.peak_bytes = max(self.peak_bytes, self._bytes)
-        if self._notify is not None:
+        # the sender drains the queue before it waits: only a put into an empty queue needs to wake it (one
+        # wake-up per burst instead of one per message and client, which costs the event loop a syscall each)
+        if was_empty and self._notify is not None:
             self._notify()
 
     def _drop_from(self, key):
