@@ -2,9 +2,16 @@
 
   tools/run python bench/nav/experiment_nav.py verify   [--runs 7] [--seed 0] [--rtf 10] [--passes 4]
   tools/run python bench/nav/experiment_nav.py optimise [--runs 7] [--seed 0] [--rtf 10] [--passes 4]
+      [--configs LABEL,...] [--reuse FILE.json ...]
 
 verify: configurations A, B, C of Table 5.3; optimise: threshold pairs (1,0) ... (32,16) with twisting
-(Fig. 5.8). Each run starts a private master with the simulator on `library_aisle` (nav:=amcl stand-ins),
+(Fig. 5.8) and `auto` (threshold_mode auto: the pair set per zone from what is measured; issue item 8).
+`--configs` runs a subset; `--reuse` takes runs of identical parameters, seed, passes and rtf from an
+earlier results JSON instead of running them again (configuration C is the pair (1,0)). Every finished run
+is appended at once to <out>/nav_<experiment>.runs.jsonl, and runs found there with the same parameters
+are not run again, so an interrupted experiment resumes where it stopped and loses nothing.
+
+Each run starts a private master with the simulator on `library_aisle` (nav:=amcl stand-ins),
 the goal dispatcher and rfid_driven_nav; the robot goes along the aisle and back (`--passes` traversals);
 after each pass the live store is read and the accuracy is |found ∩ aisle items| / |aisle items| against
 the world's ground truth (zone 'aisle'), cumulative over the passes as in Table 5.4. Results: a table
@@ -18,6 +25,7 @@ import json
 import math
 import os
 import pathlib
+import re
 import statistics
 import subprocess
 import sys
@@ -33,6 +41,18 @@ ZONE = "aisle"
 VERIFY = {"A": {"enabled": False}, "B": {"twist_enabled": False, "th_twist": 1.0, "th_journey": 0.0},
           "C": {"twist_enabled": True, "th_twist": 1.0, "th_journey": 0.0}}
 OPTIMISE_PAIRS = ((1, 0), (2, 1), (4, 2), (8, 4), (16, 8), (32, 16))
+AUTO = {"twist_enabled": True, "threshold_mode": "auto"}  # auto_* parameters: the node's defaults
+TARGET_ACC = 0.995  # issue item 8: at least 99.5 % after two passes
+
+
+def configurations(experiment):
+    """label -> rfid_driven_nav parameters of an experiment."""
+    if experiment == "verify":
+        return dict(VERIFY)
+    configs = {f"({a},{b})": {"twist_enabled": True, "th_twist": float(a), "th_journey": float(b)}
+               for a, b in OPTIMISE_PAIRS}
+    configs["auto"] = dict(AUTO)
+    return configs
 
 
 def aisle_waypoints(world, forward, spacing_m=0.5):
@@ -66,13 +86,14 @@ def run_client(spec):
     client = actionlib.SimpleActionClient("goal_dispatcher", DispatchWaypointsAction)
     if not client.wait_for_server(rospy.Duration(120)):
         raise RuntimeError("goal_dispatcher action server did not come up")
-    twist_time = {"s": 0.0, "last": None}
+    twist_time = {"s": 0.0, "last": None, "th": []}
 
     def on_state(msg):
         now = msg.header.stamp.to_sec()
         if twist_time["last"] is not None and twist_time["last"][1] == NavControlState.TWIST:
             twist_time["s"] += now - twist_time["last"][0]
         twist_time["last"] = (now, msg.state)
+        twist_time["th"].append((msg.th_twist, msg.th_journey))
 
     rospy.Subscriber("/rfid_nav/state", NavControlState, on_state)
     start_s = rospy.get_time()
@@ -85,6 +106,7 @@ def run_client(spec):
             pose.pose.position.x, pose.pose.position.y = x, y
             pose.pose.orientation.z, pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
             goal.waypoints.append(pose)
+        twist_time["th"] = []
         client.send_goal(goal)
         if not client.wait_for_result(rospy.Duration(spec["pass_timeout_s"])):
             client.cancel_goal()
@@ -94,7 +116,10 @@ def run_client(spec):
         passes.append({"pass": p + 1, "time_s": rospy.get_time() - start_s, "accuracy": len(found & truth) / len(truth),
                        "found_in_zone": len(found & truth), "found_outside_zone": len(found - truth),
                        "reached": result.reached, "passed": result.passed, "skipped": result.skipped,
-                       "paused_s": result.paused_time, "twist_s": twist_time["s"]})
+                       "paused_s": result.paused_time, "twist_s": twist_time["s"],
+                       "th_twist_min": min((t for t, _j in twist_time["th"]), default=None),
+                       "th_twist_max": max((t for t, _j in twist_time["th"]), default=None),
+                       "th_twist_median": statistics.median([t for t, _j in twist_time["th"]] or [math.nan])})
     print("RESULT " + json.dumps({"truth": len(truth), "passes": passes, "store": store_path}), flush=True)
 
 
@@ -172,6 +197,56 @@ def plot(results, path, kind):
     fig.savefig(path, dpi=120)
 
 
+def run_key(params, seed, args):
+    """What makes two runs interchangeable: parameters, seed, passes, real-time factor."""
+    return json.dumps({"params": params, "seed": seed, "passes": args.passes, "rtf": args.rtf}, sort_keys=True)
+
+
+def known_runs(args, journal):
+    """run_key -> run, from the journal of this experiment and from --reuse files."""
+    known = {}
+    if journal.exists():
+        for line in journal.read_text().splitlines():
+            if line.strip():
+                row = json.loads(line)
+                known[row["key"]] = row["run"]
+    for path in args.reuse:
+        data = json.loads(pathlib.Path(path).read_text())
+        old_args = data["args"]
+        for label, runs in data["runs"].items():
+            params = data.get("configs", {}).get(label) or VERIFY.get(label)
+            if params is None:
+                continue
+            for k, run in enumerate(runs):
+                seed = run.get("seed", old_args["seed"] + k)
+                key = json.dumps({"params": params, "seed": seed, "passes": old_args["passes"],
+                                  "rtf": old_args["rtf"]}, sort_keys=True)
+                known.setdefault(key, run)
+    return known
+
+
+def comparison(results, configs):
+    """Issue item 8: the auto mode against the best fixed pair (fastest reaching the target after 2 passes,
+    else the most accurate after 2 passes)."""
+    if "auto" not in results or len(next(iter(results.values()))) < 2:
+        return ""
+    fixed = {label: rows[1] for label, rows in results.items() if configs[label].get("threshold_mode") != "auto"}
+    if not fixed:
+        return ""
+    reaching = {label: row for label, row in fixed.items() if row["mean_acc"] >= 100 * TARGET_ACC}
+    if reaching:
+        best = min(reaching, key=lambda label: reaching[label]["mean_time_s"])
+        why = f"fastest fixed pair with mean accuracy >= {100 * TARGET_ACC:.1f} % after two passes"
+    else:
+        best = max(fixed, key=lambda label: (fixed[label]["mean_acc"], -fixed[label]["mean_time_s"]))
+        why = f"no fixed pair reached {100 * TARGET_ACC:.1f} % after two passes: the most accurate one"
+    auto, ref = results["auto"][1], fixed[best]
+    met = auto["mean_acc"] >= 100 * TARGET_ACC and auto["mean_time_s"] < ref["mean_time_s"]
+    return (f"\nAfter two passes: auto {auto['mean_acc']:.2f} % in {auto['mean_time_s']:.0f} s; best fixed pair "
+            f"{best} ({why}) {ref['mean_acc']:.2f} % in {ref['mean_time_s']:.0f} s. Aim (>= "
+            f"{100 * TARGET_ACC:.1f} % in less time than the best fixed pair): {'met' if met else 'NOT met'}.")
+
+
 def main():
     if len(sys.argv) > 2 and sys.argv[1] == "_run":
         run_client(json.loads(sys.argv[2]))
@@ -184,40 +259,63 @@ def main():
     parser.add_argument("--passes", type=int, default=4, help="aisle traversals per run (thesis: 4)")
     parser.add_argument("--pass-timeout-s", type=float, default=1800.0, help="longest pass [s, sim time]")
     parser.add_argument("--run-timeout-s", type=float, default=3600.0, help="longest run [s, wall time]")
+    parser.add_argument("--configs", default="",
+                        help="labels to run, in this order, comma-separated, e.g. 'auto,(16,8)' (default: all)")
+    parser.add_argument("--reuse", action="append", default=[],
+                        help="results JSON of an earlier experiment whose runs of identical parameters are reused")
     parser.add_argument("--out", default=str(ROOT / "out" / "bench" / "nav_experiments"))
     args = parser.parse_args()
     if args.runs < 1 or args.passes < 1 or args.rtf <= 0:
         parser.error("--runs and --passes must be >= 1 and --rtf > 0")
-    configs = (VERIFY if args.experiment == "verify" else
-               {f"({a},{b})": {"twist_enabled": True, "th_twist": float(a), "th_journey": float(b)}
-                for a, b in OPTIMISE_PAIRS})
+    configs = configurations(args.experiment)
+    if args.configs:
+        wanted = re.findall(r"\([^)]*\)|[^,\s]+", args.configs)  # labels such as (16,8) contain commas
+        unknown = [label for label in wanted if label not in configs]
+        if unknown:
+            parser.error(f"--configs: unknown {unknown}; known: {', '.join(configs)}")
+        configs = {label: configs[label] for label in wanted}
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    stem = f"nav_{args.experiment}"
+    journal = out / f"{stem}.runs.jsonl"
+    known = known_runs(args, journal)
     raw, results = {}, {}
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory(prefix="nav-exp-") as work:
         for label, params in configs.items():
             raw[label] = []
             for k in range(args.runs):
-                try:
-                    run = one_run(label, params, args.seed + k, args, work)
-                except (RuntimeError, subprocess.TimeoutExpired) as exc:  # e.g. devel/ rebuilt under the run
-                    print(f"{label} seed {args.seed + k}: failed, retrying once: {str(exc)[:300]}", flush=True)
-                    run = one_run(label, params, args.seed + k, args, work)
+                seed = args.seed + k
+                key = run_key(params, seed, args)
+                run = known.get(key)
+                if run is not None:
+                    print(f"{label} seed {seed}: reused from an earlier run", flush=True)
+                else:
+                    try:
+                        run = one_run(label, params, seed, args, work)
+                    except (RuntimeError, subprocess.TimeoutExpired) as exc:  # e.g. devel/ rebuilt under the run
+                        print(f"{label} seed {seed}: failed, retrying once: {str(exc)[:300]}", flush=True)
+                        run = one_run(label, params, seed, args, work)
+                    run["seed"] = seed
+                    with journal.open("a") as f:  # at once: an interrupted experiment loses no finished run
+                        f.write(json.dumps({"key": key, "label": label, "run": run}) + "\n")
                 raw[label].append(run)
                 last = run["passes"][-1]
-                print(f"{label} seed {args.seed + k}: accuracy after {args.passes} passes {last['accuracy']:.2%}, "
+                print(f"{label} seed {seed}: accuracy after {args.passes} passes {last['accuracy']:.2%}, "
                       f"{last['time_s']:.0f} s sim time", flush=True)
             results[label] = summarise(raw[label], args.passes)
     seeds = f"{args.seed}..{args.seed + args.runs - 1}"
-    text = table(results, f"{args.experiment}: {WORLD}, {args.runs} runs, seeds {seeds}")
+    text = table(results, f"{args.experiment}: {WORLD}, {args.runs} runs, seeds {seeds}, {args.passes} passes")
+    text += comparison(results, configs)
     print(text)
-    stem = f"nav_{args.experiment}"
-    (out / f"{stem}.md").write_text(text + "\n")
-    (out / f"{stem}.json").write_text(json.dumps({"args": vars(args), "summary": results, "runs": raw,
-                                                  "wall_s": time.monotonic() - t0}, indent=2) + "\n")
-    plot(results, out / f"{stem}.png", args.experiment)
-    print(f"wrote {out / stem}.md|json|png")
+    subset = set(configs) != set(configurations(args.experiment))
+    suffix = "_" + "_".join("".join(c for c in label if c.isalnum()) for label in configs) if subset else ""
+    (out / f"{stem}{suffix}.md").write_text(text + "\n")
+    (out / f"{stem}{suffix}.json").write_text(json.dumps({
+        "args": vars(args), "configs": configs, "summary": results, "runs": raw,
+        "wall_s": time.monotonic() - t0}, indent=2) + "\n")
+    plot(results, out / f"{stem}{suffix}.png", args.experiment)
+    print(f"wrote {out / (stem + suffix)}.md|json|png")
     return 0
 
 
