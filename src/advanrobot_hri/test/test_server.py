@@ -8,6 +8,7 @@ from std_msgs.msg import String
 from std_srvs.srv import SetBoolResponse
 
 from advanrobot_hri import mock, protocol, server
+from tests.harness.plugin import wait_for
 
 
 class Clock:
@@ -223,7 +224,8 @@ def test_websocket_png_subscription_and_latched_message(world):
             assert receive(late)["msg"]["info"]["height"] == 200
             late.send_text(json.dumps({"op": "subscribe", "id": "again", "topic": "/map"}))   # and again, on a
             assert receive(late)["msg"]["info"]["height"] == 200                           # second subscription
-    assert backend.subscriber_count("/map") == 0   # both clients gone: the ROS subscription is released
+    # both clients gone: the ROS subscription is released (the server does it after the socket closed)
+    wait_for(lambda: backend.subscriber_count("/map") == 0, 30, what="the /map subscription released")
 
 
 def test_websocket_call_service(world):

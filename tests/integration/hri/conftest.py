@@ -1,5 +1,6 @@
 """Fixtures of the HRI server tests: the real hri_server node (rosrun) against the harness master, demo users, an
 empty task database made by task_manager's own code, and logins over HTTP."""
+import contextlib
 import json
 import urllib.error
 import urllib.request
@@ -67,7 +68,7 @@ def hri(spawn, tmp_path):
 
 
 @pytest.fixture(scope="module")
-def shared_hri(request, ros_master, tmp_path_factory):
+def shared_hri(request, ros_client, ros_master, tmp_path_factory):
     """One server for a module (keeps the suite short on two cores); the module's HRI_PARAMS are its parameters."""
     procs = []
 
@@ -81,3 +82,6 @@ def shared_hri(request, ros_master, tmp_path_factory):
     finally:
         for proc in procs:
             proc.stop()
+        # its private parameters outlive the per-test reset of the harness (set before the test started)
+        with contextlib.suppress(KeyError):
+            ros_client.delete_param("/hri_server")

@@ -32,8 +32,8 @@ def test_sim_launch_serves_demo_users(spawn, tmp_path, ros_master):
 
 def test_missing_users_file_exits_with_a_hint(spawn, tmp_path):
     missing = tmp_path / "nobody.yaml"
-    proc = spawn(["rosrun", "advanrobot_hri", "hri_server", f"_port:={free_port()}", f"_users_file:={missing}"],
-                 name="hri_no_users")
+    proc = spawn(["rosrun", "advanrobot_hri", "hri_server", "__name:=hri_no_users", f"_port:={free_port()}",
+                  f"_users_file:={missing}"], name="hri_no_users")
     wait_for(lambda: not proc.running(), 180, what="hri_server exiting without users")
     assert proc.returncode() != 0
     assert "python -m advanrobot_hri.users add" in proc.log_tail()
