@@ -6,10 +6,11 @@
 
 verify: configurations A, B, C of Table 5.3; optimise: threshold pairs (1,0) ... (32,16) with twisting
 (Fig. 5.8) and `auto` (threshold_mode auto: the pair set per zone from what is measured; issue item 8).
-`--configs` runs a subset; `--reuse` takes runs of identical parameters, seed, passes and rtf from an
-earlier results JSON instead of running them again (configuration C is the pair (1,0)). Every finished run
-is appended at once to <out>/nav_<experiment>.runs.jsonl, and runs found there with the same parameters
-are not run again, so an interrupted experiment resumes where it stopped and loses nothing.
+`--configs` runs a subset, and variants of auto such as `auto:min=4:f=0.2` (keys: AUTO_KEYS).
+`--reuse` takes runs of identical parameters, seed, passes and rtf from an earlier results JSON instead
+of running them again (configuration C is the pair (1,0)). Every finished run is appended at once to
+<out>/nav_<experiment>.runs.jsonl, and runs found there with the same parameters are not run again, so
+an interrupted experiment resumes where it stopped and loses nothing.
 
 Each run starts a private master with the simulator on `library_aisle` (nav:=amcl stand-ins),
 the goal dispatcher and rfid_driven_nav; the robot goes along the aisle and back (`--passes` traversals);
@@ -43,6 +44,21 @@ VERIFY = {"A": {"enabled": False}, "B": {"twist_enabled": False, "th_twist": 1.0
 OPTIMISE_PAIRS = ((1, 0), (2, 1), (4, 2), (8, 4), (16, 8), (32, 16))
 AUTO = {"twist_enabled": True, "threshold_mode": "auto"}  # auto_* parameters: the node's defaults
 TARGET_ACC = 0.995  # issue item 8: at least 99.5 % after two passes
+
+
+AUTO_KEYS = {"f": "auto_twist_fraction", "r": "auto_journey_ratio", "min": "auto_min_th_twist",
+             "max": "auto_max_th_twist", "h": "auto_horizon_m", "tw": "th_twist", "tj": "th_journey"}
+
+
+def auto_variant(label):
+    """'auto:min=4:f=0.2' -> the auto configuration with those parameters (keys: AUTO_KEYS), for --configs."""
+    params = dict(AUTO)
+    for item in label.split(":")[1:]:
+        key, _, value = item.partition("=")
+        if key not in AUTO_KEYS:
+            raise ValueError(f"unknown key {key!r} in {label!r}; known: {', '.join(AUTO_KEYS)}")
+        params[AUTO_KEYS[key]] = float(value)
+    return params
 
 
 def configurations(experiment):
@@ -185,6 +201,8 @@ def plot(results, path, kind):
                [r["max_acc"] - m for m, r in zip(means, rows, strict=True)]]
         ax.errorbar(xs, means, yerr=err, marker="o", capsize=3, label=label)
     ax.axhline(99.0, linestyle=":", color="k", linewidth=1)
+    if kind != "verify":
+        ax.axhline(100 * TARGET_ACC, linestyle="--", color="grey", linewidth=1)  # issue item 8's aim
     if kind == "verify":
         ax.set_xticks(range(1, max(len(rows) for rows in results.values()) + 1))
     ax.set_xlabel("pass" if kind == "verify" else "inventory duration [s, sim time]")
@@ -270,6 +288,12 @@ def main():
     configs = configurations(args.experiment)
     if args.configs:
         wanted = re.findall(r"\([^)]*\)|[^,\s]+", args.configs)  # labels such as (16,8) contain commas
+        for label in wanted:
+            if label.startswith("auto:") and args.experiment == "optimise":
+                try:
+                    configs[label] = auto_variant(label)
+                except ValueError as exc:
+                    parser.error(f"--configs: {exc}")
         unknown = [label for label in wanted if label not in configs]
         if unknown:
             parser.error(f"--configs: unknown {unknown}; known: {', '.join(configs)}")
