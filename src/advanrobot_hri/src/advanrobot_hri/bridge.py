@@ -62,7 +62,10 @@ class TopicHub:
     def __init__(self, backend, clock):
         self._backend = backend
         self._clock = clock
-        self._lock = threading.Lock()
+        # re-entrant: rospy.Subscriber() hands a latched topic's last message to the new callback at once, in the
+        # calling thread, so _on_message runs inside add() while it holds the lock (a plain Lock deadlocked the
+        # whole server when a client subscribed to mission_manager/site)
+        self._lock = threading.RLock()
         self._topics = {}   # topic -> {"type", "handle", "listeners": set, "latched": Encoded | None}
         self.received = 0
 
