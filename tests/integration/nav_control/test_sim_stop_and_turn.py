@@ -116,20 +116,28 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
     client.send_goal(DispatchWaypointsGoal(waypoints=_waypoints(-0.8, 2.2), zone="aisle"))
 
     def twist_then_rate_journey_then_moved():
+        # an episode: the base drives, R crosses th_twist (TWIST), R falls to th_journey (JOURNEY) and the base
+        # drives on 0.1 m before the next state change (a new TWIST may come soon after: the books keep coming).
+        # On a loaded machine the dispatcher's re-sent goal and the planner take a while, so wait for the motion
+        # rather than for a fixed sim time.
         changes = _transitions(states)
         for i, (t_twist, msg) in enumerate(changes):
             if msg.state != NavControlState.TWIST or i + 1 >= len(changes):
                 continue
             t_journey, after = changes[i + 1]
             if after.state == NavControlState.JOURNEY and "th_journey" in after.reason and t_journey - t_twist > 3.0:
-                moved = [p for t, p in odom.rows(t_journey) if t > t_journey + 1.0]
-                if moved:
-                    return t_twist, msg, t_journey, after
+                before = odom.rows(t_twist - 1.0, t_twist)
+                if not before or max(v for _t, (_x, _y, _yaw, v) in before) <= 0.1:
+                    continue  # a stop that came before the base had got going again: not a clean episode
+                t_end = changes[i + 2][0] if i + 2 < len(changes) else math.inf
+                journey_odom = odom.rows(t_journey, t_end)
+                if journey_odom and journey_odom[-1][1][0] - journey_odom[0][1][0] > 0.1:
+                    return t_twist, msg, t_journey, after, t_end
         return None
 
-    found = wait_for(twist_then_rate_journey_then_moved, 80,
-                     what=f"a TWIST of > 3 s ended by R <= th_journey, then 1 s of journey\n{nav.log_tail()}")
-    t_twist, twist, t_journey, journey = found
+    found = wait_for(twist_then_rate_journey_then_moved, 120,
+                     what=f"a TWIST of > 3 s ended by R <= th_journey, then 0.1 m of journey\n{nav.log_tail()}")
+    t_twist, twist, t_journey, journey, t_journey_end = found
     client.cancel_all_goals()
 
     # The decisions: TWIST because R crossed th_twist, JOURNEY because R fell to th_journey.
@@ -160,7 +168,8 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
     assert not others, f"another node drove the base during TWIST: {others[:3]}"
 
     # After JOURNEY the base drives on: move_base commands forward motion and /odom advances along the aisle.
-    resumed = odom.rows(t_journey)
+    resumed = odom.rows(t_journey, t_journey_end)
     assert resumed[-1][1][0] - resumed[0][1][0] > 0.1, "the base did not move on after JOURNEY"
-    assert any(lin > 0.05 for t, (who, lin, _ang) in cmds.rows(t_journey) if not who.endswith("rfid_driven_nav"))
+    assert any(lin > 0.05 for t, (who, lin, _ang) in cmds.rows(t_journey, t_journey_end)
+               if not who.endswith("rfid_driven_nav"))
     assert nav.running()
