@@ -32,3 +32,24 @@ def test_scheduled_mission_starts_on_sim_time_and_a_concurrent_one_is_skipped(ro
     assert (task["status"], task["type"], task["zones"]) == ("SUCCEEDED", "INVENTORY", '["zone_1"]'), task["result"]
     assert task["requested_by"].startswith("schedule ") and task["start"] >= minute * 60.0
     assert task["items"] == 6
+
+
+def test_a_schedule_row_added_while_running_starts_its_mission(ros_client, sim_time, stack):
+    """The interface writes rows of `schedules` (source "hri") while the task manager runs: no restart needed."""
+    import sqlite3
+
+    stack.site()
+    stack.fake_nav()
+    stack.mission_manager()
+    stack.task_manager("task_manager")
+    assert stack.query("SELECT * FROM schedules") == []
+    minute = math.ceil((sim_time.now_s + 60.0) / 60.0)
+    assert minute < 60, "the test setup took too long for a schedule within the first hour"
+    with sqlite3.connect(stack.db_path) as db:
+        db.execute("INSERT INTO schedules (weekday, time, start_zone, zones, enabled, source) "
+                   "VALUES (?, ?, ?, ?, 1, ?)", (3, f"00:{minute:02d}", "zone_1", '["zone_1"]', "hri"))
+    wait_for(lambda: stack.query("SELECT * FROM schedule_runs"), 60, what="the added schedule's run")
+    run = stack.query("SELECT * FROM schedule_runs")[0]
+    assert (run["outcome"], run["due"]) == ("STARTED", minute * 60.0), dict(run)
+    wait_for(lambda: stack.query("SELECT status FROM tasks WHERE id = ?", run["task_id"])[0]["status"] != "RUNNING",
+             60, what="the scheduled mission to end")

@@ -78,9 +78,7 @@ class TaskManagerNode:
             rospy.logwarn(f"task_manager: task {task_id} was cut short by a restart; recorded as INTERRUPTED")
         if self.cfg.schedule:
             self.db.replace_schedules([(e.weekday, e.time, e.start_zone, e.zones) for e in self.cfg.schedule], "param")
-        self.scheduler = WeeklyScheduler([ScheduleEntry(s["id"], s["weekday"], s["time"], s["start_zone"],
-                                                        tuple(s["zones"])) for s in self.db.schedules()],
-                                         self.cfg.timezone)
+        self.scheduler = WeeklyScheduler(self._schedule_entries(), self.cfg.timezone)
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.mission = actionlib.SimpleActionClient("mission", MissionAction)
@@ -166,7 +164,16 @@ class TaskManagerNode:
             self.db.touch(task_id, now, distance=self.odometer.distance - self._task_d0)
         self._check_schedule(now)
 
+    def _schedule_entries(self):
+        return [ScheduleEntry(s["id"], s["weekday"], s["time"], s["start_zone"], tuple(s["zones"]))
+                for s in self.db.schedules()]
+
     def _check_schedule(self, now):
+        # the interface adds and removes rows of `schedules` while we run: read them at every check
+        try:
+            self.scheduler.entries = self._schedule_entries()
+        except sqlite3.Error as err:
+            rospy.logwarn_throttle(60, f"task_manager: cannot read the schedules, keeping the last ones: {err}")
         previous, self._last_schedule_check = self._last_schedule_check, now
         if previous is None or now < previous:   # first tick, or the clock went back (simulation restarted)
             return
