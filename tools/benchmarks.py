@@ -115,8 +115,46 @@ def demo_section():
                          + _table(["zone", "accuracy vs ground truth"], rows))
 
 
+def sim_rfid_section():
+    d, when = _load("sim_rfid.json")
+    if d is None or "summary" not in d:
+        return None
+    rows = []
+    for sc in d["summary"]:
+        thesis = sc.get("thesis_mean_pct_per_pass") or []
+        for p, mean in enumerate(sc["mean_pct_per_pass"]):
+            rows.append([sc["scenario"] if p == 0 else "", p + 1, mean, sc["max_pct_per_pass"][p],
+                         sc["min_pct_per_pass"][p], thesis[p] if p < len(thesis) else "-",
+                         sc["mean_reads_per_tag"] if p == 0 else "", sc["mean_cpu_ms_per_step"] if p == 0 else ""])
+    return "Simulated readers against Table 5.4 (library_aisle, no ROS)", (
+        f"`{d.get('command', 'tools/run python bench/sim_rfid.py')}` ({when}; {d.get('runs')} runs per configuration)"
+        "\n\n" + _table(["conf", "pass", "mean(Acc) [%]", "max", "min", "thesis mean", "reads/tag",
+                          "CPU ms/step"], rows))
+
+
+def hri_section():
+    d, when = _load("hri.json")
+    if d is None:
+        return None
+    fast = d.get("fast_min_rate_fraction", {})
+    rss = d.get("rss_mb", {})
+    slow = [c for c in d.get("clients_table", []) if c.get("slow")]
+    memory = f"{rss.get('first')} at start, {rss.get('max')} at most, {rss.get('last')} at the end"
+    rows = [["server memory [MB]", memory],
+            ["fast clients, worst share of the published rate",
+             ", ".join(f"{k} {100 * v:.1f} %" for k, v in fast.items())]]
+    if slow:
+        rows.append(["slow client", f"received {slow[0].get('received')}, dropped by the server "
+                                    f"{slow[0].get('server_dropped')}, stayed connected"])
+    return "Web interface under load", (
+        f"`make bench-hri` ({when}): {d.get('clients')} websocket clients (one slow) subscribed to the summary, the "
+        f"pose and a {d.get('map_size')}x{d.get('map_size')} map for {d.get('sim_s', 0):.0f} s of sim time at "
+        f"{d.get('rtf')}x\n\n" + _table(["measure", "value"], rows))
+
+
 def main():
-    makers = (demo_section, sim_section, nav_section, location_section, qr_section, assessment_section)
+    makers = (demo_section, sim_rfid_section, sim_section, nav_section, location_section, qr_section,
+              assessment_section, hri_section)
     sections = [s for s in (make() for make in makers) if s]
     head = [f"# Benchmarks\n\nWritten by `make bench` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}) from "
             f"out/bench/*.json on {platform.node()} ({os.cpu_count()} cores, {platform.platform()}). Each section "
