@@ -18,6 +18,7 @@
   <exec_depend>goal_profiler</exec_depend>
   <exec_depend>mission_manager</exec_depend>
   <exec_depend>task_manager</exec_depend>
+  <exec_depend>advanrobot_hri</exec_depend>
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>xacro</exec_depend>
@@ -28,6 +29,8 @@
   <exec_depend>move_base</exec_depend>
   <exec_depend>global_planner</exec_depend>
   <exec_depend>dwa_local_planner</exec_depend>
+  <exec_depend>rosbridge_server</exec_depend>
+  <exec_depend>rosapi</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>tf2_msgs</test_depend>

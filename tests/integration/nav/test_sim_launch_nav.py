@@ -184,11 +184,13 @@ def test_demo_store_mapping_run_and_map_saver(ros_client, sim_nav, spawn, tmp_pa
     seen = values >= 0
     floor = truth.grid == 0
     agree = ((values[seen] >= 50) == (truth.grid[seen] >= 50)).mean()
-    # with one cell of tolerance: a laser hit on a surface lying on a cell border lands in either cell
+    # with one cell of tolerance both ways: a laser hit on a surface lying on a cell border lands in either cell,
+    # and a beam grazing a rack's edge carves the partly covered border cell free
     from scipy import ndimage
 
     near_occ = ndimage.binary_dilation(truth.grid >= 50)
-    near_agree = np.where(values[seen] >= 50, near_occ[seen], truth.grid[seen] < 50).mean()
+    near_free = ndimage.binary_dilation(truth.grid < 50)
+    near_agree = np.where(values[seen] >= 50, near_occ[seen], near_free[seen]).mean()
     print(f"demo_store mapping: {seen[floor].mean():.1%} of the floor mapped; {agree:.1%} of mapped cells agree "
           f"({near_agree:.1%} within one cell)")
     assert near_agree > 0.98
