@@ -236,6 +236,9 @@ class _FakeNavStack:
                 reached += 1
                 p = wp.pose
                 self.pose = (p.position.x, p.position.y, 2.0 * math.atan2(p.orientation.z, p.orientation.w))
+                # at once, not at the next 0.1 s tick: two waypoints within one tick would make one 2 m step,
+                # which the mission manager's odometer takes for a relocalisation and does not count
+                self._publish_pose()
                 if self.reads:
                     self._emit_reads()
             self.dispatcher.publish_feedback(DispatchWaypointsFeedback(index=i, reached=reached, skipped=len(skipped),
