@@ -7,12 +7,16 @@ what=${1:-all}; shift || true
 mkdir -p out/test-results
 lint_rc=0
 if [ "$what" = all ]; then bash tools/lint.sh; lint_rc=$?; fi
+# Tests marked `quarantine` are known to be flaky (a bug each, named in its marker's reason): they are listed,
+# not run; run them with `python -m pytest -m quarantine`.
 case "$what" in
-  all) sel=() ;;
-  unit) sel=(-m "not integration") ;;
-  integration) sel=(-m integration) ;;
+  all) sel=(-m "not quarantine") ;;
+  unit) sel=(-m "not integration and not quarantine") ;;
+  integration) sel=(-m "integration and not quarantine") ;;
   *) echo "tools/test.sh: unknown selection '$what' (all, unit, integration)" >&2; exit 2 ;;
 esac
+quarantined=$(python -m pytest -q --collect-only -m quarantine 2>/dev/null | grep -c '::' || true)
+[ "$quarantined" -gt 0 ] && echo "quarantined (flaky, not run): $quarantined tests; see 'python -m pytest -m quarantine --co'"
 python -m pytest "${sel[@]}" --junitxml=out/test-results/pytest.xml "$@"
 py_rc=$?
 if [ $py_rc -eq 5 ]; then

@@ -108,6 +108,8 @@ def _transitions(states):
     return out
 
 
+@pytest.mark.quarantine(reason="flaky: in 2 of 4 clean-clone runs no clean episode (driving, TWIST, JOURNEY, "
+                               "driving on) came within the wait; the goal may end first: fix, then unmark")
 def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_stack):
     from advanrobot_msgs.msg import DispatchWaypointsGoal, NavControlState
 
