@@ -10,24 +10,21 @@ class UnknownTypeError(LookupError):
 
 def message_class(type_name):
     """The genpy class of `pkg/Type` (also `pkg/msg/Type`)."""
-    cls = None
-    try:
-        cls = roslib.message.get_message_class(type_name.replace("/msg/", "/"))
-    except (ImportError, ValueError, AttributeError):
-        cls = None
-    if cls is None:
-        raise UnknownTypeError(f"unknown message type {type_name}; is its package built and sourced?")
-    return cls
+    return _lookup(roslib.message.get_message_class, type_name, "msg", "message")
 
 
 def service_class(type_name):
-    cls = None
+    """The genpy service class of `pkg/Type` (also `pkg/srv/Type`)."""
+    return _lookup(roslib.message.get_service_class, type_name, "srv", "service")
+
+
+def _lookup(getter, type_name, folder, kind):
     try:
-        cls = roslib.message.get_service_class(type_name.replace("/srv/", "/"))
+        cls = getter(type_name.replace(f"/{folder}/", "/"))
     except (ImportError, ValueError, AttributeError):
         cls = None
     if cls is None:
-        raise UnknownTypeError(f"unknown service type {type_name}; is its package built and sourced?")
+        raise UnknownTypeError(f"unknown {kind} type {type_name}; is its package built and sourced?")
     return cls
 
 
