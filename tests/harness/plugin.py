@@ -26,14 +26,18 @@ _BASELINE_KEY = pytest.StashKey[frozenset]()
 
 
 def wait_for(predicate, timeout_s, period_s=0.05, what="condition"):
-    """Poll `predicate` on wall time until it is true; raise AssertionError naming `what` otherwise."""
+    """Poll `predicate` on wall time until it is true; raise AssertionError naming `what` otherwise.
+
+    `what` may be a callable returning the text: it is evaluated at the failure, so a log tail or a
+    record of what was seen describes the moment of the timeout rather than the start of the wait.
+    """
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         value = predicate()
         if value:
             return value
         time.sleep(period_s)
-    raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
+    raise AssertionError(f"timed out after {timeout_s} s waiting for {what() if callable(what) else what}")
 
 
 def pytest_collection_modifyitems(config, items):

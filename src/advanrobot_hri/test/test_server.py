@@ -203,8 +203,6 @@ def test_websocket_auth_op_subscribe_publish(world):
         assert "not valid JSON" in receive(ws)["msg"]
 
 
-@pytest.mark.quarantine(reason="flaky: once in 5 clean-clone runs the /map subscription was not released within "
-                               "30 s after both sockets closed (server.py close path); find the cause, then unmark")
 def test_websocket_png_subscription_and_latched_message(world):
     client, _services, backend, _clock = world
     token = login(client)["token"]

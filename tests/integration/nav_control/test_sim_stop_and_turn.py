@@ -137,8 +137,15 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
                     return t_twist, msg, t_journey, after, t_end
         return None
 
-    found = wait_for(twist_then_rate_journey_then_moved, 120,
-                     what=f"a TWIST of > 3 s ended by R <= th_journey, then 0.1 m of journey\n{nav.log_tail()}")
+    def seen():
+        rows = odom.rows()
+        last = f"x {rows[-1][1][0]:.2f} m at {rows[-1][0]:.1f} s" if rows else "no /odom"
+        changes = "\n".join(f"  {t:7.2f} s {m.state} R {m.new_read_rate:.1f} ({m.reason})"
+                            for t, m in _transitions(states))
+        return (f"a TWIST of > 3 s ended by R <= th_journey, then 0.1 m of journey; goal state {client.get_state()}, "
+                f"{last}; state changes:\n{changes}\n{nav.log_tail()}")
+
+    found = wait_for(twist_then_rate_journey_then_moved, 120, what=seen)
     t_twist, twist, t_journey, journey, t_journey_end = found
     client.cancel_all_goals()
 

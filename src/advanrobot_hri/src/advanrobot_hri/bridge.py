@@ -166,6 +166,9 @@ class ClientBridge:
         self._listeners = {}
         self._advertised = {}      # topic -> (type, handle)
         self.closed = False
+        # handle() and close() run in worker threads; an op still running when the socket goes (the server's
+        # task can be cancelled while it waits for the op) must not add a subscription after close() released all
+        self._ops_lock = threading.Lock()
         self.peer = ""             # "host:port" of the websocket peer (set by the server, for diagnostics)
 
     def check_session(self):
@@ -178,13 +181,14 @@ class ClientBridge:
     def handle(self, op):
         """Runs one parsed op (protocol.parse_message); errors become status replies, never exceptions, except
         SessionExpiredError."""
-        self.check_session()
-        try:
-            handler = getattr(self, "_op_" + op["op"])
-            return handler(op)
-        except (BackendError, conversions.ConversionError, protocol.ProtocolError) as exc:
-            self.reply_error(f"{op['op']}: {exc}", op.get("id"), op["op"])
-            return None
+        with self._ops_lock:
+            self.check_session()
+            try:
+                handler = getattr(self, "_op_" + op["op"])
+                return handler(op)
+            except (BackendError, conversions.ConversionError, protocol.ProtocolError) as exc:
+                self.reply_error(f"{op['op']}: {exc}", op.get("id"), op["op"])
+                return None
 
     def _op_auth(self, op):
         del op   # already authenticated: a repeated auth op is harmless
@@ -284,12 +288,13 @@ class ClientBridge:
         return run
 
     def close(self):
-        """Unsubscribes and unadvertises everything of this client (the socket closed)."""
+        """Unsubscribes and unadvertises everything of this client (the socket closed); later ops are refused."""
         self.closed = True
-        for topic, listener in list(self._listeners.items()):
-            self._hub.remove(topic, listener)
-        self._listeners.clear()
-        self._subscriptions.clear()
-        for _type, handle in self._advertised.values():
-            self._backend.unadvertise(handle)
-        self._advertised.clear()
+        with self._ops_lock:
+            for topic, listener in list(self._listeners.items()):
+                self._hub.remove(topic, listener)
+            self._listeners.clear()
+            self._subscriptions.clear()
+            for _type, handle in self._advertised.values():
+                self._backend.unadvertise(handle)
+            self._advertised.clear()

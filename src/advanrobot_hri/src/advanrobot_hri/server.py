@@ -420,9 +420,15 @@ async def serve_rosbridge(ws, services):
     finally:
         client.closed = True   # no more replies queued; the unsubscribes talk to the master, off the loop
         try:
-            await loop.run_in_executor(services.op_executor, client.close)
+            closing = services.op_executor.submit(client.close)
         except RuntimeError:   # the executor is shut down (server stopping)
+            closing = None
             client.close()
+        if closing is not None:
+            # the release must happen even when this task is being cancelled (a server shutting down, or a
+            # test client leaving, cancels it at every await): submitted, not awaited cancellably
+            with contextlib.suppress(asyncio.CancelledError):
+                await asyncio.shield(asyncio.wrap_future(closing))
         services.clients.discard(client)
         services.dropped_closed += queue.total_dropped()
         sender.cancel()

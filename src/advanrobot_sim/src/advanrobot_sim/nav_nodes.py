@@ -321,15 +321,30 @@ class MoveBaseNode:
                           rospy.Publisher("~NavfnROS/plan", Path, queue_size=1, latch=True)]
         self.goal_pub = rospy.Publisher("~current_goal", PoseStamped, queue_size=1, latch=True)
         self.action_goal_pub = rospy.Publisher("move_base/goal", MoveBaseActionGoal, queue_size=1)
+        self.server = actionlib.SimpleActionServer("move_base", MoveBaseAction, execute_cb=self._execute,
+                                                   auto_start=False)
+        self._server_started = False
         rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=1)
         rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=1)
         rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=1)
         rospy.Subscriber("move_base_simple/goal", PoseStamped, self._on_simple_goal, queue_size=1)
         rospy.Service("~make_plan", GetPlan, self._on_make_plan)
         rospy.Service("~clear_costmaps", Empty, self._on_clear)
-        self.server = actionlib.SimpleActionServer("move_base", MoveBaseAction, execute_cb=self._execute,
-                                                   auto_start=False)
+        rospy.loginfo("move_base stand-in: waiting for the map on /map before accepting goals")
+
+    def _start_server_once(self):
+        """The action server comes up with the first map, as in move_base.
+
+        The real move_base builds its global costmap before it starts the action server, and the
+        static layer blocks until /map arrives; a client's wait_for_server therefore also waits for
+        the map (with gmapping, for the first map update).
+        """
+        with self._lock:
+            if self._server_started:
+                return
+            self._server_started = True
         self.server.start()
+        rospy.loginfo("move_base stand-in: map received, accepting goals")
 
     # --------------------------------------------------------------- inputs
     def _on_map(self, msg):
@@ -339,6 +354,8 @@ class MoveBaseNode:
                 self.core.set_map(occ)
         except ValueError as e:
             rospy.logerr_throttle(10.0, f"move_base stand-in: map refused: {e}")
+            return
+        self._start_server_once()
 
     def _on_odom(self, msg):
         self._velocity = (msg.twist.twist.linear.x, msg.twist.twist.angular.z)
