@@ -4,7 +4,10 @@ resumes when R falls to th_journey (thesis §4.3.2, Algorithm 2 lines 9-14).
 The full chain runs on `library_aisle` under sim time (rtf 10): the simulator's readers publish
 /rfid/reads, rfid_driven_nav decides, the goal dispatcher cancels and re-sends the move_base goal, the
 move_base stand-in and the twist both command /cmd_vel, and the simulated base integrates it into /odom.
-One DispatchWaypoints goal leads from the zone start (−0.8, 0) into the aisle; the books near x = 0 raise R.
+One DispatchWaypoints goal leads from the zone start (−0.8, 0) along the aisle and back; the books raise R on
+the way out, and on the way back (the books already read) the journey after the last stop is long, so a clean
+episode (drive, stop and turn, resume and drive on) comes in every run, not only when two stops happen to be
+far enough apart on the way out.
 The evidence is taken from the base, not from the controller: /odom shows no forward motion and a yaw
 swing while the state is TWIST, and forward motion after the JOURNEY the rate caused. /cmd_vel is
 attributed to its publisher (connection header), so the twist and move_base's commands are told apart.
@@ -84,18 +87,26 @@ def aisle_stack(ros_client, spawn, tmp_path):
         sub.unregister()
 
 
-def _waypoints(x_from, x_to, step_m=0.5):
+def _waypoints(xs, step_m=0.5):
+    """Waypoints every step_m along y = 0 through the x's in turn (the first x is the start, not a waypoint)."""
     from geometry_msgs.msg import PoseStamped
 
-    n = int(round((x_to - x_from) / step_m))
     poses = []
-    for k in range(1, n + 1):
-        pose = PoseStamped()
-        pose.header.frame_id = "map"
-        pose.pose.position.x = x_from + k * step_m
-        pose.pose.orientation.w = 1.0
-        poses.append(pose)
+    for x_from, x_to in itertools.pairwise(xs):
+        n = int(round(abs(x_to - x_from) / step_m))
+        heading = 0.0 if x_to >= x_from else math.pi
+        for k in range(1, n + 1):
+            pose = PoseStamped()
+            pose.header.frame_id = "map"
+            pose.pose.position.x = x_from + math.copysign(k * step_m, x_to - x_from)
+            pose.pose.orientation.z, pose.pose.orientation.w = math.sin(heading / 2), math.cos(heading / 2)
+            poses.append(pose)
     return poses
+
+
+def _travel_m(rows):
+    """Path length of /odom rows (t, (x, y, yaw, v)) [m]."""
+    return sum(math.hypot(b[1][0] - a[1][0], b[1][1] - a[1][1]) for a, b in itertools.pairwise(rows))
 
 
 def _transitions(states):
@@ -108,14 +119,12 @@ def _transitions(states):
     return out
 
 
-@pytest.mark.quarantine(reason="flaky: in 2 of 4 clean-clone runs no clean episode (driving, TWIST, JOURNEY, "
-                               "driving on) came within the wait; the goal may end first: fix, then unmark")
 def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_stack):
     from advanrobot_msgs.msg import DispatchWaypointsGoal, NavControlState
 
     rospy, client, states, odom, cmds, nav = aisle_stack
     assert states.rows()[-1][1].state == NavControlState.JOURNEY
-    client.send_goal(DispatchWaypointsGoal(waypoints=_waypoints(-0.8, 2.2), zone="aisle"))
+    client.send_goal(DispatchWaypointsGoal(waypoints=_waypoints([-0.8, 4.7, 0.0]), zone="aisle"))
 
     def twist_then_rate_journey_then_moved():
         # an episode: the base drives, R crosses th_twist (TWIST), R falls to th_journey (JOURNEY) and the base
@@ -133,7 +142,7 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
                     continue  # a stop that came before the base had got going again: not a clean episode
                 t_end = changes[i + 2][0] if i + 2 < len(changes) else math.inf
                 journey_odom = odom.rows(t_journey, t_end)
-                if journey_odom and journey_odom[-1][1][0] - journey_odom[0][1][0] > 0.1:
+                if _travel_m(journey_odom) > 0.1:
                     return t_twist, msg, t_journey, after, t_end
         return None
 
@@ -178,7 +187,7 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
 
     # After JOURNEY the base drives on: move_base commands forward motion and /odom advances along the aisle.
     resumed = odom.rows(t_journey, t_journey_end)
-    assert resumed[-1][1][0] - resumed[0][1][0] > 0.1, "the base did not move on after JOURNEY"
+    assert _travel_m(resumed) > 0.1, "the base did not move on after JOURNEY"
     assert any(lin > 0.05 for t, (who, lin, _ang) in cmds.rows(t_journey, t_journey_end)
                if not who.endswith("rfid_driven_nav"))
     assert nav.running()
