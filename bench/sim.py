@@ -146,7 +146,10 @@ def main(argv=None):
     ap.add_argument("--sim-seconds", type=float, default=20.0, help="sim time per world [s]")
     ap.add_argument("--wall-limit", type=float, default=40.0, help="wall time limit per world [s]")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--ros-seconds", type=float, default=15.0, help="wall time of the ROS run [s]; 0 skips it")
+    ap.add_argument("--ros-seconds", type=float, default=15.0, help="wall time of each ROS run [s]; 0 skips them")
+    ap.add_argument("--ros-rtf", type=float, nargs="+", default=[10.0, 20.0],
+                    help="real-time factors asked of sim.launch in the ROS runs (the issue's aim is 10; a higher "
+                         "one shows the headroom)")
     ap.add_argument("--out", default=os.path.join("out", "bench", "sim.json"))
     args = ap.parse_args(argv)
 
@@ -162,10 +165,10 @@ def main(argv=None):
               f"{r['distinct_tags_read']!s:>6} "
               f"{r['cpu_share']:>5}  {ms.get('rfid', 0):.2f}, {ms.get('laser', 0):.2f}, {ms.get('camera', 0):.2f}"
               f"  ({r['sim_s']} s sim in {r['wall_s']} s)")
-    ros = None
-    if args.ros_seconds > 0:
-        ros = bench_ros("library_aisle", 10, args.ros_seconds)
-        print(f"ROS run (sim.launch world:=library_aisle rtf:=10, 3 readers, driving): {ros}")
+    ros = []
+    for rtf in args.ros_rtf if args.ros_seconds > 0 else []:
+        ros.append(bench_ros("library_aisle", rtf, args.ros_seconds))
+        print(f"ROS run (sim.launch world:=library_aisle rtf:={rtf:g}, 3 readers, driving): {ros[-1]}")
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
     with open(args.out, "w") as f:
         json.dump({"core": rows, "ros": ros, "cpu_count": os.cpu_count(), "when": time.strftime("%Y-%m-%dT%H:%M:%S"),

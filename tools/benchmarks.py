@@ -38,9 +38,9 @@ def sim_section():
     if rows:
         text.append(_table(["world", "items", "real-time factor (wall)", "per CPU second", "reads per sim second",
                             "CPU share"], rows))
-    if ros:
-        text.append(f"\nROS run on {ros.get('world')}: target {ros.get('rtf_target')}x, reached "
-                    f"{ros.get('rtf_measured')}x at {ros.get('cpu_share')} of a core.")
+    for run in [ros] if isinstance(ros, dict) else ros or []:   # one run (older JSON) or one per factor
+        text.append(f"\nROS run on {run.get('world')}: target {run.get('rtf_target')}x, reached "
+                    f"{run.get('rtf_measured')}x at {run.get('cpu_share')} of a core.")
     return "Simulator", "\n".join(text)
 
 
