@@ -2,7 +2,8 @@
 
     tools/run python bench/nav/offline_nav.py [--runs 2] [--passes 2] [--seed 0] [--jobs 1] POLICY ...
 
-POLICY is `a,b` (a fixed pair th_twist,th_journey), `A` (no control) or `auto[:fraction[:ratio]]`. The simulator's
+POLICY is `a,b` (a fixed pair th_twist,th_journey), `A` (no control) or `auto[:fraction[:ratio]]`, each
+optionally followed by `@amplitude` (the twist's amplitude [rad], e.g. `1,0@0.7`). The simulator's
 RFID model (advanrobot_sim.rfid_model) is stepped in-process every 50 ms; rfid_driven_nav's own logic
 (NavControl, AutoThresholds, TwistGenerator) decides; the base is scripted: it cruises at 0.3 m/s along the
 aisle centre line (with a per-pass lateral offset of σ 5 cm and a 3 cm weave, as bench/sim_rfid.py), stops
@@ -26,7 +27,10 @@ SPEED_M_S, DT_S = 0.3, 0.05
 
 
 def parse_policy(text):
-    """'A' | 'a,b' | 'auto[:fraction[:ratio]]' -> NavConfig keyword arguments."""
+    """'A' | 'a,b' | 'auto[:fraction[:ratio]]', optionally '@amplitude' -> NavConfig keyword arguments."""
+    text, _, amplitude = text.partition("@")
+    if amplitude:
+        return {**parse_policy(text), "twist_amplitude_rad": float(amplitude)}
     if text == "A":
         return {"enabled": False}
     if text.startswith("auto"):
