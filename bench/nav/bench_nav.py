@@ -123,7 +123,7 @@ def bench_ros(n_reads, latency_batches, store_dir):
     os.environ.pop("ROS_IP", None)
     node = None
     try:
-        node = master.spawn(["rosrun", "rfid_driven_nav", "rfid_driven_nav", "_th_twist:=200.0",
+        node = master.spawn(["rosrun", "rfid_driven_nav", "rfid_driven_nav", "_start_active:=true", "_th_twist:=200.0",
                              "_th_journey:=0.0", "_window_s:=0.01", "_start_in_twist:=false", "_state_rate_hz:=50.0",
                              "_max_twist_s:=1000.0", "_max_stamp_ahead_s:=5.0", f"_store_dir:={store_dir}"],
                             name="rfid_driven_nav")

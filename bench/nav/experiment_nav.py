@@ -151,7 +151,7 @@ def one_run(label, params, seed, args, work):
                                    f"rtf:={args.rtf}", f"seed:={seed}", "camera_rate:=0"], name="sim"))
         procs.append(master.spawn(["rosrun", "goal_dispatcher", "goal_dispatcher"], name="goal_dispatcher"))
         nav_args = [f"_{k}:={json.dumps(v) if isinstance(v, bool) else v}" for k, v in params.items()]
-        procs.append(master.spawn(["rosrun", "rfid_driven_nav", "rfid_driven_nav", *nav_args,
+        procs.append(master.spawn(["rosrun", "rfid_driven_nav", "rfid_driven_nav", "_start_active:=true", *nav_args,
                                    f"_store_dir:={master.work_dir}/store"], name="rfid_driven_nav"))
         spec = {"passes": args.passes, "pass_timeout_s": args.pass_timeout_s}
         child = subprocess.run([sys.executable, __file__, "_run", json.dumps(spec)], env=master.env(),

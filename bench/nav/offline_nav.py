@@ -184,7 +184,7 @@ def main():
         for policy in args.policies:
             runs = [r for r in results if r["policy"] == policy]
             cells = []
-            for k, name in enumerate(zone_names):
+            for k in range(len(zone_names)):
                 last = [r["zones"][k]["passes"][-1] for r in runs]
                 cells.append(f"{statistics.mean(100 * z['accuracy'] for z in last):.2f} / "
                              f"{statistics.mean(z['time_s'] for z in last):.0f} ({last[0]['items']})")

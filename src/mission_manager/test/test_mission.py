@@ -56,8 +56,8 @@ class FakePorts:
     def set_initial_pose(self, pose):
         self.calls.append(("initialpose", pose.x))
 
-    def rfid_control(self, enable, reset):
-        self.calls.append(("rfid", enable, reset))
+    def rfid_control(self, active, reset):
+        self.calls.append(("rfid", active, reset))
         return True, ""
 
     def start_items(self):

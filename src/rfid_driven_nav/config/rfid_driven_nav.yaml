@@ -6,6 +6,7 @@ th_twist: 1.0                    # R >= th_twist enters TWIST [items/s]
 th_journey: 0.0                  # R <= th_journey returns to JOURNEY; must be < th_twist [items/s]
 window_s: 1.0                    # T, width of the window of new identifications [s]
 start_in_twist: true             # Algorithm 2 line 1: start each inventory in TWIST
+start_active: false              # false: idle at start (never moves the base) until ~activate true (mission manager)
 threshold_mode: fixed            # fixed: th_twist / th_journey as set; auto: per zone from rho * v (README)
 auto_twist_fraction: 0.1         # auto: th_twist = this * rho [new ids/m] * v [m/s]
 auto_journey_ratio: 0.2          # auto: th_journey = this * th_twist; 0 <= ratio < 1

@@ -107,7 +107,7 @@ def test_demo_store_recognition_then_mission_with_zone_2_crossed(ros_client, sta
     stack.spawn(["rosrun", "goal_dispatcher", "goal_dispatcher", *DISPATCH], name="goal_dispatcher")
     stack.spawn(["rosrun", "rfid_driven_nav", "rfid_driven_nav", f"_store_dir:={tmp_path / 'nav_store'}", *NAV],
                 name="rfid_driven_nav")
-    for service in ("/change_map", "/rfid_driven_nav/enable", "/rfid_driven_nav/reset"):
+    for service in ("/change_map", "/rfid_driven_nav/activate", "/rfid_driven_nav/reset"):
         ros_client.wait_for_service(service, timeout=60)
     missions = Recorder(ros_client, "/mission/result", MissionActionResult)
     client.send_goal(TaskGoal(type=INVENTORY, start_zone="zone_1", zones=["zone_1", "zone_3"], requested_by="op"))

@@ -29,8 +29,8 @@ def test_three_zones_second_crossed(ros_client, stack):
     # zone 2: map switched, localised at its start, control disabled, one move_base goal to its end, no dispatch
     i = events.index(next(e for e in events if e[0] == "change_map" and "zone_2" in e[1]))
     j = events.index(next(e for e in events if e[0] == "change_map" and "zone_3" in e[1]))
-    assert events[i + 1:j] == [["initialpose", 4.0, 0.0, 0.0], ["rfid_enable", False], ["move_base", 8.0, 0.0, 0.0]]
-    assert ["rfid_reset"] in events[:i] and events[-1] == ["rfid_enable", False]
+    assert events[i + 1:j] == [["initialpose", 4.0, 0.0, 0.0], ["rfid_activate", False], ["move_base", 8.0, 0.0, 0.0]]
+    assert ["rfid_reset"] in events[:i] and events[-1] == ["rfid_activate", False]
     summaries = [(z.zone, z.selected, z.status, z.waypoints_total, z.waypoints_reached) for z in result.zones]
     assert summaries == [("zone_1", True, "SUCCEEDED", 3, 3), ("zone_2", False, "SUCCEEDED", 0, 0),
                          ("zone_3", True, "SUCCEEDED", 3, 3)]

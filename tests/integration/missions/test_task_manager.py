@@ -58,7 +58,7 @@ def test_inventory_refuses_a_second_task_and_is_cancelled_on_a_battery_drop(ros_
     assert stack.query("SELECT status, result FROM tasks WHERE requested_by = 'intruder'")[0]["status"] == "REFUSED"
     events = stack.events()
     assert any(e[0] == "dispatch_cancelled" for e in events), events
-    assert events[-1] == ["rfid_enable", False]
+    assert events[-1] == ["rfid_activate", False]
     assert not any(e[0] == "dispatch" and e[1] == "zone_3" for e in events)
 
     import rosbag

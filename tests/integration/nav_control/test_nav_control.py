@@ -6,7 +6,8 @@ import pytest
 
 from tests.harness.plugin import wait_for
 
-NODE = ["rosrun", "rfid_driven_nav", "rfid_driven_nav"]
+# started active, as a mission manager's ~activate would make it (the node alone starts idle: test below)
+NODE = ["rosrun", "rfid_driven_nav", "rfid_driven_nav", "_start_active:=true"]
 
 
 class Recorder:
@@ -106,6 +107,53 @@ def test_twist_journey_cycle_store_enable_reset(nav):
     wait_for(lambda: store.last.data == reply.message and states.last.inventory_size == 0, 5, what="reset")
     assert len(read_inventory(old_path)) >= seen + 50  # the old inventory stays on disk
     assert proc.running()
+
+
+def test_idle_until_activated_and_configuration_a_survives_a_mission(ros_client, spawn, tmp_path):
+    """Started alone (no mission yet) the node never moves the base, however many new tags it reads; ~activate
+    (the mission manager entering a zone) starts the decisions; with ~enable false (configuration A, the
+    operator's setting) an activated zone stays DISABLED: a mission does not turn A into C."""
+    from geometry_msgs.msg import Twist
+    from std_srvs.srv import SetBool
+
+    from advanrobot_msgs.msg import NavControlState, TagReadArray
+
+    rospy = ros_client
+    states, cmds = Recorder(), Recorder()
+    subs = [rospy.Subscriber("/rfid_nav/state", NavControlState, states), rospy.Subscriber("/cmd_vel", Twist, cmds)]
+    pub = rospy.Publisher("/rfid/reads", TagReadArray, queue_size=100)
+    proc = spawn(["rosrun", "rfid_driven_nav", "rfid_driven_nav", "_th_twist:=5.0", "_th_journey:=2.0",
+                  "_control_rate_hz:=20.0", f"_store_dir:={tmp_path}"], name="rfid_driven_nav_idle")
+    try:
+        wait_for(lambda: states.last is not None and pub.get_num_connections() > 0, 30,
+                 what=lambda: f"the node's first state and /rfid/reads subscription\n{proc.log_tail()}")
+        assert states.last.state == NavControlState.DISABLED and "~activate" in states.last.reason
+        serial = itertools.count()
+        new_epcs = lambda: [f"F{next(serial):023d}"]  # noqa: E731 - R = 10 items/s > th_twist
+        publish_until(rospy, pub, new_epcs, lambda: states.last.inventory_size >= 20, 20, "reads while idle")
+        assert all(m.state == NavControlState.DISABLED for m in states.items)   # reads counted, never a TWIST
+        assert not [c for c in cmds.items if c.angular.z != 0.0 or c.linear.x != 0.0]
+
+        activate = rospy.ServiceProxy("/rfid_driven_nav/activate", SetBool)
+        enable = rospy.ServiceProxy("/rfid_driven_nav/enable", SetBool)
+        assert activate(True).success
+        publish_until(rospy, pub, new_epcs, lambda: states.last.state == NavControlState.TWIST, 20,
+                      "TWIST once activated")
+        assert activate(False).success
+        wait_for(lambda: states.last.state == NavControlState.DISABLED, 5, what="DISABLED after ~activate false")
+        wait_for(lambda: cmds.last is not None and cmds.last.angular.z == 0.0, 5, what="a stop on leaving TWIST")
+
+        assert enable(False).success             # the operator chooses configuration A
+        assert activate(True).success            # then a mission enters a zone
+        start = len(states.items)
+        publish_until(rospy, pub, new_epcs, lambda: len(states.items) > start + 10, 20, "states in the zone")
+        assert all(m.state == NavControlState.DISABLED for m in states.items[start:])
+        assert "configuration A" in states.last.reason
+        assert proc.running()
+    finally:
+        for sub in subs:
+            sub.unregister()
+        pub.unregister()
 
 
 def test_reconfigure_applies_valid_and_refuses_invalid(nav):

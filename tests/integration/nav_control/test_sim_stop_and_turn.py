@@ -75,7 +75,8 @@ def aisle_stack(ros_client, spawn, tmp_path):
     wait_for(lambda: clock_s[0] > 0.5 or not sim.running(), 60, what="/clock from the simulator")
     assert sim.running(), f"sim.launch exited:\n{sim.log_tail(40)}"
     dispatcher = spawn(["rosrun", "goal_dispatcher", "goal_dispatcher"], name="goal_dispatcher")
-    nav = spawn(["rosrun", "rfid_driven_nav", "rfid_driven_nav", f"_th_twist:={TH_TWIST}", f"_th_journey:={TH_JOURNEY}",
+    nav = spawn(["rosrun", "rfid_driven_nav", "rfid_driven_nav", "_start_active:=true",
+                 f"_th_twist:={TH_TWIST}", f"_th_journey:={TH_JOURNEY}",
                  "_start_in_twist:=false", "_max_twist_s:=60.0", f"_twist_amplitude_rad:={AMPLITUDE_RAD}",
                  f"_twist_angular_speed_rad_s:={OMEGA_RAD_S}", f"_store_dir:={tmp_path}"], name="rfid_driven_nav")
     client = actionlib.SimpleActionClient("goal_dispatcher", DispatchWaypointsAction)

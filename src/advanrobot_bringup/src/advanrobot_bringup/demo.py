@@ -274,7 +274,7 @@ def inventory(rospy, stack, site, start_zone, zones, args):
     _wait_mission_manager(rospy, stack, "mission")
     if args.hri:
         say(f"web interface: {hri_address(args)} ({HRI_LOGINS}); the inventory below can be followed there")
-    for service in ("/change_map", "/rfid_driven_nav/enable", "/rfid_driven_nav/reset"):
+    for service in ("/change_map", "/rfid_driven_nav/activate", "/rfid_driven_nav/reset"):
         rospy.wait_for_service(service, timeout=180)
     say(f"inventory of {', '.join(zones)} from {start_zone} (task INVENTORY, RFID-driven navigation C)")
     last = {"stage": "", "at": 0.0}

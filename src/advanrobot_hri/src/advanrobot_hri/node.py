@@ -49,9 +49,15 @@ def _message_class(type_name):
 class RosBackend:
     """bridge.py's backend on rospy: topics and services by type name, looked up at run time."""
 
+    # topics whose publisher the server keeps registered after the last client unadvertised (bounded: a client
+    # advertising ever new topic names cannot grow it without limit)
+    MAX_KEPT_PUBLISHERS = 32
+
     def __init__(self, service_workers=8):
         self._calls = concurrent.futures.ThreadPoolExecutor(service_workers, thread_name_prefix="hri-call")
         self._master = rosgraph.Master(rospy.get_name())
+        self._kept_lock = threading.Lock()
+        self._kept = {}   # topic -> a Publisher the server holds, so the topic stays registered between clients
 
     def _topic_type(self, topic):
         try:
@@ -75,8 +81,20 @@ class RosBackend:
         handle.unregister()
 
     def advertise(self, topic, type_name, latch, queue_size):
+        """A Publisher for one client. rospy shares one registration per topic among a process's Publishers;
+        the server keeps one of its own per topic, so that when a page reconnects (Wi-Fi) the topic never goes
+        unregistered in between: otherwise subscribers (task_manager's goal and cancel) are told the topic is
+        gone, then back, and reconnect only after their retry backoff, 10-30 s in which the page's goals and
+        cancels are lost."""
         cls = _message_class(type_name)
-        return rospy.Publisher(topic, cls, latch=latch, queue_size=queue_size or 10), cls
+        try:
+            publisher = rospy.Publisher(topic, cls, latch=latch, queue_size=queue_size or 10)
+        except rospy.ROSException as exc:   # another type already advertised on this topic
+            raise bridge.BackendError(f"cannot advertise {topic} as {type_name}: {exc}") from None
+        with self._kept_lock:
+            if topic not in self._kept and len(self._kept) < self.MAX_KEPT_PUBLISHERS:
+                self._kept[topic] = rospy.Publisher(topic, cls, latch=latch, queue_size=queue_size or 10)
+        return publisher, cls
 
     def unadvertise(self, handle):
         handle[0].unregister()

@@ -84,15 +84,14 @@ class HriStack:
         # set first so that no node of the second launch starts on wall time before the simulator's launch sets it
         self.rospy.set_param("/use_sim_time", True)
         self.spawn(["roslaunch", "advanrobot_bringup", "robot.launch", *SIM_ARGS], "robot")
-        # configuration B (stop, no twist, Table 5.3): rfid_driven_nav starts enabled and in TWIST (Algorithm 2 line
-        # 1) when its node starts; in C it would turn the robot in place away from zone 1's QR code before the page
-        # asks to detect it.
+        # configuration B (stop, no twist, Table 5.3) keeps the page's short inventory quick; rfid_driven_nav stays
+        # idle (never turns the robot) until the mission manager activates it in a zone.
         self.spawn(["roslaunch", "advanrobot_bringup", "inventory.launch", "sim:=true", f"site_dir:={site}",
                     f"map_file:={site}/zones/zone_1/map.yaml", f"db_path:={self.db_path}",
                     f"bag_dir:={self.work / 'bags'}", f"store_dir:={self.work / 'live'}", "configuration:=B",
                     "hri:=false"], "inventory")
         self.hri(wait=False)
-        for service in ("/detect_zone", "/change_map", "/rfid_driven_nav/enable"):
+        for service in ("/detect_zone", "/change_map", "/rfid_driven_nav/activate"):
             self.rospy.wait_for_service(service, timeout=120)
         self.wait_hri()
 

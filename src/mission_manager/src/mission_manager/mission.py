@@ -128,9 +128,9 @@ class MissionRunner:
                     status, message = ABORTED, f"zone {zone.name} failed: {summary.message}"
                     break
         finally:
-            ok, why = ports.rfid_control(enable=False, reset=False)
+            ok, why = ports.rfid_control(active=False, reset=False)
             if not ok:
-                message = (message + "; " if message else "") + f"could not disable rfid_driven_nav: {why}"
+                message = (message + "; " if message else "") + f"could not deactivate rfid_driven_nav: {why}"
         for zone, _ in plan[len(summaries):]:
             summaries.append(ZoneSummary(zone=zone.name, selected=zone.name in selected, status=SKIPPED,
                                          message="not reached"))
@@ -170,9 +170,9 @@ class MissionRunner:
         ports.set_initial_pose(zone.start)
         ports.sleep(settings.settle_s)
         if not selected:
-            ok, why = ports.rfid_control(enable=False, reset=False)
+            ok, why = ports.rfid_control(active=False, reset=False)
             if not ok:
-                return finish(FAILED, f"could not disable rfid_driven_nav: {why}")
+                return finish(FAILED, f"could not deactivate rfid_driven_nav: {why}")
             feedback("CROSS")
             state, why = ports.drive_to(zone.end, settings.cross_timeout_s)
             if state == PREEMPTED:
@@ -184,9 +184,9 @@ class MissionRunner:
             waypoints = load_waypoints(zone.waypoints_file)
         except SiteError as err:
             return finish(FAILED, str(err))
-        ok, why = ports.rfid_control(enable=True, reset=True)
+        ok, why = ports.rfid_control(active=True, reset=True)
         if not ok:
-            return finish(FAILED, f"could not reset/enable rfid_driven_nav: {why}")
+            return finish(FAILED, f"could not reset/activate rfid_driven_nav: {why}")
         summary.waypoints_total = len(waypoints)
         feedback("DISPATCH", 0, len(waypoints))
         ports.start_layout_check(zone)

@@ -4,7 +4,7 @@
 - `goal_dispatcher` (DispatchWaypointsAction): "reaches" each waypoint after ~waypoint_s [s], skipping every
   ~skip_every-th one (0: none), moving the fake robot there;
 - `move_base` (MoveBaseAction): reaches the target after ~cross_s [s];
-- `change_map` (nav_msgs/LoadMap), `rfid_driven_nav/enable` (SetBool), `rfid_driven_nav/reset` (Trigger);
+- `change_map` (nav_msgs/LoadMap), `rfid_driven_nav/activate` (SetBool), `rfid_driven_nav/reset` (Trigger);
 - `/rfid_nav/state` with inventory_size = distinct EPCs on /rfid/reads since the last reset (JOURNEY/DISABLED);
 - when ~reads is true, one batch on /rfid/reads per reached waypoint (~tags_per_waypoint new EPCs);
 - the fake robot pose as tf map->base_footprint, /odom and /amcl_pose;
@@ -107,7 +107,7 @@ class _FakeNavStack:
         rospy.Subscriber("/rfid/reads", TagReadArray, self._on_reads, queue_size=50)
         rospy.Subscriber("/initialpose", PoseWithCovarianceStamped, self._on_initial_pose, queue_size=5)
         rospy.Service("change_map", LoadMap, self._on_change_map)
-        rospy.Service("rfid_driven_nav/enable", SetBool, self._on_enable)
+        rospy.Service("rfid_driven_nav/activate", SetBool, self._on_activate)
         rospy.Service("rfid_driven_nav/reset", Trigger, self._on_reset)
         rospy.Service("fake_nav/events", Trigger, self._on_events)
         self.dispatcher = actionlib.SimpleActionServer("goal_dispatcher", DispatchWaypointsAction, self._dispatch,
@@ -135,12 +135,12 @@ class _FakeNavStack:
         self.pose = (p.position.x, p.position.y, yaw)
         self._event("initialpose", round(p.position.x, 3), round(p.position.y, 3), round(yaw, 3))
 
-    def _on_enable(self, req):
+    def _on_activate(self, req):
         from std_srvs.srv import SetBoolResponse
 
         self.enabled = req.data
-        self._event("rfid_enable", bool(req.data))
-        return SetBoolResponse(success=True, message="enabled" if req.data else "disabled")
+        self._event("rfid_activate", bool(req.data))
+        return SetBoolResponse(success=True, message="active" if req.data else "idle")
 
     def _on_reset(self, _req):
         from std_srvs.srv import TriggerResponse

@@ -117,12 +117,14 @@ class _RosPorts:
         pub.publish(conversions.initial_pose(pose, rospy.Time.now(), self._cfg.initial_pose_std_xy_m,
                                              self._cfg.initial_pose_std_yaw_rad))
 
-    def rfid_control(self, enable, reset):
+    def rfid_control(self, active, reset):
+        """A new inventory (reset) and whether one is in progress in this zone (rfid_driven_nav's ~activate; its
+        ~enable is the operator's configuration, A or B/C, and is left alone)."""
         if reset:
             resp, why = self._call("rfid_driven_nav/reset", Trigger, TriggerRequest())
             if resp is None or not resp.success:
                 return False, why or resp.message
-        resp, why = self._call("rfid_driven_nav/enable", SetBool, SetBoolRequest(data=enable))
+        resp, why = self._call("rfid_driven_nav/activate", SetBool, SetBoolRequest(data=active))
         if resp is None or not resp.success:
             return False, why or resp.message
         return True, ""

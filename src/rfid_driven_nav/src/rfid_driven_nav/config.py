@@ -30,6 +30,8 @@ class NavConfig:
     th_journey: float = 0.0                 # R <= th_journey returns to JOURNEY [items/s]
     window_s: float = 1.0                   # T, width of the window of new identifications [s]
     start_in_twist: bool = True             # Algorithm 2 line 1: State <- Twist at the start of an inventory
+    # node: is an inventory in progress at start? False: idle (DISABLED, never moves the base) until ~activate true
+    start_active: bool = False
     # automatic thresholds per zone (auto.py; issue item 8, beyond the thesis)
     threshold_mode: str = "fixed"           # "fixed": th_twist / th_journey as set; "auto": set per zone from rho * v
     auto_twist_fraction: float = 0.1        # th_twist = this * rho * v (rho: new ids per metre, v: journey speed)

@@ -81,6 +81,7 @@ class NavControl:
     def __init__(self, config, now_s):
         self._config = config
         self._enabled = config.enabled
+        self._disabled_reason = "control disabled (configuration A or ~enable false)"
         self._inventory = set()
         self._window = collections.deque()  # first-seen stamps of new EPCs, ascending [s]
         self._reset_counters(now_s)
@@ -98,7 +99,7 @@ class NavControl:
         self._watchdog_tripped = False
         self._hold_since_s = None  # set while TWIST is held off after a forced resume
         if not self._enabled:
-            self._set(NavState.DISABLED, "control disabled (configuration A or ~enable false)", now_s)
+            self._set(NavState.DISABLED, self._disabled_reason, now_s)
         elif self._config.start_in_twist:
             self._set(NavState.TWIST, "start of inventory: Algorithm 2 line 1 (State <- Twist)", now_s)
         else:
@@ -235,14 +236,20 @@ class NavControl:
             self._watchdog_tripped = True
         return self._safeguards(now_s)
 
-    def set_enabled(self, enabled, now_s):
-        """~enable: disabled means DISABLED, nothing is interrupted; the inventory keeps growing."""
+    def set_enabled(self, enabled, now_s, reason="control disabled (~enable false)"):
+        """~enable: disabled means DISABLED, nothing is interrupted; the inventory keeps growing.
+
+        `reason` says why it is disabled (kept for the DISABLED of a later reset too)."""
+        if not enabled:
+            self._disabled_reason = reason
+            if self._state == NavState.DISABLED:
+                self._reason = reason   # still DISABLED, for another reason (no state change to report)
         if enabled == self._enabled:
             return None
         self._enabled = enabled
         self._hold_since_s = None
         if not enabled:
-            return self._change(NavState.DISABLED, "control disabled (~enable false)", now_s)
+            return self._change(NavState.DISABLED, reason, now_s)
         rate = self.rate_items_s
         if rate >= self._config.th_twist:
             return self._change(NavState.TWIST, f"control enabled; R={rate:.3g} items/s >= th_twist", now_s)

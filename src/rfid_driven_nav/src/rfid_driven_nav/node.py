@@ -43,6 +43,9 @@ def default_store_dir():
     return os.path.join(os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")), "rfid_driven_nav")
 
 
+INACTIVE_REASON = "idle: no inventory in progress (~activate false); the base is never moved"
+
+
 class RfidNavNode:
     """rfid_driven_nav: /rfid/reads in; /rfid_nav/state, /cmd_vel (twist), /diagnostics, the store out."""
 
@@ -56,6 +59,12 @@ class RfidNavNode:
         self._auto = AutoThresholds(config) if config.threshold_mode == "auto" else None
         self._store = None
         self._zone = config.zone
+        # Two switches: `enabled` is the configuration (A or B/C; ~enable, the operator's settings), `active` says
+        # an inventory is in progress (~activate, the mission manager per zone). The control decides only when
+        # both hold, so a robot standing idle among tagged goods never twists, and a mission never turns
+        # configuration A into C by enabling the control for its zones.
+        self._enabled = config.enabled
+        self._active = config.start_active
         self._pose = None  # (x, y, yaw) in map_frame, None while tf is missing
         self._store_errors = 0
         self._reads_since_diag = 0
@@ -82,7 +91,10 @@ class RfidNavNode:
         except StoreError as exc:
             rospy.logfatal("rfid_driven_nav: %s", exc)
             return False
-        self._control = NavControl(self._config, now_s)
+        self._control = NavControl(self._config.replace(enabled=self._enabled and self._active), now_s)
+        if self._enabled and not self._active:
+            self._control.set_enabled(False, now_s, INACTIVE_REASON)
+            self._control.reset(now_s)
         # Synchronous publishing (queue_size=None): the decision leaves in the reads callback itself, without a
         # hop through rospy's publisher thread (decision latency, README "Measured").
         with warnings.catch_warnings():  # rospy warns about queue_size=None, which is meant here
@@ -97,6 +109,7 @@ class RfidNavNode:
         self._diagnostics.setHardwareID("rfid_driven_nav")
         self._diagnostics.add("RFID-driven navigation control", self._diagnose)
         rospy.Service("~enable", SetBool, self._on_enable)
+        rospy.Service("~activate", SetBool, self._on_activate)
         rospy.Service("~reset", Trigger, self._on_reset)
         self._reconfigure = ReconfigureServer(config_type(self._config), self._on_reconfigure)
         cfg = self._config
@@ -216,16 +229,30 @@ class RfidNavNode:
             self._pose = pose
 
     def _on_enable(self, request):
+        """The configuration switch (A vs B/C): the control decides when enabled and an inventory is active."""
         with self._lock:
-            now_s = rospy.get_time()
-            if request.data:
-                self._zone = rospy.get_param("~zone", self._zone)
-                self._store.zone = self._zone
-            change = self._control.set_enabled(request.data, now_s)
-            if change is not None:
-                self._on_change(change, now_s)
-            state = self._control.state.name
+            self._enabled = bool(request.data)
+            state = self._apply_switches(rospy.get_time())
         return SetBoolResponse(success=True, message=f"state {state}")
+
+    def _on_activate(self, request):
+        """An inventory starts (true: the mission manager entering a zone) or ends (false: idle, crossing)."""
+        with self._lock:
+            self._active = bool(request.data)
+            state = self._apply_switches(rospy.get_time())
+        return SetBoolResponse(success=True, message=f"state {state}")
+
+    def _apply_switches(self, now_s):
+        """Enables the control when both switches hold; returns the state's name."""
+        decide = self._enabled and self._active
+        if decide:
+            self._zone = rospy.get_param("~zone", self._zone)
+            self._store.zone = self._zone
+        reason = INACTIVE_REASON if self._enabled else "control disabled (configuration A: ~enable false)"
+        change = self._control.set_enabled(decide, now_s, reason)
+        if change is not None:
+            self._on_change(change, now_s)
+        return self._control.state.name
 
     def _on_reset(self, request):
         del request
