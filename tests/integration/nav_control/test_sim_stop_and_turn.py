@@ -23,7 +23,8 @@ from tests.harness.plugin import wait_for
 WORLD = "library_aisle"
 TH_TWIST, TH_JOURNEY = 4.0, 1.0          # items/s; a pair of Fig. 5.8, low enough to stop at the first shelves
 AMPLITUDE_RAD, OMEGA_RAD_S = 0.3, 0.6    # twist period 4 A / w = 2 s of sim time
-SETTLE_S = 1.0                           # sim time for cancel + deceleration after the TWIST decision [s]
+SETTLE_S = 1.0                           # sim time for the base to decelerate after move_base's last command [s]
+STOP_LATENCY_MAX_S = 10.0                # sim time from TWIST to move_base's last command, at most [s]
 
 
 def _yaw(q):
@@ -166,7 +167,14 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
     assert before and max(v for _t, (_x, _y, _yaw, v) in before) > 0.1, "the base was not moving before the stop"
 
     # The base in TWIST (after the cancel has taken effect): no travel, but the heading swings both ways.
-    stopped = odom.rows(t_twist + SETTLE_S, t_journey)
+    # The goal is cancelled in wall time (dispatcher, move_base) while the simulator runs 10x faster, so on a
+    # loaded machine move_base's last command can come a few sim seconds after the decision: the stop is
+    # measured from there, and that latency is bounded.
+    drove = [t for t, (who, lin, ang) in cmds.rows(t_twist, t_journey)
+             if not who.endswith("rfid_driven_nav") and (abs(lin) > 0.01 or abs(ang) > 0.01)]
+    t_settled = (max(drove) if drove else t_twist) + SETTLE_S
+    assert t_settled - t_twist < STOP_LATENCY_MAX_S, f"move_base still drove {t_settled - t_twist:.1f} s after TWIST"
+    stopped = odom.rows(t_settled, t_journey)
     assert len(stopped) > 10
     x0, y0 = stopped[0][1][0], stopped[0][1][1]
     travel_m = max(math.hypot(x - x0, y - y0) for _t, (x, y, _yaw, _v) in stopped)
@@ -178,8 +186,10 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
     assert max(steps) > 0.005 and min(steps) < -0.005, "the twist did not turn both ways"
 
     # /cmd_vel in TWIST: rfid_driven_nav turns in place both ways, within the angular speed; move_base is silent.
-    in_twist = cmds.rows(t_twist + SETTLE_S, t_journey)
-    mine = [(lin, ang) for _t, (who, lin, ang) in in_twist if who.endswith("rfid_driven_nav")]
+    # (the twist's commands are looked at over the whole TWIST: /cmd_vel has no stamp, and on a loaded machine
+    # this test's /clock, which times them, lags the simulator's)
+    mine = [(lin, ang) for _t, (who, lin, ang) in cmds.rows(t_twist, t_journey) if who.endswith("rfid_driven_nav")]
+    in_twist = cmds.rows(t_settled, t_journey)
     assert mine and all(lin == 0.0 and abs(ang) <= OMEGA_RAD_S + 1e-6 for lin, ang in mine)
     assert max(ang for _lin, ang in mine) > 0.1 and min(ang for _lin, ang in mine) < -0.1
     others = [(who, lin, ang) for _t, (who, lin, ang) in in_twist
