@@ -30,8 +30,9 @@ def _demo_processes(out_dir):
 def test_make_demo_end_to_end(tmp_path):
     out = tmp_path / "demo"
     env = {k: v for k, v in os.environ.items() if not k.startswith("ROS_MASTER")}
-    proc = subprocess.run([sys.executable, "-m", "advanrobot_bringup.demo", "--out", str(out)], env=env,
-                          capture_output=True, text=True, timeout=1500)
+    # --bench-json= : a test run must not overwrite the committed benchmark result out/bench/demo.json
+    proc = subprocess.run([sys.executable, "-m", "advanrobot_bringup.demo", "--out", str(out), "--bench-json="],
+                          env=env, capture_output=True, text=True, timeout=1500)
     log = proc.stdout[-4000:] + proc.stderr[-4000:]
     assert proc.returncode == 0, log
     assert "== advanrobot demo on demo_store: summary" in proc.stdout

@@ -49,6 +49,8 @@ def parse_args(argv):
     p.add_argument("--hri", action="store_true", help="run the web interface during the inventory and keep the "
                                                       "stack up at the end until Ctrl-C (prints address, logins)")
     p.add_argument("--hri-port", type=int, default=8080, help="port of the web interface on 127.0.0.1")
+    p.add_argument("--bench-json", default=str(ROOT / "out" / "bench" / "demo.json"),
+                   help="also write the summary here, for docs/benchmarks.md ('' = do not; tests pass '')")
     p.add_argument("--timeout", type=float, default=540.0, help="wall-clock budget of the whole run [s]")
     args = p.parse_args(argv)
     if args.rtf <= 0:
@@ -530,9 +532,10 @@ def assess_and_report(args, world, out, result, selected, t_start, recognition_w
                "location": {k: location.get(k) for k in ("tags", "error_mean", "error_map")},
                "wall_s": durations["total_wall_s"]}
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
-    bench = ROOT / "out" / "bench"
-    bench.mkdir(parents=True, exist_ok=True)
-    (bench / "demo.json").write_text(json.dumps(summary, indent=1, default=str))  # for docs/benchmarks.md
+    if args.bench_json:   # for docs/benchmarks.md
+        bench_json = Path(args.bench_json)
+        bench_json.parent.mkdir(parents=True, exist_ok=True)
+        bench_json.write_text(json.dumps(summary, indent=1, default=str))
     print()
     print(f"== advanrobot demo on {world.name}: summary")
     print(f"{'zone':<12}{'items':>8}{'found':>8}{'accuracy':>10}")
