@@ -29,6 +29,8 @@ class FakePorts:
         self.fail_map = fail_map
         self.preempt = False
         self.scan_disagreement = None
+        self.nav_params = {"th_twist": 1.0, "th_journey": 0.0, "twist_amplitude_rad": 0.35}   # rfid_driven_nav's
+        self.refuse_nav = False
 
     def now(self):
         return self.t
@@ -59,6 +61,14 @@ class FakePorts:
     def rfid_control(self, active, reset):
         self.calls.append(("rfid", active, reset))
         return True, ""
+
+    def rfid_configure(self, values):
+        self.calls.append(("configure", dict(values)))
+        if self.refuse_nav:
+            return False, "values refused", {}
+        previous = {k: self.nav_params[k] for k in values}
+        self.nav_params = {**self.nav_params, **values}
+        return True, "", previous
 
     def start_items(self):
         self.size = 0
@@ -228,3 +238,67 @@ def test_recognition_reports_a_failed_map_save(unmapped_site_dir):
     outcome = RecognitionRunner(site, FakeRecognitionPorts(site, closing_after=2, save_ok=False)).run("zone_1")
     assert not outcome.success and outcome.status == "ABORTED" and "map not saved: no /map" in outcome.message
     assert Site.load(str(unmapped_site_dir)).zone("zone_1").state.mapped_at is None
+
+
+def _set_zone_nav(site_dir, settings):
+    import yaml
+
+    path = site_dir / "site.yaml"
+    data = yaml.safe_load(path.read_text())
+    for zone in data["zones"]:
+        if zone["name"] in settings:
+            zone["rfid_nav"] = settings[zone["name"]]
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+
+
+def test_zone_rfid_nav_settings_apply_in_their_zone_and_are_restored(site_dir):
+    # §5.2.3: the best pair depends on the place; zone 1 is dense (thorough pair), zone 3 sparse (coarse pair)
+    _set_zone_nav(site_dir, {"zone_1": {"th_twist": 2, "th_journey": 1}, "zone_3": {"th_twist": 16, "th_journey": 8,
+                                                                                    "twist_amplitude_rad": 0.7}})
+    site = Site.load(str(site_dir))
+    assert site.zone("zone_1").rfid_nav == {"th_twist": 2.0, "th_journey": 1.0} and site.zone("zone_2").rfid_nav == {}
+    ports = FakePorts()
+    outcome = MissionRunner(site, MissionSettings(), ports).run("zone_1", ["zone_1", "zone_3"])
+    assert outcome.status == SUCCEEDED
+    configured = [(i, c[1]) for i, c in enumerate(ports.calls) if c[0] == "configure"]
+    activations = [i for i, c in enumerate(ports.calls) if c == ("rfid", True, True)]
+    # each inventoried zone gets its settings before the control is activated there
+    assert [c for _i, c in configured] == [{"th_twist": 2.0, "th_journey": 1.0},
+                                           {"th_twist": 16.0, "th_journey": 8.0, "twist_amplitude_rad": 0.7},
+                                           {"th_twist": 1.0, "th_journey": 0.0, "twist_amplitude_rad": 0.35}]
+    assert configured[0][0] < activations[0] and configured[1][0] < activations[1]
+    # and the mission leaves rfid_driven_nav as it found it
+    assert ports.nav_params == {"th_twist": 1.0, "th_journey": 0.0, "twist_amplitude_rad": 0.35}
+
+
+def test_a_zone_without_settings_gets_the_mission_start_values_back(site_dir):
+    _set_zone_nav(site_dir, {"zone_1": {"th_twist": 4, "th_journey": 2}})
+    ports = FakePorts()
+    MissionRunner(Site.load(str(site_dir)), MissionSettings(), ports).run("zone_1", ["zone_1", "zone_3"])
+    assert [c[1] for c in ports.calls if c[0] == "configure"] == [{"th_twist": 4.0, "th_journey": 2.0},
+                                                                 {"th_twist": 1.0, "th_journey": 0.0}]
+    assert ports.nav_params["th_twist"] == 1.0
+
+
+def test_refused_zone_settings_fail_the_zone_with_the_reason(site_dir):
+    _set_zone_nav(site_dir, {"zone_1": {"th_twist": 4, "th_journey": 2}})
+    ports = FakePorts()
+    ports.refuse_nav = True
+    outcome = MissionRunner(Site.load(str(site_dir)), MissionSettings(), ports).run("zone_1", ["zone_1"])
+    assert outcome.zones[0].status == "FAILED" and "refused zone zone_1's settings" in outcome.zones[0].message
+    assert ("rfid", True, True) not in ports.calls
+
+
+@pytest.mark.parametrize(("nav", "expected"), [
+    ({"th_twist": 1, "th_journey": 2}, "th_journey must be < th_twist"),
+    ({"speed": 1}, "unknown key 'speed'"),
+    ({"th_twist": -1}, "th_twist must be a positive number"),
+    ({"window_s": True}, "window_s must be a positive number"),
+    ([1, 2], "must be a mapping"),
+])
+def test_bad_zone_rfid_nav_is_refused_naming_the_zone_and_key(site_dir, nav, expected):
+    from mission_manager.site import SiteError
+
+    _set_zone_nav(site_dir, {"zone_2": nav})
+    with pytest.raises(SiteError, match=r"zones\[1\].*" + expected.replace("(", r"\(")):
+        Site.load(str(site_dir))

@@ -9,7 +9,6 @@ make way for navigation.launch on zone 1's map, and an INVENTORY task of zones 1
 """
 import json
 import math
-import shutil
 import sys
 import threading
 
@@ -28,6 +27,7 @@ ROUTES = {  # zone -> operator route (the zone ends facing the next zone's marke
 BACK_TO_ZONE_1 = [[0.6, 4.3], [0.6, 1.1, 0.0]]
 DISPATCH = ["_average_speed_mps:=0.25", "_timeout_factor:=2.5", "_timeout_margin_s:=20.0", "_move_base_wait_s:=60.0"]
 NAV = ["_max_twist_s:=4.0", "_cooldown_s:=4.0"]
+ZONE_3_NAV = {"th_twist": 3.0, "th_journey": 1.0}   # rfid_driven_nav's own defaults are (1, 0)
 
 
 class Recorder:
@@ -62,11 +62,21 @@ def test_demo_store_recognition_then_mission_with_zone_2_crossed(ros_client, sta
     import rosbag
     import yaml
 
-    from advanrobot_msgs.msg import MissionActionResult, RecognitionActionFeedback, TaskGoal
+    from advanrobot_msgs.msg import (
+        MissionActionFeedback,
+        MissionActionResult,
+        NavControlState,
+        RecognitionActionFeedback,
+        TaskGoal,
+    )
 
     site = tmp_path / "demo_store"
     site.mkdir()
-    shutil.copy(ROOT / "src/advanrobot_sim/sites/demo_store/site.yaml", site / "site.yaml")
+    site_data = yaml.safe_load((ROOT / "src/advanrobot_sim/sites/demo_store/site.yaml").read_text())
+    for zone in site_data["zones"]:   # zone 3 is set up with its own pair (§5.2.3: per place), applied by the mission
+        if zone["name"] == "zone_3":
+            zone["rfid_nav"] = ZONE_3_NAV
+    (site / "site.yaml").write_text(yaml.safe_dump(site_data, sort_keys=False))
     stack.site_dir = site
     sim = stack.spawn(["roslaunch", "advanrobot_sim", "sim.launch", *SIM_ARGS], name="sim_demo_store")
     wait_for(lambda: ros_client.has_param("/use_sim_time") or not sim.running(), 60, what="sim.launch up")
@@ -110,6 +120,8 @@ def test_demo_store_recognition_then_mission_with_zone_2_crossed(ros_client, sta
     for service in ("/change_map", "/rfid_driven_nav/activate", "/rfid_driven_nav/reset"):
         ros_client.wait_for_service(service, timeout=60)
     missions = Recorder(ros_client, "/mission/result", MissionActionResult)
+    progress = Recorder(ros_client, "/mission/feedback", MissionActionFeedback)
+    nav_states = Recorder(ros_client, "/rfid_nav/state", NavControlState)
     client.send_goal(TaskGoal(type=INVENTORY, start_zone="zone_1", zones=["zone_1", "zone_3"], requested_by="op"))
     assert client.wait_for_result(ros_client.Duration(900)), "the mission did not end"
     result = client.get_result()
@@ -118,6 +130,16 @@ def test_demo_store_recognition_then_mission_with_zone_2_crossed(ros_client, sta
     wait_for(lambda: missions.msgs, 10, what="the mission result")
     summary = missions.msgs[-1].result
     missions.close()
+    # zone 3's own pair was in force while it was inventoried, and the defaults were back after the mission
+    zone_3_dispatch = [f.header.stamp.to_sec() for f in progress.msgs
+                       if f.feedback.zone == "zone_3" and f.feedback.stage == "DISPATCH"]
+    progress.close()
+    assert zone_3_dispatch
+    in_zone_3 = [m for m in nav_states.msgs if zone_3_dispatch[0] <= m.header.stamp.to_sec() <= zone_3_dispatch[-1]]
+    assert in_zone_3 and all((m.th_twist, m.th_journey) == (3.0, 1.0) for m in in_zone_3)
+    wait_for(lambda: (nav_states.msgs[-1].th_twist, nav_states.msgs[-1].th_journey) == (1.0, 0.0), 10,
+             what="rfid_driven_nav's own pair restored after the mission")
+    nav_states.close()
     assert [(z.zone, z.selected, z.status) for z in summary.zones] == [
         ("zone_1", True, "SUCCEEDED"), ("zone_2", False, "SUCCEEDED"), ("zone_3", True, "SUCCEEDED")]
     assert summary.zones[1].waypoints_total == 0 and summary.zones[0].waypoints_total >= 2

@@ -114,6 +114,7 @@ class MissionRunner:
         t0, d0 = ports.now(), ports.distance()
         summaries = []
         status, message = SUCCEEDED, ""
+        self._nav_restore = {}   # rfid_driven_nav parameters a zone changed -> the value before the mission
         try:
             for index, (zone, is_selected) in enumerate(plan):
                 if ports.preempt_requested():
@@ -131,6 +132,11 @@ class MissionRunner:
             ok, why = ports.rfid_control(active=False, reset=False)
             if not ok:
                 message = (message + "; " if message else "") + f"could not deactivate rfid_driven_nav: {why}"
+            if self._nav_restore:
+                ok, why, _ = ports.rfid_configure(self._nav_restore)
+                if not ok:
+                    message = (message + "; " if message else "") + \
+                        f"could not restore rfid_driven_nav's settings {self._nav_restore}: {why}"
         for zone, _ in plan[len(summaries):]:
             summaries.append(ZoneSummary(zone=zone.name, selected=zone.name in selected, status=SKIPPED,
                                          message="not reached"))
@@ -142,6 +148,23 @@ class MissionRunner:
                                stage="DONE")
         return MissionOutcome(status=status, zones=summaries, items=items, duration=ports.now() - t0,
                               distance=ports.distance() - d0, message=message)
+
+    def _apply_zone_nav(self, zone):
+        """The zone's own rfid_driven_nav settings (site.yaml `rfid_nav`), and the mission's original values back
+        for what an earlier zone changed and this one does not set. Returns an error message or ''."""
+        target = {k: v for k, v in self._nav_restore.items() if k not in zone.rfid_nav}
+        target.update(zone.rfid_nav)
+        if not target:
+            return ""
+        ok, why, previous = self._ports.rfid_configure(target)
+        if not ok:
+            return f"rfid_driven_nav refused zone {zone.name}'s settings {target}: {why}"
+        for key in target:
+            if key in zone.rfid_nav:
+                self._nav_restore.setdefault(key, previous[key])
+            else:
+                del self._nav_restore[key]
+        return ""
 
     def _run_zone(self, zone, selected, index, count, done):
         ports, settings = self._ports, self._settings
@@ -184,6 +207,9 @@ class MissionRunner:
             waypoints = load_waypoints(zone.waypoints_file)
         except SiteError as err:
             return finish(FAILED, str(err))
+        why = self._apply_zone_nav(zone)
+        if why:
+            return finish(FAILED, why)
         ok, why = ports.rfid_control(active=True, reset=True)
         if not ok:
             return finish(FAILED, f"could not reset/activate rfid_driven_nav: {why}")

@@ -13,6 +13,7 @@ import threading
 import time
 
 import actionlib
+import dynamic_reconfigure.client
 import rospy
 import tf2_ros
 from actionlib_msgs.msg import GoalStatus
@@ -128,6 +129,28 @@ class _RosPorts:
         if resp is None or not resp.success:
             return False, why or resp.message
         return True, ""
+
+    def rfid_configure(self, values):
+        """Sets rfid_driven_nav parameters through its dynamic_reconfigure server: (ok, why, previous values)."""
+        try:
+            client = dynamic_reconfigure.client.Client("rfid_driven_nav", timeout=self._cfg.server_timeout_s)
+        except rospy.ROSException as err:
+            return False, f"rfid_driven_nav's dynamic_reconfigure not available ({err})", {}
+        try:
+            current = client.get_configuration(timeout=self._cfg.server_timeout_s)
+            if current is None:
+                return False, "rfid_driven_nav did not answer get_configuration", {}
+            previous = {k: current[k] for k in values}
+            applied = client.update_configuration(values)
+        except (rospy.ROSException, rospy.ServiceException, KeyError,
+                dynamic_reconfigure.DynamicReconfigureParameterException) as err:
+            return False, f"reconfigure failed: {err}", {}
+        finally:
+            client.close()
+        refused = {k: v for k, v in values.items() if not math.isclose(float(applied.get(k, math.nan)), v)}
+        if refused:   # rfid_driven_nav refuses invalid values and keeps the old ones (its log says why)
+            return False, f"values refused, kept {({k: applied.get(k) for k in refused})}", previous
+        return True, "", previous
 
     def start_layout_check(self, zone):
         self._node.start_layout_check(zone)

@@ -15,6 +15,11 @@ import yaml
 
 STATE_FILE = "site_state.yaml"
 
+#: rfid_driven_nav parameters a zone may set for itself (`rfid_nav:` in site.yaml; all dynamic_reconfigure
+#: parameters of that node, in its units). §5.2.3: the best thresholds change from place to place.
+ZONE_RFID_NAV_KEYS = ("th_twist", "th_journey", "window_s", "twist_amplitude_rad", "twist_angular_speed_rad_s",
+                      "max_twist_s")
+
 
 class SiteError(ValueError):
     """A site file is missing or malformed; the message names the file, the key and what was expected."""
@@ -50,6 +55,7 @@ class Zone:
     marker: Pose2D | None
     directory: str
     state: ZoneState = dataclasses.field(default_factory=ZoneState)
+    rfid_nav: dict = dataclasses.field(default_factory=dict)   # this zone's rfid_driven_nav settings, if any
 
     @property
     def map_file(self):
@@ -140,7 +146,8 @@ class Site:
             zones.append(Zone(name=zone_name, qr_payload=payload, start=_pose(raw.get("start"), where, "start"),
                               end=_pose(raw.get("end"), where, "end"),
                               marker=_pose(raw.get("marker"), where, "marker", required=False),
-                              directory=os.path.join(site_dir, "zones", zone_name)))
+                              directory=os.path.join(site_dir, "zones", zone_name),
+                              rfid_nav=_rfid_nav(raw.get("rfid_nav"), where)))
         for key in ("name", "qr_payload"):
             seen = set()
             for i, zone in enumerate(zones):
@@ -235,9 +242,31 @@ class Site:
                 "name": z.name, "qr_payload": z.qr_payload, "mapped": z.mapped,
                 "mapped_at": z.mapped_at.isoformat() if z.mapped_at else None,
                 "remap_suggested": z.state.remap_suggested, "remap_reason": z.state.remap_reason,
-                "last_mission": z.state.last_mission,
+                "last_mission": z.state.last_mission, "rfid_nav": dict(z.rfid_nav),
             } for z in self.zones],
         }
+
+
+def _rfid_nav(raw, where):
+    """A zone's optional `rfid_nav` mapping: positive finite numbers for known keys, th_journey < th_twist."""
+    if raw is None:
+        return {}
+    if not isinstance(raw, dict):
+        raise SiteError(f"{where}: key 'rfid_nav' must be a mapping of rfid_driven_nav parameters "
+                        f"({', '.join(ZONE_RFID_NAV_KEYS)}), got {raw!r}")
+    out = {}
+    for key, value in raw.items():
+        if key not in ZONE_RFID_NAV_KEYS:
+            raise SiteError(f"{where}: rfid_nav: unknown key {key!r}; expected some of {', '.join(ZONE_RFID_NAV_KEYS)}")
+        number_ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+        if not number_ok or value < 0 or (value == 0 and key != "th_journey"):
+            raise SiteError(f"{where}: rfid_nav: {key} must be a positive number (th_journey may be 0), "
+                            f"got {value!r}")
+        out[key] = float(value)
+    if "th_twist" in out and "th_journey" in out and out["th_journey"] >= out["th_twist"]:
+        raise SiteError(f"{where}: rfid_nav: th_journey must be < th_twist (the hysteresis of Algorithm 2), "
+                        f"got {out['th_journey']:g} >= {out['th_twist']:g}")
+    return out
 
 
 def load_waypoints(path):
