@@ -9,6 +9,7 @@
   <buildtool_depend>catkin</buildtool_depend>
   <buildtool_depend>python3-setuptools</buildtool_depend>
   <exec_depend>dynamic_reconfigure</exec_depend>
+  <exec_depend>rfid_driven_nav</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>advanrobot_common</exec_depend>
   <exec_depend>actionlib</exec_depend>

@@ -289,11 +289,12 @@ def test_refused_zone_settings_fail_the_zone_with_the_reason(site_dir):
     assert ("rfid", True, True) not in ports.calls
 
 
-@pytest.mark.parametrize(("nav", "expected"), [
-    ({"th_twist": 1, "th_journey": 2}, "th_journey must be < th_twist"),
+@pytest.mark.parametrize(("nav", "expected"), [   # checked by rfid_driven_nav's NavConfig, as the node checks them
+    ({"th_twist": 1, "th_journey": 2}, "parameter 'th_journey': must be < th_twist"),
     ({"speed": 1}, "unknown key 'speed'"),
-    ({"th_twist": -1}, "th_twist must be a positive number"),
-    ({"window_s": True}, "window_s must be a positive number"),
+    ({"th_twist": 4}, "give th_twist and th_journey together"),
+    ({"window_s": -1}, "parameter 'window_s': must be > 0"),
+    ({"window_s": True}, "parameter 'window_s': must be a finite float"),
     ([1, 2], "must be a mapping"),
 ])
 def test_bad_zone_rfid_nav_is_refused_naming_the_zone_and_key(site_dir, nav, expected):

@@ -106,6 +106,7 @@ class MissionRunner:
         self._site = site
         self._settings = settings
         self._ports = ports
+        self._nav_restore = {}   # per run: rfid_driven_nav parameters a zone changed -> the value before the mission
 
     def run(self, start_zone, selected):
         plan = plan_mission(self._site, start_zone, selected)
@@ -114,7 +115,7 @@ class MissionRunner:
         t0, d0 = ports.now(), ports.distance()
         summaries = []
         status, message = SUCCEEDED, ""
-        self._nav_restore = {}   # rfid_driven_nav parameters a zone changed -> the value before the mission
+        self._nav_restore = {}
         try:
             for index, (zone, is_selected) in enumerate(plan):
                 if ports.preempt_requested():

@@ -13,12 +13,14 @@ import tempfile
 
 import yaml
 
+from rfid_driven_nav.config import ConfigError, NavConfig
+from rfid_driven_nav.reconfigure import RECONFIGURABLE
+
 STATE_FILE = "site_state.yaml"
 
-#: rfid_driven_nav parameters a zone may set for itself (`rfid_nav:` in site.yaml; all dynamic_reconfigure
-#: parameters of that node, in its units). §5.2.3: the best thresholds change from place to place.
-ZONE_RFID_NAV_KEYS = ("th_twist", "th_journey", "window_s", "twist_amplitude_rad", "twist_angular_speed_rad_s",
-                      "max_twist_s")
+#: rfid_driven_nav parameters a zone may set for itself (`rfid_nav:` in site.yaml): that node's dynamic_reconfigure
+#: parameters, in its units. §5.2.3: the best thresholds change from place to place.
+ZONE_RFID_NAV_KEYS = tuple(name for name, _kind, _description in RECONFIGURABLE)
 
 
 class SiteError(ValueError):
@@ -248,25 +250,24 @@ class Site:
 
 
 def _rfid_nav(raw, where):
-    """A zone's optional `rfid_nav` mapping: positive finite numbers for known keys, th_journey < th_twist."""
+    """A zone's optional `rfid_nav` mapping, checked by rfid_driven_nav's own NavConfig (types, ranges, hysteresis)
+    so that a site is refused at load rather than a zone failing in mid-mission."""
     if raw is None:
         return {}
     if not isinstance(raw, dict):
         raise SiteError(f"{where}: key 'rfid_nav' must be a mapping of rfid_driven_nav parameters "
                         f"({', '.join(ZONE_RFID_NAV_KEYS)}), got {raw!r}")
-    out = {}
-    for key, value in raw.items():
-        if key not in ZONE_RFID_NAV_KEYS:
-            raise SiteError(f"{where}: rfid_nav: unknown key {key!r}; expected some of {', '.join(ZONE_RFID_NAV_KEYS)}")
-        number_ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-        if not number_ok or value < 0 or (value == 0 and key != "th_journey"):
-            raise SiteError(f"{where}: rfid_nav: {key} must be a positive number (th_journey may be 0), "
-                            f"got {value!r}")
-        out[key] = float(value)
-    if "th_twist" in out and "th_journey" in out and out["th_journey"] >= out["th_twist"]:
-        raise SiteError(f"{where}: rfid_nav: th_journey must be < th_twist (the hysteresis of Algorithm 2), "
-                        f"got {out['th_journey']:g} >= {out['th_twist']:g}")
-    return out
+    unknown = sorted(str(k) for k in set(raw) - set(ZONE_RFID_NAV_KEYS))
+    if unknown:
+        raise SiteError(f"{where}: rfid_nav: unknown key {unknown[0]!r}; "
+                        f"expected some of {', '.join(ZONE_RFID_NAV_KEYS)}")
+    if ("th_twist" in raw) != ("th_journey" in raw):
+        raise SiteError(f"{where}: rfid_nav: give th_twist and th_journey together (a pair of Algorithm 2)")
+    try:
+        checked = NavConfig().replace(**raw)
+    except ConfigError as exc:
+        raise SiteError(f"{where}: rfid_nav: {exc}") from None
+    return {key: getattr(checked, key) for key in raw}
 
 
 def load_waypoints(path):

@@ -91,10 +91,8 @@ class RfidNavNode:
         except StoreError as exc:
             rospy.logfatal("rfid_driven_nav: %s", exc)
             return False
-        self._control = NavControl(self._config.replace(enabled=self._enabled and self._active), now_s)
-        if self._enabled and not self._active:
-            self._control.set_enabled(False, now_s, INACTIVE_REASON)
-            self._control.reset(now_s)
+        self._control = NavControl(self._config, now_s)
+        self._control.set_enabled(self._enabled and self._active, now_s, self._disabled_reason())
         # Synchronous publishing (queue_size=None): the decision leaves in the reads callback itself, without a
         # hop through rospy's publisher thread (decision latency, README "Measured").
         with warnings.catch_warnings():  # rospy warns about queue_size=None, which is meant here
@@ -248,11 +246,13 @@ class RfidNavNode:
         if decide:
             self._zone = rospy.get_param("~zone", self._zone)
             self._store.zone = self._zone
-        reason = INACTIVE_REASON if self._enabled else "control disabled (configuration A: ~enable false)"
-        change = self._control.set_enabled(decide, now_s, reason)
+        change = self._control.set_enabled(decide, now_s, self._disabled_reason())
         if change is not None:
             self._on_change(change, now_s)
         return self._control.state.name
+
+    def _disabled_reason(self):
+        return INACTIVE_REASON if self._enabled else "control disabled (configuration A: ~enable false)"
 
     def _on_reset(self, request):
         del request
