@@ -145,8 +145,8 @@ def one_run(job):
             found = {e for e in truth if e in control}
             rows.append({"pass": p + 1, "accuracy": len(found) / len(truth), "found": len(found),
                          "items": len(truth), "time_s": t - t_zone, "twist_s": twist_total})
-        extra = {"pair_at_end": [control.config.th_twist, control.config.th_journey]}
-        zones.append({"zone": zone.name, "passes": rows, **extra})
+        zones.append({"zone": zone.name, "passes": rows,
+                      "pair_at_end": [control.config.th_twist, control.config.th_journey]})
     # the whole world after each pass: items found in their own zone's inventory, time summed over the zones
     total = [{"pass": p + 1, "accuracy": sum(z["passes"][p]["found"] for z in zones)
               / sum(z["passes"][p]["items"] for z in zones),
