@@ -129,7 +129,8 @@ def test_reader_disconnect_stops_its_reads_and_they_come_back(ros_client, sim_la
     config["rfid"] = dict(config.get("rfid") or {}, session="S1")
     (tmp_path / "sim_s1.yaml").write_text(yaml.safe_dump(config))
     # In the first aisle, between the racks S01 and S02: every reader's antennas face shelved items.
-    sim_launch(world="demo_store", start_pose="[2.5, 1.1, 0.0]", laser_rate=10, config=tmp_path / "sim_s1.yaml")
+    _sim, clock = sim_launch(world="demo_store", start_pose="[2.5, 1.1, 0.0]", laser_rate=10,
+                             config=tmp_path / "sim_s1.yaml")
     reads = Topic(ros_client, "/rfid/reads", TagReadArray, keep=300)
     ros_client.wait_for_service("sim/inject_fault", 20)
     inject = ros_client.ServiceProxy("sim/inject_fault", InjectFault)
@@ -140,11 +141,17 @@ def test_reader_disconnect_stops_its_reads_and_they_come_back(ros_client, sim_la
     wait_for(lambda: {"reader_1", "reader_2", "reader_3"} <= readers_seen(), 60, what="reads from all readers")
     res = inject(fault="reader_disconnect", target="reader_2", enable=True, values=[])
     assert res.success, res.message
-    # Batches in flight may still arrive: skip the first 10, then the other readers go on and reader_2 is silent.
+    # Reads made before the fault may still be in flight (how many depends on the machine's load): only reads
+    # stamped well after it count (sim time; the last /clock seen here lags the simulator's: a margin is kept).
+    after_s = clock.last.clock.to_sec() + 2.0
     reads.clear()
-    wait_for(lambda: any(r.reader != "reader_2" for m in reads.messages()[10:] for r in m.reads)
-             and len(reads.messages()) >= 60, 60, what="reads of the other readers after the disconnect")
-    assert all(r.reader != "reader_2" for m in reads.messages()[10:] for r in m.reads)
+
+    def later():   # batches made after the fault
+        return [m for m in reads.messages() if m.header.stamp.to_sec() > after_s]
+
+    wait_for(lambda: len(later()) >= 60 and any(r.reader != "reader_2" for m in later() for r in m.reads), 60,
+             what="reads of the other readers after the disconnect")
+    assert all(r.reader != "reader_2" for m in later() for r in m.reads)
     res = inject(fault="reader_disconnect", target="reader_2", enable=False, values=[])
     assert res.success
     wait_for(lambda: "reader_2" in {r.reader for m in reads.messages()[-30:] for r in m.reads}, 30,
