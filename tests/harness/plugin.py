@@ -7,6 +7,9 @@ Fixtures:
   parameters set since the session started are deleted, so tests cannot leak state into each other.
 - `sim_time`: sets /use_sim_time and runs a /clock helper, for nodes started after it.
 
+A failing test's report gets the last lines of the output of every process it spawned, and whether it is
+still running: a node that died or hung says why in the CI output (roslaunch shows its nodes' screen output).
+
 A test that uses `ros_master` (directly or through another fixture) is marked `integration`.
 At the end of the session the master is stopped and any process still using it is killed and
 reported as a failure of the suite: a leak in a test is a bug in that test.
@@ -23,6 +26,8 @@ from tests.harness.master import PrivateMaster, processes_using_master
 
 _MASTER_KEY = pytest.StashKey[PrivateMaster]()
 _BASELINE_KEY = pytest.StashKey[frozenset]()
+_SPAWNED_KEY = pytest.StashKey[list]()
+FAILURE_LOG_LINES = 25
 
 
 def wait_for(predicate, timeout_s, period_s=0.05, what="condition"):
@@ -87,6 +92,7 @@ def _reset_params(rospy, config):
 def spawn(request, ros_client, ros_master):
     """Start nodes against the session master; at the end of the test stop them and reset the parameters."""
     started = []
+    request.node.stash[_SPAWNED_KEY] = started
 
     def _spawn(argv, name=None, env_extra=None):
         proc = ros_master.spawn(argv, name=name, env_extra=env_extra)
@@ -107,6 +113,19 @@ def sim_time(request, ros_client):
     yield clock
     clock.stop()
     _reset_params(ros_client, request.config)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """Attach the log tails of the test's processes to a failed setup or call (read before teardown stops them)."""
+    outcome = yield
+    report = outcome.get_result()
+    if not report.failed or call.when == "teardown":
+        return
+    for proc in item.stash.get(_SPAWNED_KEY, ()):
+        state = "running" if proc.running() else f"exited with {proc.returncode()}"
+        report.sections.append((f"log of {proc.name} ({state}), last {FAILURE_LOG_LINES} lines",
+                                proc.log_tail(FAILURE_LOG_LINES) or "(empty)\n"))
 
 
 def pytest_sessionfinish(session, exitstatus):

@@ -94,3 +94,25 @@ def test_previous_test_left_no_parameters(ros_client):
     # runs after the test above (file order): its parameters must be gone
     assert not ros_client.has_param("/harness_leak")
     assert not ros_client.has_param("/use_sim_time")
+
+
+def test_a_failing_test_reports_the_output_of_its_processes(tmp_path):
+    """The CI output of a failed test shows what its nodes printed and whether they still ran."""
+    import os
+    import pathlib
+    import subprocess
+
+    root = pathlib.Path(__file__).resolve().parents[2]
+    (tmp_path / "pytest.ini").write_text("[pytest]\n")
+    (tmp_path / "test_inner.py").write_text(
+        "import sys\n"
+        "from tests.harness.plugin import wait_for\n"
+        "def test_fails(spawn):\n"
+        "    child = spawn([sys.executable, '-c', 'print(\"child says why\"); raise SystemExit(3)'], name='child')\n"
+        "    wait_for(lambda: not child.running(), 30, what='the child to exit')\n"
+        "    assert False, 'inner failure'\n")
+    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "tests.harness.plugin", "-p", "no:cacheprovider",
+                          "test_inner.py"], cwd=tmp_path, capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "PYTHONPATH": str(root)})
+    assert run.returncode == 1 and "1 failed" in run.stdout, run.stdout + run.stderr
+    assert "log of child (exited with 3)" in run.stdout and "child says why" in run.stdout, run.stdout
