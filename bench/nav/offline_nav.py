@@ -95,7 +95,8 @@ def one_run(job):
     from rfid_driven_nav.reads import Read
     from rfid_driven_nav.twist import TwistGenerator
 
-    world_name, policy, passes, seed = job
+    world_name, policy, passes, seed, *rest = job
+    only_zone, keep_epcs = [*rest, None, False][:2]   # one zone of the world; return the EPCs found
     world = load(world_name)
     ports, mounts = robot_antennas()
     sim = RfidSimulator(world, ports, RfidConfig.from_dict({}), seed=seed)
@@ -107,6 +108,8 @@ def one_run(job):
     t, twist_start = 0.0, 0.0
     zones = []
     for zone in world.zones:
+        if only_zone is not None and zone.name != only_zone:
+            continue
         if abs(zone.start.y - zone.end.y) > 1e-6:
             raise SystemExit(f"zone '{zone.name}' of {world_name}: start and end must share y (a straight aisle)")
         truth = {i.epc for i in world.items if i.zone == zone.name}
@@ -147,6 +150,9 @@ def one_run(job):
                          "items": len(truth), "time_s": t - t_zone, "twist_s": twist_total})
         zones.append({"zone": zone.name, "passes": rows,
                       "pair_at_end": [control.config.th_twist, control.config.th_journey]})
+        if keep_epcs:
+            zones[-1]["epcs"] = sorted(e for e in truth if e in control)
+            zones[-1]["truth"] = len(truth)
     # the whole world after each pass: items found in their own zone's inventory, time summed over the zones
     total = [{"pass": p + 1, "accuracy": sum(z["passes"][p]["found"] for z in zones)
               / sum(z["passes"][p]["items"] for z in zones),

@@ -82,6 +82,12 @@ class FakePorts:
     def items_seen(self):
         return self.size
 
+    def start_zone_items(self):
+        pass
+
+    def zone_items(self):
+        return frozenset()
+
     def dispatch(self, zone, waypoints, on_feedback):
         self.calls.append(("dispatch", zone, len(waypoints)))
         for i, _ in enumerate(waypoints):
@@ -302,4 +308,89 @@ def test_bad_zone_rfid_nav_is_refused_naming_the_zone_and_key(site_dir, nav, exp
 
     _set_zone_nav(site_dir, {"zone_2": nav})
     with pytest.raises(SiteError, match=r"zones\[1\].*" + expected.replace("(", r"\(")):
+        Site.load(str(site_dir))
+
+
+class TaggedPorts(FakePorts):
+    """FakePorts whose zone inventories read given EPC sets (one per mission)."""
+
+    def __init__(self, reads):
+        super().__init__()
+        self.reads = reads
+
+    def wall_time(self):
+        return WHEN + datetime.timedelta(days=10)
+
+    def zone_items(self):
+        return frozenset(self.reads)
+
+
+def _tune(site_dir, zones):
+    import yaml
+
+    path = site_dir / "site.yaml"
+    data = yaml.safe_load(path.read_text())
+    for zone in data["zones"]:
+        if zone["name"] in zones:
+            zone["tune_thresholds"] = True
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+
+
+def test_tuned_zone_runs_the_pair_its_history_chooses_and_records_the_mission(site_dir):
+    from mission_manager.tuning import TuningHistory
+
+    _tune(site_dir, ["zone_1"])
+    site = Site.load(str(site_dir))
+    history = TuningHistory(site.zone("zone_1").directory)
+    every = {f"E{i:03d}" for i in range(100)}
+    for day in range(3):   # three clean missions at (1,0): the middle one is judged, clean
+        history.append((1.0, 0.0), every, WHEN + datetime.timedelta(days=day))
+    ports = TaggedPorts(every - {"E000"})
+    outcome = MissionRunner(site, MissionSettings(), ports).run("zone_1", ["zone_1"])
+    assert outcome.status == SUCCEEDED
+    assert next(c[1] for c in ports.calls if c[0] == "configure") == {"th_twist": 2.0, "th_journey": 1.0}
+    assert "thresholds (2,1): (1,0) clean" in outcome.zones[0].message
+    records = history.load(MissionSettings().tuner.ladder, 10)
+    assert len(records) == 4 and records[-1].rung == 1 and records[-1].epcs == frozenset(every - {"E000"})
+    assert ports.nav_params["th_twist"] == 1.0   # restored after the mission
+
+
+def test_cancelled_tuned_zone_writes_no_record(site_dir):
+    from mission_manager.tuning import TuningHistory
+
+    _tune(site_dir, ["zone_1"])
+    site = Site.load(str(site_dir))
+    ports = TaggedPorts({"E1"})
+    ports.cancel_in_zone = "zone_1"
+    MissionRunner(site, MissionSettings(), ports).run("zone_1", ["zone_1"])
+    assert TuningHistory(site.zone("zone_1").directory).load(MissionSettings().tuner.ladder, 10) == []
+
+
+def test_unreadable_tuning_record_does_not_stop_the_inventory(site_dir):
+    _tune(site_dir, ["zone_1"])
+    site = Site.load(str(site_dir))
+    tuning = site_dir / "zones" / "zone_1" / "tuning"
+    tuning.mkdir()
+    (tuning / "20261201T000000000000Z.json").write_text("{not json")
+    ports = TaggedPorts({"E1"})
+    outcome = MissionRunner(site, MissionSettings(), ports).run("zone_1", ["zone_1"])
+    assert outcome.status == SUCCEEDED
+    assert next(c[1] for c in ports.calls if c[0] == "configure") == {"th_twist": 1.0, "th_journey": 0.0}
+    assert "tuning history not used" in outcome.zones[0].message and "unreadable" in outcome.zones[0].message
+
+
+@pytest.mark.parametrize(("zone", "expected"), [
+    ({"tune_thresholds": "yes"}, "'tune_thresholds' must be true or false"),
+    ({"tune_thresholds": True, "rfid_nav": {"th_twist": 4, "th_journey": 2}}, "remove them from 'rfid_nav'"),
+])
+def test_bad_tune_thresholds_is_refused(site_dir, zone, expected):
+    import yaml
+
+    from mission_manager.site import SiteError
+
+    path = site_dir / "site.yaml"
+    data = yaml.safe_load(path.read_text())
+    data["zones"][0].update(zone)
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(SiteError, match=r"zones\[0\].*" + expected.replace("(", r"\(")):
         Site.load(str(site_dir))

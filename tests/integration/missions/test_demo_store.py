@@ -76,6 +76,8 @@ def test_demo_store_recognition_then_mission_with_zone_2_crossed(ros_client, sta
     for zone in site_data["zones"]:   # zone 3 is set up with its own pair (§5.2.3: per place), applied by the mission
         if zone["name"] == "zone_3":
             zone["rfid_nav"] = ZONE_3_NAV
+        if zone["name"] == "zone_1":   # its pair is chosen by the per-zone tuner; no history yet: (1,0)
+            zone["tune_thresholds"] = True
     (site / "site.yaml").write_text(yaml.safe_dump(site_data, sort_keys=False))
     stack.site_dir = site
     sim = stack.spawn(["roslaunch", "advanrobot_sim", "sim.launch", *SIM_ARGS], name="sim_demo_store")
@@ -144,6 +146,12 @@ def test_demo_store_recognition_then_mission_with_zone_2_crossed(ros_client, sta
         ("zone_1", True, "SUCCEEDED"), ("zone_2", False, "SUCCEEDED"), ("zone_3", True, "SUCCEEDED")]
     assert summary.zones[1].waypoints_total == 0 and summary.zones[0].waypoints_total >= 2
     assert summary.zones[0].items > 0 and summary.zones[2].items > 0
+    # zone 1's inventory is recorded for its tuner: the pair it ran and the EPCs read there
+    (record,) = (site / "zones" / "zone_1" / "tuning").glob("*.json")
+    record = json.loads(record.read_text())
+    assert record["pair"] == [1.0, 0.0] and len(record["epcs"]) >= summary.zones[0].items
+    assert "thresholds (1,0): no missions recorded yet" in summary.zones[0].message
+    assert not (site / "zones" / "zone_3" / "tuning").exists()
 
     task = stack.query("SELECT * FROM tasks WHERE id = ?", result.task_id)[0]
     assert (task["type"], task["status"], json.loads(task["zones"])) == ("INVENTORY", "SUCCEEDED",

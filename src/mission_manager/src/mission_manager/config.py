@@ -21,6 +21,13 @@ def _number(get, name, default, low=None, high=None, low_open=False):
     return value
 
 
+def _integer(get, name, default, low):
+    value = get(name, default)
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise ConfigError(f"parameter ~{name} must be an integer >= {low}, got {value!r}")
+    return value
+
+
 def _bool(get, name, default):
     value = get(name, default)
     if not isinstance(value, bool):
@@ -46,6 +53,8 @@ class MissionManagerConfig:
     initial_pose_std_xy_m: float
     initial_pose_std_yaw_rad: float
     image_max_age_s: float
+    tuning_miss_tolerance: float
+    tuning_history: int
 
     @classmethod
     def from_params(cls, get):
@@ -80,4 +89,6 @@ class MissionManagerConfig:
             initial_pose_std_xy_m=_number(get, "initial_pose_std_xy_m", 0.1, 0.0),
             initial_pose_std_yaw_rad=_number(get, "initial_pose_std_yaw_rad", 0.1, 0.0),
             image_max_age_s=_number(get, "image_max_age_s", 2.0, 0.0, low_open=True),
+            tuning_miss_tolerance=_number(get, "tuning_miss_tolerance", 0.002, 0.0, 0.5),
+            tuning_history=_integer(get, "tuning_history", 6, 3),
         )

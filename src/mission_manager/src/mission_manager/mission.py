@@ -14,6 +14,7 @@ import os
 
 from mission_manager.qr import DetectStatus
 from mission_manager.site import SiteError, load_waypoints
+from mission_manager.tuning import TunerSettings, TuningError, TuningHistory, ZoneTuner
 
 # Outcome codes of a zone and of a run; the zone codes are those of advanrobot_msgs/ZoneSummary.
 SUCCEEDED, SKIPPED, CANCELLED, FAILED = "SUCCEEDED", "SKIPPED", "CANCELLED", "FAILED"
@@ -68,6 +69,8 @@ class MissionSettings:
     goto_end_after_dispatch: bool = True  # after the waypoints, drive to the zone end (next zone's marker)
     remap_skip_fraction: float = 0.3      # skipped / total at or above which recognition is suggested again
     remap_scan_fraction: float = 0.25     # mean laser-vs-map disagreement at or above which it is suggested too
+    # zones with `tune_thresholds: true` (mission_manager.tuning)
+    tuner: TunerSettings = dataclasses.field(default_factory=TunerSettings)
 
 
 def plan_mission(site, start_zone, selected):
@@ -107,6 +110,7 @@ class MissionRunner:
         self._settings = settings
         self._ports = ports
         self._nav_restore = {}   # per run: rfid_driven_nav parameters a zone changed -> the value before the mission
+        self._tuner = ZoneTuner(settings.tuner)
 
     def run(self, start_zone, selected):
         plan = plan_mission(self._site, start_zone, selected)
@@ -150,18 +154,31 @@ class MissionRunner:
         return MissionOutcome(status=status, zones=summaries, items=items, duration=ports.now() - t0,
                               distance=ports.distance() - d0, message=message)
 
-    def _apply_zone_nav(self, zone):
-        """The zone's own rfid_driven_nav settings (site.yaml `rfid_nav`), and the mission's original values back
-        for what an earlier zone changed and this one does not set. Returns an error message or ''."""
-        target = {k: v for k, v in self._nav_restore.items() if k not in zone.rfid_nav}
-        target.update(zone.rfid_nav)
+    def _tuned_pair(self, zone):
+        """(pair, note) for a zone with `tune_thresholds`; the note says why (it goes into the zone's summary).
+        An unreadable history does not stop the inventory: the zone runs the starting pair and says so."""
+        ladder = self._settings.tuner.ladder
+        try:
+            records = TuningHistory(zone.directory).load(ladder, self._settings.tuner.history)
+        except (TuningError, OSError) as err:
+            pair = ladder[self._settings.tuner.start_rung]
+            return pair, f"tuning history not used: {err}"
+        rung, reason = self._tuner.choose(records)
+        return ladder[rung], reason
+
+    def _apply_zone_nav(self, zone, own):
+        """The zone's own rfid_driven_nav settings (`own`: site.yaml `rfid_nav`, plus the tuned pair), and the
+        mission's original values back for what an earlier zone changed and this one does not set.
+        Returns an error message or ''."""
+        target = {k: v for k, v in self._nav_restore.items() if k not in own}
+        target.update(own)
         if not target:
             return ""
         ok, why, previous = self._ports.rfid_configure(target)
         if not ok:
             return f"rfid_driven_nav refused zone {zone.name}'s settings {target}: {why}"
         for key in target:
-            if key in zone.rfid_nav:
+            if key in own:
                 self._nav_restore.setdefault(key, previous[key])
             else:
                 del self._nav_restore[key]
@@ -208,12 +225,17 @@ class MissionRunner:
             waypoints = load_waypoints(zone.waypoints_file)
         except SiteError as err:
             return finish(FAILED, str(err))
-        why = self._apply_zone_nav(zone)
+        own, tuned, tuning_note = dict(zone.rfid_nav), None, ""
+        if zone.tune_thresholds:
+            tuned, tuning_note = self._tuned_pair(zone)
+            own.update(th_twist=tuned[0], th_journey=tuned[1])
+        why = self._apply_zone_nav(zone, own)
         if why:
             return finish(FAILED, why)
         ok, why = ports.rfid_control(active=True, reset=True)
         if not ok:
             return finish(FAILED, f"could not reset/activate rfid_driven_nav: {why}")
+        ports.start_zone_items()
         summary.waypoints_total = len(waypoints)
         feedback("DISPATCH", 0, len(waypoints))
         ports.start_layout_check(zone)
@@ -239,7 +261,15 @@ class MissionRunner:
                 return finish(CANCELLED, "cancelled on the way to the zone end")
             if state != SUCCEEDED:
                 return finish(FAILED, f"could not reach the zone end: {why}")
-        return finish(SUCCEEDED, outcome.message)
+        message = outcome.message
+        if tuned is not None:
+            # only a whole inventory is a record: a cancelled or failed one would look like misses
+            message = (message + "; " if message else "") + f"thresholds ({tuned[0]:g},{tuned[1]:g}): {tuning_note}"
+            try:
+                TuningHistory(zone.directory).append(tuned, ports.zone_items(), ports.wall_time())
+            except OSError as err:
+                message += f"; the tuning record could not be written ({err})"
+        return finish(SUCCEEDED, message)
 
     def _record_zone_mission(self, zone, outcome, when, scan_disagreement):
         """Keeps the waypoint counts of the zone's last mission, and flags the zone for remapping when many

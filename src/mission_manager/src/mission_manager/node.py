@@ -52,6 +52,7 @@ from mission_manager.mission import (
 )
 from mission_manager.qr import Detection, DetectStatus, ZoneDetector
 from mission_manager.site import Site, SiteError
+from mission_manager.tuning import TunerSettings
 
 _ACTION_STATE = {GoalStatus.SUCCEEDED: SUCCEEDED, GoalStatus.PREEMPTED: PREEMPTED, GoalStatus.RECALLED: PREEMPTED}
 
@@ -164,6 +165,13 @@ class _RosPorts:
     def items_seen(self):
         return len(self._node.mission_epcs)
 
+    def start_zone_items(self):
+        self._node.zone_epcs = set()
+
+    def zone_items(self):
+        """The EPCs read since start_zone_items (this zone's inventory), as a frozenset."""
+        return frozenset(self._node.zone_epcs)
+
     def _wait_for_server(self, client):
         """Wait up to ~server_timeout_s of wall time (a ROS-time timeout shrinks by the real-time factor)."""
         deadline = time.monotonic() + self._cfg.server_timeout_s
@@ -243,6 +251,7 @@ class MissionManagerNode:
         self.detector = None
         self.odometer = conversions.Odometer()
         self.mission_epcs = set()     # distinct EPCs on /rfid/reads since the mission began
+        self.zone_epcs = set()        # ... since the inventory of the current zone began (per-zone tuning)
         self._layout = None           # LayoutCheck of the zone being dispatched
         self._last_layout_scan = -math.inf
         self.recorded_waypoints = 0
@@ -288,7 +297,9 @@ class MissionManagerNode:
         self.odometer.update(msg.pose.pose.position.x, msg.pose.pose.position.y)
 
     def _on_reads(self, msg):
-        self.mission_epcs.update(r.epc for r in msg.reads)   # one set per mission: replaced, never shared
+        epcs = [r.epc for r in msg.reads]
+        self.mission_epcs.update(epcs)   # one set per mission (per zone): replaced, never shared
+        self.zone_epcs.update(epcs)
 
     def _on_path(self, msg):
         self.recorded_waypoints = len(msg.poses)
@@ -360,7 +371,9 @@ class MissionManagerNode:
             settings = MissionSettings(settle_s=self.cfg.settle_s, cross_timeout_s=self.cfg.cross_timeout_s,
                                        goto_end_after_dispatch=self.cfg.goto_end_after_dispatch,
                                        remap_skip_fraction=self.cfg.remap_skip_fraction,
-                                       remap_scan_fraction=self.cfg.remap_scan_fraction)
+                                       remap_scan_fraction=self.cfg.remap_scan_fraction,
+                                       tuner=TunerSettings(miss_tolerance=self.cfg.tuning_miss_tolerance,
+                                                           history=self.cfg.tuning_history))
             runner = MissionRunner(self.site, settings, _RosPorts(self, self.mission_server, MissionFeedback))
             try:
                 outcome = runner.run(goal.start_zone, list(goal.zones))

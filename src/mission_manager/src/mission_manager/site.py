@@ -58,6 +58,7 @@ class Zone:
     directory: str
     state: ZoneState = dataclasses.field(default_factory=ZoneState)
     rfid_nav: dict = dataclasses.field(default_factory=dict)   # this zone's rfid_driven_nav settings, if any
+    tune_thresholds: bool = False   # the pair is chosen per mission by mission_manager.tuning (site.yaml)
 
     @property
     def map_file(self):
@@ -149,7 +150,8 @@ class Site:
                               end=_pose(raw.get("end"), where, "end"),
                               marker=_pose(raw.get("marker"), where, "marker", required=False),
                               directory=os.path.join(site_dir, "zones", zone_name),
-                              rfid_nav=_rfid_nav(raw.get("rfid_nav"), where)))
+                              rfid_nav=_rfid_nav(raw.get("rfid_nav"), where),
+                              tune_thresholds=_tune_thresholds(raw, where)))
         for key in ("name", "qr_payload"):
             seen = set()
             for i, zone in enumerate(zones):
@@ -245,6 +247,7 @@ class Site:
                 "mapped_at": z.mapped_at.isoformat() if z.mapped_at else None,
                 "remap_suggested": z.state.remap_suggested, "remap_reason": z.state.remap_reason,
                 "last_mission": z.state.last_mission, "rfid_nav": dict(z.rfid_nav),
+                "tune_thresholds": z.tune_thresholds,
             } for z in self.zones],
         }
 
@@ -268,6 +271,18 @@ def _rfid_nav(raw, where):
     except ConfigError as exc:
         raise SiteError(f"{where}: rfid_nav: {exc}") from None
     return {key: getattr(checked, key) for key in raw}
+
+
+def _tune_thresholds(raw, where):
+    """A zone's optional `tune_thresholds` flag; a zone either tunes its pair or fixes it in `rfid_nav`."""
+    value = raw.get("tune_thresholds", False)
+    if not isinstance(value, bool):
+        raise SiteError(f"{where}: key 'tune_thresholds' must be true or false, got {value!r}")
+    fixed = raw.get("rfid_nav")
+    if value and isinstance(fixed, dict) and "th_twist" in fixed:
+        raise SiteError(f"{where}: 'tune_thresholds: true' chooses th_twist and th_journey per mission; remove them "
+                        "from 'rfid_nav' (or set tune_thresholds false to keep the fixed pair)")
+    return value
 
 
 def load_waypoints(path):

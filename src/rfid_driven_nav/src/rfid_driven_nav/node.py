@@ -79,6 +79,8 @@ class RfidNavNode:
         the stop from the start, and a clock jumping from 0 would end the first TWIST at once.
         """
         deadline = time.monotonic() + timeout_s
+        if rospy.get_time() == 0.0:
+            rospy.loginfo("rfid_driven_nav: /use_sim_time is true; waiting up to %g s for the first /clock", timeout_s)
         while rospy.get_time() == 0.0 and time.monotonic() < deadline and not rospy.is_shutdown():
             time.sleep(0.05)
         now_s = rospy.get_time()

@@ -1,0 +1,216 @@
+"""Per-zone threshold tuning across daily missions (issue 4 item 8), screened without ROS.
+
+    tools/run python bench/nav/zone_tuning.py collect [--days 10] [--jobs 2] [--amplitude 0.7]
+    tools/run python bench/nav/zone_tuning.py replay [--tolerance 0.002] [--history 6]
+
+`collect` inventories every zone of `mixed_zones` (bench/nav/offline_nav.py: the RFID model stepped in-process,
+rfid_driven_nav's own NavControl deciding, a scripted base) with every pair of the tuner's ladder, two passes,
+once per day (day d = seed d), and keeps the EPCs each (zone, pair, day) read in
+out/bench/nav_experiments/zone_tuning_runs.jsonl (resumable: finished rows are kept).
+
+`replay` then runs mission_manager's ZoneTuner over those days, as the mission manager does after each
+mission: the pair of day d+1 in a zone is chosen from what the earlier days read there, and that day's row
+for the chosen pair is what the robot "did". Against it, every fixed pair on the same days. It prints the
+table, writes out/bench/nav_experiments/zone_tuning.json and zone_tuning.png, and the verdict on item 8's aim
+(>= 99.5 % after two passes in less time than the best fixed pair).
+
+Precomputing every pair on every day is what makes the comparison fair: the tuner and the fixed pairs see
+the same simulated days (same RFID noise, same lateral offsets), only the choice of pair differs.
+"""
+import argparse
+import json
+import pathlib
+import statistics
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import offline_nav  # the bench's own module, next to this file
+
+from mission_manager.tuning import LADDER, MissionRecord, TunerSettings, ZoneTuner
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+OUT = ROOT / "out/bench/nav_experiments"
+RUNS = OUT / "zone_tuning_runs.jsonl"
+WORLD = "mixed_zones"
+ZONES = ("books_dense", "apparel_mid", "boxes_sparse")
+
+
+def _policy(rung, amplitude):
+    a, b = LADDER[rung]
+    return f"{a:g},{b:g}@{amplitude:g}"
+
+
+def _one(job):
+    zone, rung, day, amplitude = job
+    run = offline_nav.one_run((WORLD, _policy(rung, amplitude), 2, day, zone, True))
+    z = run["zones"][0]
+    return {"zone": zone, "rung": rung, "day": day, "amplitude": amplitude, "time_s": z["passes"][-1]["time_s"],
+            "items": z["truth"], "epcs": z["epcs"]}
+
+
+def _load_rows(amplitude):
+    rows = {}
+    if RUNS.exists():
+        for line in RUNS.read_text().splitlines():
+            row = json.loads(line)
+            if row["amplitude"] == amplitude:
+                rows[(row["zone"], row["rung"], row["day"])] = row
+    return rows
+
+
+def collect(args):
+    OUT.mkdir(parents=True, exist_ok=True)
+    done = _load_rows(args.amplitude)
+    # the slow books first, so that the two workers end together
+    jobs = [(zone, rung, day, args.amplitude) for zone in ZONES for day in range(args.days)
+            for rung in range(len(LADDER)) if (zone, rung, day) not in done]
+    print(f"{len(done)} rows kept, {len(jobs)} to run", flush=True)
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool, RUNS.open("a") as out:
+        for k, row in enumerate(pool.map(_one, jobs), 1):
+            out.write(json.dumps(row) + "\n")
+            out.flush()
+            print(f"[{k}/{len(jobs)}] {row['zone']} {LADDER[row['rung']]} day {row['day']}: "
+                  f"{100 * len(row['epcs']) / row['items']:.2f} % in {row['time_s']:.0f} s", flush=True)
+    return 0
+
+
+def _days_available(rows):
+    days = {}
+    for zone, rung, day in rows:
+        days.setdefault(day, set()).add((zone, rung))
+    full = {(z, r) for z in ZONES for r in range(len(LADDER))}
+    return sorted(d for d, have in days.items() if have >= full)
+
+
+def replay(args):
+    rows = _load_rows(args.amplitude)
+    days = _days_available(rows)
+    if len(days) < 3:
+        raise SystemExit(f"only {len(days)} complete days in {RUNS}; run `collect` first")
+    settings = TunerSettings(miss_tolerance=args.tolerance, history=args.history)
+    tuner = ZoneTuner(settings)
+    items = {zone: rows[(zone, 0, days[0])]["items"] for zone in ZONES}
+    tuned = []   # per day: {zone: (rung, found, time_s, reason)}
+    history = {zone: [] for zone in ZONES}
+    for day in days:
+        today = {}
+        for zone in ZONES:
+            rung, reason = tuner.choose(history[zone])
+            row = rows[(zone, rung, day)]
+            today[zone] = (rung, len(row["epcs"]), row["time_s"], reason)
+            record = MissionRecord(rung=rung, epcs=frozenset(row["epcs"]))
+            history[zone] = [*history[zone], record][-settings.history:]
+        tuned.append(today)
+    total_items = sum(items.values())
+
+    def site(day_cells):
+        return (100 * sum(c[1] for c in day_cells.values()) / total_items, sum(c[2] for c in day_cells.values()))
+
+    fixed = {}
+    for rung in range(len(LADDER)):
+        per_day = [site({z: (rung, len(rows[(z, rung, d)]["epcs"]), rows[(z, rung, d)]["time_s"], "")
+                         for z in ZONES}) for d in days]
+        fixed[LADDER[rung]] = per_day
+    tuned_site = [site(t) for t in tuned]
+    settled = args.settled_from
+    print(f"mixed_zones, twist ±{args.amplitude:g} rad, 2 passes per zone, days {days[0]}–{days[-1]}; "
+          f"tuner tolerance {args.tolerance:.2%}, history {args.history} missions\n")
+    print("| day | " + " | ".join(f"{z} pair" for z in ZONES) + " | site [%] | time [s] |")
+    print("|---|" + "---|" * (len(ZONES) + 2))
+    for day, t, (acc, dur) in zip(days, tuned, tuned_site, strict=True):
+        cells = " | ".join(f"({LADDER[t[z][0]][0]:g},{LADDER[t[z][0]][1]:g})" for z in ZONES)
+        print(f"| {day} | {cells} | {acc:.2f} | {dur:.0f} |")
+    print(f"\nmeans over days {settled}–{days[-1]} (the tuner settled; days before: learning)\n")
+    print("| policy | site after 2 passes [%] (min) | time [s] | " + " | ".join(ZONES) + " |")
+    print("|---|---|---|" + "---|" * len(ZONES))
+    summary = {}
+
+    def line(name, per_day, per_zone):
+        acc = [a for a, _ in per_day]
+        dur = [d for _, d in per_day]
+        summary[name] = {"accuracy_pct": statistics.mean(acc), "min_accuracy_pct": min(acc),
+                         "time_s": statistics.mean(dur), "zones": per_zone}
+        zone_cells = " | ".join(f"{per_zone[z][0]:.2f} / {per_zone[z][1]:.0f}" for z in ZONES)
+        print(f"| {name} | {statistics.mean(acc):.2f} ({min(acc):.2f}) | {statistics.mean(dur):.0f} | {zone_cells} |")
+
+    sel = [k for k, d in enumerate(days) if d >= settled]
+    if not sel:
+        raise SystemExit(f"--settled-from {settled} is after the last day {days[-1]}")
+    for rung in range(len(LADDER)):
+        per_zone = {z: (statistics.mean(100 * len(rows[(z, rung, days[k])]["epcs"]) / items[z] for k in sel),
+                        statistics.mean(rows[(z, rung, days[k])]["time_s"] for k in sel)) for z in ZONES}
+        line(f"({LADDER[rung][0]:g},{LADDER[rung][1]:g})", [fixed[LADDER[rung]][k] for k in sel], per_zone)
+    per_zone = {z: (statistics.mean(100 * tuned[k][z][1] / items[z] for k in sel),
+                    statistics.mean(tuned[k][z][2] for k in sel)) for z in ZONES}
+    line("tuned per zone", [tuned_site[k] for k in sel], per_zone)
+    reaching = [n for n in summary if n != "tuned per zone" and summary[n]["accuracy_pct"] >= 99.5]
+    if reaching:
+        best = min(reaching, key=lambda n: summary[n]["time_s"])
+        why = "the fastest fixed pair reaching 99.5 %"
+    else:
+        best = max((n for n in summary if n != "tuned per zone"), key=lambda n: summary[n]["accuracy_pct"])
+        why = "no fixed pair reaches 99.5 %: the most accurate one"
+    t = summary["tuned per zone"]
+    met = t["accuracy_pct"] >= 99.5 and t["time_s"] < summary[best]["time_s"]
+    verdict = (f"Days {settled}–{days[-1]}: tuned {t['accuracy_pct']:.2f} % in {t['time_s']:.0f} s; best fixed pair "
+               f"{best} ({why}) {summary[best]['accuracy_pct']:.2f} % in {summary[best]['time_s']:.0f} s. "
+               f"Aim (>= 99.5 % in less time than the best fixed pair): {'met' if met else 'NOT met'}.")
+    print("\n" + verdict)
+    result = {"args": vars(args), "days": days, "ladder": LADDER, "summary": summary, "verdict": verdict,
+              "aim_met": met,
+              "tuned": [{"day": d, "zones": {z: {"pair": LADDER[t[z][0]], "found": t[z][1], "items": items[z],
+                                                  "time_s": t[z][2], "reason": t[z][3]} for z in ZONES}}
+                        for d, t in zip(days, tuned, strict=True)]}
+    stem = OUT / f"zone_tuning{args.suffix}"
+    stem.with_suffix(".json").write_text(json.dumps(result, indent=1) + "\n")
+    _plot(stem.with_suffix(".png"), days, tuned_site, fixed, args)
+    print(f"wrote {stem}.json and {stem}.png")
+    return 0
+
+
+def _plot(path, days, tuned_site, fixed, args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax_acc, ax_time) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
+    for pair, per_day in fixed.items():
+        ax_acc.plot(days, [a for a, _ in per_day], color="0.6", lw=0.8)
+        ax_time.plot(days, [d for _, d in per_day], color="0.6", lw=0.8)
+        ax_time.annotate(f"({pair[0]:g},{pair[1]:g})", (days[-1], per_day[-1][1]), fontsize=7, color="0.4",
+                         xytext=(3, 0), textcoords="offset points", va="center")
+    ax_acc.plot(days, [a for a, _ in tuned_site], "o-", color="C3", label="tuned per zone")
+    ax_time.plot(days, [d for _, d in tuned_site], "o-", color="C3")
+    ax_acc.axhline(99.5, ls="--", color="k", lw=0.8, label="aim 99.5 %")
+    ax_acc.set_ylabel("site accuracy after 2 passes [%]")
+    ax_time.set_ylabel("time for 2 passes, all zones [s]")
+    ax_time.set_xlabel("day (one mission per day)")
+    ax_acc.legend(loc="lower right", fontsize=8)
+    ax_acc.set_title("mixed_zones: per-zone tuning across missions (grey: fixed pairs), "
+                     f"twist ±{args.amplitude:g} rad", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("collect", help="inventory every (zone, pair, day) offline")
+    c.add_argument("--days", type=int, default=10)
+    c.add_argument("--jobs", type=int, default=2)
+    c.add_argument("--amplitude", type=float, default=0.7, help="twist amplitude [rad] (default 0.7)")
+    r = sub.add_parser("replay", help="run the tuner over the collected days")
+    r.add_argument("--amplitude", type=float, default=0.7)
+    r.add_argument("--tolerance", type=float, default=TunerSettings.miss_tolerance,
+                   help="share of the confirmed tags a mission may miss")
+    r.add_argument("--history", type=int, default=TunerSettings.history, help="missions kept per zone")
+    r.add_argument("--settled-from", type=int, default=5, help="first day of the comparison")
+    r.add_argument("--suffix", default="", help="suffix of the output files")
+    args = ap.parse_args()
+    return collect(args) if args.command == "collect" else replay(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

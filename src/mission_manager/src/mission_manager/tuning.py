@@ -1,0 +1,196 @@
+"""Per-zone tuning of rfid_driven_nav's thresholds across missions (issue 4 item 8; thesis §5.2.3).
+
+The thesis notes that the best pair (th_twist, th_journey) changes from place to place and must be set up for
+each. The rate of new identifications within one mission does not tell where stopping pays: a dense zone of
+easy tags and a zone of hard tags both give a high rate, and a sparse zone read completely at cruise speed
+gives a low one (rfid_driven_nav docs/experiments.md, "mixed_zones"). What does tell is how many tags a
+mission *missed*, and a store is inventoried again and again (daily), so the missions measure it for each other.
+
+A tag is *confirmed* present at mission j when the missions before and after it both read it in the zone; a
+confirmed tag that mission j did not read is a miss of j. Requiring both neighbours makes the measure robust to
+stock turnover (an item sold after mission j-1 is not read by j+1 either; a new one was not read by j-1) and
+blind to tags no mission ever reads (no pair can do anything for those). Judging mission j therefore waits for
+mission j+1.
+
+The tuner walks a ladder of pairs, from the most thorough (§5.2.3's (1,0), configuration C) towards coarser
+ones: from the rung of the last mission it goes one rung coarser once that rung has been judged clean (its
+confirmed misses at most `miss_tolerance`) and the rung above is not known to be bad, one rung finer when the
+current rung is judged bad, and stays while the current rung is not judged yet. Judgements are kept for the
+last `history` missions only, so a rung found bad is tried again once that evidence is old (the layout and the
+goods change). Plain logic, no rospy: the mission manager stores the records and applies the choice.
+"""
+import dataclasses
+import datetime
+import json
+import os
+import tempfile
+
+# §5.2.3's threshold pairs (Fig. 5.8), most thorough first; (32,16) is left out: it never reached 99 %.
+LADDER = ((1.0, 0.0), (2.0, 1.0), (4.0, 2.0), (8.0, 4.0), (16.0, 8.0))
+
+
+class TuningError(ValueError):
+    """A tuner setting or a stored record that cannot be used; the message names it."""
+
+
+@dataclasses.dataclass(frozen=True)
+class TunerSettings:
+    ladder: tuple = LADDER
+    start_rung: int = 0              # where a zone without records starts (0 = the most thorough pair)
+    miss_tolerance: float = 0.002    # share of the confirmed tags a mission may miss and still be clean
+    history: int = 6                 # missions kept per zone (judgements older than that are forgotten)
+    min_confirmed: int = 20          # confirmed tags needed to judge a mission (fewer: not judged)
+
+    def __post_init__(self):
+        if not self.ladder or any(len(p) != 2 or not p[0] > p[1] >= 0 for p in self.ladder):
+            raise TuningError(f"ladder {self.ladder!r}: every rung must be a pair th_twist > th_journey >= 0")
+        if not all(a[0] < b[0] for a, b in zip(self.ladder, self.ladder[1:], strict=False)):
+            raise TuningError(f"ladder {self.ladder!r}: th_twist must grow from rung to rung (thorough first)")
+        if not 0 <= self.start_rung < len(self.ladder):
+            raise TuningError(f"start_rung {self.start_rung}: must be in [0, {len(self.ladder) - 1}]")
+        if not 0.0 <= self.miss_tolerance < 1.0:
+            raise TuningError(f"miss_tolerance {self.miss_tolerance}: must be in [0, 1)")
+        if self.history < 3:
+            raise TuningError(f"history {self.history}: at least 3 missions are needed to judge one")
+        if self.min_confirmed < 1:
+            raise TuningError(f"min_confirmed {self.min_confirmed}: must be at least 1")
+
+
+@dataclasses.dataclass(frozen=True)
+class MissionRecord:
+    """What one mission read in one zone, and the ladder rung it ran with."""
+
+    rung: int
+    epcs: frozenset
+    when: str = ""               # ISO time of the mission (for people reading the history)
+
+
+@dataclasses.dataclass(frozen=True)
+class Judgement:
+    rung: int
+    missed: int
+    confirmed: int
+
+    @property
+    def miss_share(self):
+        return self.missed / self.confirmed
+
+
+def judge(records, min_confirmed=1):
+    """Judgements of the missions that have a neighbour on both sides, oldest first."""
+    out = []
+    for before, this, after in zip(records, records[1:], records[2:], strict=False):
+        confirmed = before.epcs & after.epcs
+        if len(confirmed) >= min_confirmed:
+            out.append(Judgement(this.rung, len(confirmed - this.epcs), len(confirmed)))
+    return out
+
+
+class ZoneTuner:
+    """Chooses the ladder rung of a zone's next mission from its records (see the module docstring)."""
+
+    def __init__(self, settings=None):
+        self.settings = settings if settings is not None else TunerSettings()
+
+    def _status(self, judgements, rung):
+        """'good', 'bad' or None (not judged), with the pooled miss share."""
+        mine = [j for j in judgements if j.rung == rung]
+        if not mine:
+            return None, None
+        share = sum(j.missed for j in mine) / sum(j.confirmed for j in mine)
+        return ("bad" if share > self.settings.miss_tolerance else "good"), share
+
+    def choose(self, records):
+        """(rung, reason) for the next mission; `records` oldest first (only the last `history` are used)."""
+        s = self.settings
+        records = list(records)[-s.history:]
+        for r in records:
+            if not 0 <= r.rung < len(s.ladder):
+                raise TuningError(f"a stored mission ran rung {r.rung}, outside the ladder of {len(s.ladder)} "
+                                  "pairs; delete the zone's tuning history or restore the ladder")
+        if not records:
+            return s.start_rung, "no missions recorded yet: the starting pair"
+        current = records[-1].rung
+        judgements = judge(records, s.min_confirmed)
+        status, share = self._status(judgements, current)
+        pair = self._name(current)
+        if status is None:
+            return current, f"{pair} not judged yet (a mission is judged by the ones before and after it)"
+        if status == "bad":
+            finer = max(current - 1, 0)
+            if finer == current:
+                return current, f"{pair} missed {share:.2%} of the confirmed tags, and it is the most thorough pair"
+            return finer, f"{pair} missed {share:.2%} of the confirmed tags (> {s.miss_tolerance:.2%}): finer"
+        if current + 1 == len(s.ladder):
+            return current, f"{pair} missed {share:.2%} (clean), and it is the coarsest pair"
+        above, above_share = self._status(judgements, current + 1)
+        if above == "bad":
+            return current, (f"{pair} clean ({share:.2%}); {self._name(current + 1)} missed {above_share:.2%} "
+                             "in recent missions: staying")
+        return current + 1, (f"{pair} clean ({share:.2%} <= {s.miss_tolerance:.2%}): "
+                             f"trying the coarser {self._name(current + 1)}")
+
+    def _name(self, rung):
+        a, b = self.settings.ladder[rung]
+        return f"({a:g},{b:g})"
+
+
+class TuningHistory:
+    """A zone's mission records on disk: `<zone dir>/tuning/<UTC stamp>.json`, one file per finished inventory.
+
+    Each file holds the pair the mission ran with, its time and the EPCs read in the zone; it is written to a
+    temporary name and renamed, so a crash never leaves half a record. The files are the tuner's only state;
+    the last `keep` are kept (older ones are deleted: the inventories themselves are in the task database).
+    """
+
+    FORMAT = 1
+
+    def __init__(self, zone_dir, keep=50):
+        self.directory = os.path.join(zone_dir, "tuning")
+        self._keep = keep
+
+    def _files(self):
+        try:
+            names = sorted(n for n in os.listdir(self.directory) if n.endswith(".json") and not n.startswith("."))
+        except FileNotFoundError:
+            return []
+        return [os.path.join(self.directory, n) for n in names]
+
+    def load(self, ladder, last):
+        """The last `last` records, oldest first, with their pair mapped to a rung of `ladder`."""
+        records = []
+        for path in self._files()[-last:]:
+            try:
+                with open(path) as f:
+                    data = json.load(f)
+                pair = (float(data["pair"][0]), float(data["pair"][1]))
+                epcs = frozenset(str(e) for e in data["epcs"])
+                when = str(data.get("when", ""))
+            except (OSError, ValueError, KeyError, TypeError, IndexError) as err:
+                raise TuningError(f"tuning record {path} is unreadable ({err}); delete it (the zone's inventories "
+                                  "are in the task database) and the tuner goes on with the others") from None
+            if pair not in ladder:
+                raise TuningError(f"tuning record {path} ran the pair {pair}, which is not on the ladder {ladder}; "
+                                  "delete the zone's tuning folder to start its tuning afresh")
+            records.append(MissionRecord(rung=ladder.index(pair), epcs=epcs, when=when))
+        return records
+
+    def append(self, pair, epcs, when):
+        """Write one record (`when`: an aware datetime); returns its path."""
+        os.makedirs(self.directory, exist_ok=True)
+        stamp = when.astimezone(datetime.UTC).strftime("%Y%m%dT%H%M%S%fZ")
+        path = os.path.join(self.directory, f"{stamp}.json")
+        serial = 0
+        while os.path.exists(path):   # two records in the same microsecond (a clock set back): keep both
+            serial += 1
+            path = os.path.join(self.directory, f"{stamp}_{serial:03d}.json")   # sorts after it
+        data = {"format": self.FORMAT, "when": when.isoformat(), "pair": list(pair), "epcs": sorted(epcs)}
+        fd, tmp = tempfile.mkstemp(dir=self.directory, prefix=".record.", suffix=".json")
+        with os.fdopen(fd, "w") as f:
+            json.dump(data, f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+        for old in self._files()[:-self._keep]:
+            os.remove(old)
+        return path
