@@ -62,8 +62,8 @@ def _load_rows(amplitude):
 def collect(args):
     OUT.mkdir(parents=True, exist_ok=True)
     done = _load_rows(args.amplitude)
-    # the slow books first, so that the two workers end together
-    jobs = [(zone, rung, day, args.amplitude) for zone in ZONES for day in range(args.days)
+    # day by day (a replay can start on the first days), the slow books first within a day
+    jobs = [(zone, rung, day, args.amplitude) for day in range(args.days) for zone in ZONES
             for rung in range(len(LADDER)) if (zone, rung, day) not in done]
     print(f"{len(done)} rows kept, {len(jobs)} to run", flush=True)
     with ProcessPoolExecutor(max_workers=args.jobs) as pool, RUNS.open("a") as out:

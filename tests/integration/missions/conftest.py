@@ -30,9 +30,9 @@ class Stack:
         self.site_dir = write_site(tmp_path_site(self.tmp), mapped=mapped)
         return self.site_dir
 
-    def fake_nav(self, waypoint_s=0.05, cross_s=0.3, skip_every=0):
+    def fake_nav(self, waypoint_s=0.05, cross_s=0.3, skip_every=0, *extra):
         self.procs["fake_nav"] = self.spawn([*FAKE, "nav_stack", f"_waypoint_s:={waypoint_s}", f"_cross_s:={cross_s}",
-                                             f"_skip_every:={skip_every}"], name="fake_nav")
+                                             f"_skip_every:={skip_every}", *extra], name="fake_nav")
         self.rospy.wait_for_service("fake_nav/events", timeout=30)
 
     def mission_manager(self, *extra):

@@ -4,9 +4,11 @@
 - `goal_dispatcher` (DispatchWaypointsAction): "reaches" each waypoint after ~waypoint_s [s], skipping every
   ~skip_every-th one (0: none), moving the fake robot there;
 - `move_base` (MoveBaseAction): reaches the target after ~cross_s [s];
-- `change_map` (nav_msgs/LoadMap), `rfid_driven_nav/activate` (SetBool), `rfid_driven_nav/reset` (Trigger);
+- `change_map` (nav_msgs/LoadMap), `rfid_driven_nav/activate` (SetBool), `rfid_driven_nav/reset` (Trigger), and
+  rfid_driven_nav's dynamic_reconfigure server (its parameters and defaults; every change is an event);
 - `/rfid_nav/state` with inventory_size = distinct EPCs on /rfid/reads since the last reset (JOURNEY/DISABLED);
-- when ~reads is true, one batch on /rfid/reads per reached waypoint (~tags_per_waypoint new EPCs);
+- when ~reads is true, one batch on /rfid/reads per reached waypoint (~tags_per_waypoint new EPCs; with
+  ~same_tags true the same EPCs for the same zone and waypoint in every mission, as a store's shelves);
 - the fake robot pose as tf map->base_footprint, /odom and /amcl_pose;
 - `fake_nav/events` (std_srvs/Trigger): message = JSON list of the calls received, in order.
 `python -m mission_manager.mock goal_profiler` fakes `goal_profiler/recording` (writes 3 waypoints);
@@ -18,6 +20,7 @@ import math
 import os
 import sys
 import threading
+import zlib
 
 import cv2
 import numpy as np
@@ -92,6 +95,7 @@ class _FakeNavStack:
         self.skip_every = int(rospy.get_param("~skip_every", 0))
         self.reads = bool(rospy.get_param("~reads", True))
         self.tags_per_waypoint = int(rospy.get_param("~tags_per_waypoint", 2))
+        self.same_tags = bool(rospy.get_param("~same_tags", False))
         self.events = []
         self.lock = threading.Lock()
         self.pose = (0.0, 0.0, 0.0)
@@ -99,6 +103,7 @@ class _FakeNavStack:
         self.enabled = False
         self.seen = set()
         self.tag_serial = 0
+        self._nav_config = _nav_defaults()
         self.tf = tf2_ros.TransformBroadcaster()
         self.odom_pub = rospy.Publisher("/odom", Odometry, queue_size=10)
         self.amcl_pub = rospy.Publisher("/amcl_pose", PoseWithCovarianceStamped, queue_size=10)
@@ -110,6 +115,7 @@ class _FakeNavStack:
         rospy.Service("rfid_driven_nav/activate", SetBool, self._on_activate)
         rospy.Service("rfid_driven_nav/reset", Trigger, self._on_reset)
         rospy.Service("fake_nav/events", Trigger, self._on_events)
+        self._reconfigure = _reconfigure_server(self._on_reconfigure)
         self.dispatcher = actionlib.SimpleActionServer("goal_dispatcher", DispatchWaypointsAction, self._dispatch,
                                                        auto_start=False)
         self.move_base = actionlib.SimpleActionServer("move_base", MoveBaseAction, self._move_base, auto_start=False)
@@ -149,6 +155,13 @@ class _FakeNavStack:
             self.seen.clear()
         self._event("rfid_reset")
         return TriggerResponse(success=True, message="inventory cleared")
+
+    def _on_reconfigure(self, config, _level):
+        changed = {k: config[k] for k in config if k in self._nav_config and config[k] != self._nav_config[k]}
+        self._nav_config.update(changed)
+        if changed:
+            self._event("rfid_configure", changed)
+        return config
 
     def _on_events(self, _req):
         from std_srvs.srv import TriggerResponse
@@ -194,16 +207,20 @@ class _FakeNavStack:
         amcl.pose.pose = odom.pose.pose
         self.amcl_pub.publish(amcl)
 
-    def _emit_reads(self):
+    def _emit_reads(self, zone="", index=0):
         from advanrobot_msgs.msg import TagRead, TagReadArray
 
         rospy = self.rospy
         batch = TagReadArray()
         batch.header.stamp = rospy.Time.now()
-        for _ in range(self.tags_per_waypoint):
-            self.tag_serial += 1
+        for k in range(self.tags_per_waypoint):
+            if self.same_tags:   # the zone's shelves: the same tags at the same waypoint in every mission
+                epc = f"3034{zlib.crc32(zone.encode()):08X}{index * self.tags_per_waypoint + k:012X}"
+            else:
+                self.tag_serial += 1
+                epc = f"30340000000000000000{self.tag_serial:04X}"
             for rssi in (-60.0, -52.5):
-                batch.reads.append(TagRead(stamp=rospy.Time.now(), epc=f"30340000000000000000{self.tag_serial:04X}",
+                batch.reads.append(TagRead(stamp=rospy.Time.now(), epc=epc,
                                            reader="reader_1", antenna=1, antenna_frame="antenna_1_1", rssi=rssi,
                                            phase=1.0, frequency=865700))
         self.reads_pub.publish(batch)
@@ -240,7 +257,7 @@ class _FakeNavStack:
                 # which the mission manager's odometer takes for a relocalisation and does not count
                 self._publish_pose()
                 if self.reads:
-                    self._emit_reads()
+                    self._emit_reads(goal.zone, i)
             self.dispatcher.publish_feedback(DispatchWaypointsFeedback(index=i, reached=reached, skipped=len(skipped),
                                                                        remaining=n - i - 1))
         self.dispatcher.set_succeeded(DispatchWaypointsResult(total=n, reached=reached, skipped=len(skipped),
@@ -256,6 +273,21 @@ class _FakeNavStack:
             return
         self.pose = (p.position.x, p.position.y, yaw)
         self.move_base.set_succeeded()
+
+
+def _nav_defaults():
+    from rfid_driven_nav.reconfigure import config_type
+
+    return dict(config_type().defaults)
+
+
+def _reconfigure_server(callback):
+    """rfid_driven_nav's dynamic_reconfigure server, under its name, with its parameters and defaults."""
+    from dynamic_reconfigure.server import Server
+
+    from rfid_driven_nav.reconfigure import config_type
+
+    return Server(config_type(), callback, namespace="/rfid_driven_nav")
 
 
 def _fake_goal_profiler():
