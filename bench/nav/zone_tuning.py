@@ -6,7 +6,8 @@
 `collect` inventories every zone of `mixed_zones` (bench/nav/offline_nav.py: the RFID model stepped in-process,
 rfid_driven_nav's own NavControl deciding, a scripted base) with every pair of the tuner's ladder, two passes,
 once per day (day d = seed d), and keeps the EPCs each (zone, pair, day) read in
-out/bench/nav_experiments/zone_tuning_runs.jsonl (resumable: finished rows are kept).
+out/bench/nav_experiments/zone_tuning_runs.jsonl, compressed at the end into zone_tuning_runs.jsonl.gz
+(resumable: finished rows are kept).
 
 `replay` then runs mission_manager's ZoneTuner over those days, as the mission manager does after each
 mission: the pair of day d+1 in a zone is chosen from what the earlier days read there, and that day's row
@@ -18,6 +19,7 @@ Precomputing every pair on every day is what makes the comparison fair: the tune
 the same simulated days (same RFID noise, same lateral offsets), only the choice of pair differs.
 """
 import argparse
+import gzip
 import json
 import pathlib
 import statistics
@@ -31,7 +33,8 @@ from mission_manager.tuning import LADDER, MissionRecord, TunerSettings, ZoneTun
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 OUT = ROOT / "out/bench/nav_experiments"
-RUNS = OUT / "zone_tuning_runs.jsonl"
+RUNS = OUT / "zone_tuning_runs.jsonl"            # rows appended while `collect` runs (not committed)
+RUNS_GZ = OUT / "zone_tuning_runs.jsonl.gz"      # all rows, compressed, when `collect` is done (committed)
 WORLD = "mixed_zones"
 ZONES = ("books_dense", "apparel_mid", "boxes_sparse")
 
@@ -49,14 +52,27 @@ def _one(job):
             "items": z["truth"], "epcs": z["epcs"]}
 
 
-def _load_rows(amplitude):
-    rows = {}
+def _read_all():
+    lines = []
+    if RUNS_GZ.exists():
+        lines += gzip.decompress(RUNS_GZ.read_bytes()).decode().splitlines()
     if RUNS.exists():
-        for line in RUNS.read_text().splitlines():
-            row = json.loads(line)
-            if row["amplitude"] == amplitude:
-                rows[(row["zone"], row["rung"], row["day"])] = row
-    return rows
+        lines += RUNS.read_text().splitlines()
+    return [json.loads(line) for line in lines if line.strip()]
+
+
+def _load_rows(amplitude):
+    return {(r["zone"], r["rung"], r["day"]): r for r in _read_all() if r["amplitude"] == amplitude}
+
+
+def _compress():
+    """Everything collected so far into RUNS_GZ, one row per (amplitude, zone, rung, day); RUNS removed."""
+    rows = {(r["amplitude"], r["zone"], r["rung"], r["day"]): r for r in _read_all()}
+    text = "".join(json.dumps(rows[k]) + "\n" for k in sorted(rows))
+    tmp = RUNS_GZ.with_suffix(".tmp")
+    tmp.write_bytes(gzip.compress(text.encode(), mtime=0))
+    tmp.replace(RUNS_GZ)
+    RUNS.unlink(missing_ok=True)
 
 
 def collect(args):
@@ -72,6 +88,8 @@ def collect(args):
             out.flush()
             print(f"[{k}/{len(jobs)}] {row['zone']} {LADDER[row['rung']]} day {row['day']}: "
                   f"{100 * len(row['epcs']) / row['items']:.2f} % in {row['time_s']:.0f} s", flush=True)
+    _compress()
+    print(f"wrote {RUNS_GZ}")
     return 0
 
 
@@ -144,12 +162,17 @@ def replay(args):
     per_zone = {z: (statistics.mean(100 * tuned[k][z][1] / items[z] for k in sel),
                     statistics.mean(tuned[k][z][2] for k in sel)) for z in ZONES}
     line("tuned per zone", [tuned_site[k] for k in sel], per_zone)
-    reaching = [n for n in summary if n != "tuned per zone" and summary[n]["accuracy_pct"] >= 99.5]
+    every = range(len(days))
+    per_zone_all = {z: (statistics.mean(100 * tuned[k][z][1] / items[z] for k in every),
+                        statistics.mean(tuned[k][z][2] for k in every)) for z in ZONES}
+    line(f"tuned per zone, all days {days[0]}–{days[-1]} (learning included)", tuned_site, per_zone_all)
+    fixed_names = [n for n in summary if n.startswith("(")]
+    reaching = [n for n in fixed_names if summary[n]["accuracy_pct"] >= 99.5]
     if reaching:
         best = min(reaching, key=lambda n: summary[n]["time_s"])
         why = "the fastest fixed pair reaching 99.5 %"
     else:
-        best = max((n for n in summary if n != "tuned per zone"), key=lambda n: summary[n]["accuracy_pct"])
+        best = max(fixed_names, key=lambda n: summary[n]["accuracy_pct"])
         why = "no fixed pair reaches 99.5 %: the most accurate one"
     t = summary["tuned per zone"]
     met = t["accuracy_pct"] >= 99.5 and t["time_s"] < summary[best]["time_s"]

@@ -25,6 +25,7 @@ TH_TWIST, TH_JOURNEY = 4.0, 1.0          # items/s; a pair of Fig. 5.8, low enou
 AMPLITUDE_RAD, OMEGA_RAD_S = 0.3, 0.6    # twist period 4 A / w = 2 s of sim time
 SETTLE_S = 1.0                           # sim time for the base to decelerate after move_base's last command [s]
 STOP_LATENCY_MAX_S = 10.0                # sim time from TWIST to move_base's last command, at most [s]
+STOPPED_MIN_S = 2.0                      # an episode shows the stop when the base stands this long (a twist period)
 
 
 def _yaw(q):
@@ -128,11 +129,23 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
     assert states.rows()[-1][1].state == NavControlState.JOURNEY
     client.send_goal(DispatchWaypointsGoal(waypoints=_waypoints([-0.8, 4.7, 0.0]), zone="aisle"))
 
+    latencies = {}   # TWIST stamp -> sim time until move_base's last command in it, for every episode looked at
+
+    def settled_at(t_twist, t_journey):
+        """When the base has stopped in this TWIST: move_base's last command in it, plus SETTLE_S."""
+        drove = [t for t, (who, lin, ang) in cmds.rows(t_twist, t_journey)
+                 if not who.endswith("rfid_driven_nav") and (abs(lin) > 0.01 or abs(ang) > 0.01)]
+        latencies[t_twist] = (max(drove) if drove else t_twist) - t_twist
+        return (max(drove) if drove else t_twist) + SETTLE_S
+
     def twist_then_rate_journey_then_moved():
         # an episode: the base drives, R crosses th_twist (TWIST), R falls to th_journey (JOURNEY) and the base
         # drives on 0.1 m before the next state change (a new TWIST may come soon after: the books keep coming).
         # On a loaded machine the dispatcher's re-sent goal and the planner take a while, so wait for the motion
-        # rather than for a fixed sim time.
+        # rather than for a fixed sim time. The goal is cancelled in wall time while the simulator runs 10x
+        # faster, so on a loaded machine move_base's last command can come seconds of sim time after the
+        # decision (that latency is bounded below, for every episode looked at): the episode shown is one where
+        # the base then stood at least STOPPED_MIN_S before JOURNEY.
         changes = _transitions(states)
         for i, (t_twist, msg) in enumerate(changes):
             if msg.state != NavControlState.TWIST or i + 1 >= len(changes):
@@ -142,6 +155,8 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
                 before = odom.rows(t_twist - 1.0, t_twist)
                 if not before or max(v for _t, (_x, _y, _yaw, v) in before) <= 0.1:
                     continue  # a stop that came before the base had got going again: not a clean episode
+                if t_journey - settled_at(t_twist, t_journey) < STOPPED_MIN_S:
+                    continue  # move_base's cancel took most of this TWIST: the stop cannot be seen in it
                 t_end = changes[i + 2][0] if i + 2 < len(changes) else math.inf
                 journey_odom = odom.rows(t_journey, t_end)
                 if _travel_m(journey_odom) > 0.1:
@@ -154,7 +169,9 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
         changes = "\n".join(f"  {t:7.2f} s {m.state} R {m.new_read_rate:.1f} ({m.reason})"
                             for t, m in _transitions(states))
         return (f"a TWIST of > 3 s ended by R <= th_journey, then 0.1 m of journey; goal state {client.get_state()}, "
-                f"{last}; state changes:\n{changes}\n{nav.log_tail()}")
+                f"{last}; move_base's last command after TWIST (at [s]: after [s]): "
+                f"{ {round(t, 2): round(v, 2) for t, v in latencies.items()} }; "
+                f"state changes:\n{changes}\n{nav.log_tail()}")
 
     found = wait_for(twist_then_rate_journey_then_moved, 120, what=seen)
     t_twist, twist, t_journey, journey, t_journey_end = found
@@ -167,15 +184,12 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
     assert before and max(v for _t, (_x, _y, _yaw, v) in before) > 0.1, "the base was not moving before the stop"
 
     # The base in TWIST (after the cancel has taken effect): no travel, but the heading swings both ways.
-    # The goal is cancelled in wall time (dispatcher, move_base) while the simulator runs 10x faster, so on a
-    # loaded machine move_base's last command can come a few sim seconds after the decision: the stop is
-    # measured from there, and that latency is bounded.
-    drove = [t for t, (who, lin, ang) in cmds.rows(t_twist, t_journey)
-             if not who.endswith("rfid_driven_nav") and (abs(lin) > 0.01 or abs(ang) > 0.01)]
-    t_settled = (max(drove) if drove else t_twist) + SETTLE_S
-    assert t_settled - t_twist < STOP_LATENCY_MAX_S, f"move_base still drove {t_settled - t_twist:.1f} s after TWIST"
+    # In every episode looked at, move_base fell silent within STOP_LATENCY_MAX_S of the decision.
+    slow = {round(t, 2): round(lat, 2) for t, lat in latencies.items() if lat >= STOP_LATENCY_MAX_S}
+    assert not slow, f"move_base still drove this long [s] after TWIST (at [s]): {slow}"
+    t_settled = settled_at(t_twist, t_journey)
     stopped = odom.rows(t_settled, t_journey)
-    assert len(stopped) > 10
+    assert len(stopped) > 10, f"{len(stopped)} /odom messages while stopped in {t_journey - t_settled:.1f} s"
     x0, y0 = stopped[0][1][0], stopped[0][1][1]
     travel_m = max(math.hypot(x - x0, y - y0) for _t, (x, y, _yaw, _v) in stopped)
     assert travel_m < 0.05, f"the base travelled {travel_m:.3f} m while in TWIST"
