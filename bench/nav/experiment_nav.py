@@ -71,9 +71,9 @@ def configurations(experiment):
     return configs
 
 
-def aisle_waypoints(world, forward, spacing_m=0.5):
+def aisle_waypoints(world, forward, spacing_m=0.5, zone_name=ZONE):
     """Waypoints (x, y, yaw) along the aisle centre line from the zone start to its end (or back)."""
-    zone = world.zone(ZONE)
+    zone = world.zone(zone_name)
     x0, y0, x1, y1 = zone.start.x, zone.start.y, zone.end.x, zone.end.y
     n = max(2, int(math.ceil(math.hypot(x1 - x0, y1 - y0) / spacing_m)) + 1)
     points = [(x0 + (x1 - x0) * k / (n - 1), y0 + (y1 - y0) * k / (n - 1)) for k in range(n)]
@@ -94,8 +94,9 @@ def run_client(spec):
     from advanrobot_sim.world import load_world
     from rfid_driven_nav.store import read_inventory
 
-    world = load_world(WORLD)
-    truth = {item.epc for item in world.items if item.zone == ZONE}
+    zone_name = spec.get("zone", ZONE)
+    world = load_world(spec.get("world", WORLD))
+    truth = {item.epc for item in world.items if item.zone == zone_name}
     rospy.init_node("nav_experiment", disable_signals=True)
     store_path = rospy.wait_for_message("/rfid_driven_nav/store_path", String, timeout=120).data
     rospy.wait_for_message("/rfid_nav/state", NavControlState, timeout=120)
@@ -115,8 +116,8 @@ def run_client(spec):
     start_s = rospy.get_time()
     passes = []
     for p in range(spec["passes"]):
-        goal = DispatchWaypointsGoal(zone=ZONE)
-        for x, y, yaw in aisle_waypoints(world, forward=(p % 2 == 0)):
+        goal = DispatchWaypointsGoal(zone=zone_name)
+        for x, y, yaw in aisle_waypoints(world, forward=(p % 2 == 0), zone_name=zone_name):
             pose = PoseStamped()
             pose.header.frame_id = "map"
             pose.pose.position.x, pose.pose.position.y = x, y
@@ -136,24 +137,33 @@ def run_client(spec):
                        "th_twist_min": min((t for t, _j in twist_time["th"]), default=None),
                        "th_twist_max": max((t for t, _j in twist_time["th"]), default=None),
                        "th_twist_median": statistics.median([t for t, _j in twist_time["th"]] or [math.nan])})
-    print("RESULT " + json.dumps({"truth": len(truth), "passes": passes, "store": store_path}), flush=True)
+    out = {"truth": len(truth), "passes": passes, "store": store_path}
+    if spec.get("keep_epcs"):   # the zone's EPCs found after the last pass (bench/nav/zone_tuning.py)
+        out["epcs"] = sorted(found & truth)
+    print("RESULT " + json.dumps(out), flush=True)
 
 
 # --- parent: start a run's nodes, collect -----------------------------------------------------------------
-def one_run(label, params, seed, args, work):
+def one_run(label, params, seed, args, work, world=None):
+    """One run; `world` (optional): {"path": world file, "map_file", "zone", "start_pose": [x, y, yaw]} instead of
+    library_aisle's aisle (the RESULT then also lists the zone's EPCs found)."""
     from tests.harness.master import PrivateMaster
 
     master = PrivateMaster(tempfile.mkdtemp(prefix=f"nav-exp-{label}-", dir=work)).start()
     procs = []
     try:
         xmlrpc.client.ServerProxy(master.uri).setParam("/nav_experiment", "/use_sim_time", True)
-        procs.append(master.spawn(["roslaunch", "advanrobot_sim", "sim.launch", f"world:={WORLD}", "nav:=amcl",
+        where = [f"world:={WORLD}"] if world is None else [f"world:={world['path']}", f"map_file:={world['map_file']}",
+                                                            f"start_pose:={json.dumps(world['start_pose'])}"]
+        procs.append(master.spawn(["roslaunch", "advanrobot_sim", "sim.launch", *where, "nav:=amcl",
                                    f"rtf:={args.rtf}", f"seed:={seed}", "camera_rate:=0"], name="sim"))
         procs.append(master.spawn(["rosrun", "goal_dispatcher", "goal_dispatcher"], name="goal_dispatcher"))
         nav_args = [f"_{k}:={json.dumps(v) if isinstance(v, bool) else v}" for k, v in params.items()]
         procs.append(master.spawn(["rosrun", "rfid_driven_nav", "rfid_driven_nav", "_start_active:=true", *nav_args,
                                    f"_store_dir:={master.work_dir}/store"], name="rfid_driven_nav"))
         spec = {"passes": args.passes, "pass_timeout_s": args.pass_timeout_s}
+        if world is not None:
+            spec.update(world=world["path"], zone=world["zone"], keep_epcs=True)
         child = subprocess.run([sys.executable, __file__, "_run", json.dumps(spec)], env=master.env(),
                                capture_output=True, text=True, timeout=args.run_timeout_s, check=False)
         lines = [line for line in child.stdout.splitlines() if line.startswith("RESULT ")]

@@ -21,10 +21,12 @@ the same simulated days (same RFID noise, same lateral offsets), only the choice
 import argparse
 import gzip
 import json
+import os
 import pathlib
 import statistics
+import subprocess
 import sys
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import offline_nav  # the bench's own module, next to this file
@@ -33,8 +35,8 @@ from mission_manager.tuning import LADDER, MissionRecord, TunerSettings, ZoneTun
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 OUT = ROOT / "out/bench/nav_experiments"
-RUNS = OUT / "zone_tuning_runs.jsonl"            # rows appended while `collect` runs (not committed)
-RUNS_GZ = OUT / "zone_tuning_runs.jsonl.gz"      # all rows, compressed, when `collect` is done (committed)
+# per backend: rows appended while `collect` runs (not committed), and all rows compressed when it is done
+RUNS = {"offline": OUT / "zone_tuning_runs.jsonl", "ros": OUT / "zone_tuning_ros_runs.jsonl"}
 WORLD = "mixed_zones"
 ZONES = ("books_dense", "apparel_mid", "boxes_sparse")
 
@@ -52,44 +54,89 @@ def _one(job):
             "items": z["truth"], "epcs": z["epcs"]}
 
 
-def _read_all():
+class RosRuns:
+    """(zone, rung, day) through ROS: experiment_nav's run (simulator with the navigation stand-ins, goal_dispatcher,
+    rfid_driven_nav) on the mixed_zones world, written with its map into a work folder, one zone per run."""
+
+    def __init__(self, work, rtf):
+        import types
+
+        import experiment_nav
+
+        from advanrobot_sim import map_io, worldgen
+
+        self._run = experiment_nav.one_run
+        world = offline_nav.mixed_zones_world()
+        os.makedirs(work, exist_ok=True)
+        self.world_path = worldgen.write_world(world, work)[0]
+        self.map_file = map_io.save_map(map_io.map_from_world(world), os.path.join(work, "map"))
+        self.zones = {z.name: z for z in world.zones}
+        self.work = work
+        self.args = types.SimpleNamespace(rtf=rtf, passes=2, pass_timeout_s=1800.0, run_timeout_s=1800.0)
+
+    def __call__(self, job):
+        zone, rung, day, amplitude = job
+        a, b = LADDER[rung]
+        params = {"twist_enabled": True, "th_twist": a, "th_journey": b, "twist_amplitude_rad": amplitude}
+        start = self.zones[zone].start
+        world = {"path": self.world_path, "map_file": self.map_file, "zone": zone,
+                 "start_pose": [start.x, start.y, start.yaw]}
+        label = f"{zone}-{rung}-{day}"
+        try:
+            run = self._run(label, params, day, self.args, self.work, world=world)
+        except (RuntimeError, subprocess.TimeoutExpired) as exc:
+            print(f"{label}: failed, retrying once: {str(exc)[:300]}", flush=True)
+            run = self._run(label, params, day, self.args, self.work, world=world)
+        return {"zone": zone, "rung": rung, "day": day, "amplitude": amplitude,
+                "time_s": run["passes"][-1]["time_s"], "items": run["truth"], "epcs": run["epcs"]}
+
+
+def _gz(backend):
+    return RUNS[backend].with_suffix(".jsonl.gz")
+
+
+def _read_all(backend):
     lines = []
-    if RUNS_GZ.exists():
-        lines += gzip.decompress(RUNS_GZ.read_bytes()).decode().splitlines()
-    if RUNS.exists():
-        lines += RUNS.read_text().splitlines()
+    if _gz(backend).exists():
+        lines += gzip.decompress(_gz(backend).read_bytes()).decode().splitlines()
+    if RUNS[backend].exists():
+        lines += RUNS[backend].read_text().splitlines()
     return [json.loads(line) for line in lines if line.strip()]
 
 
-def _load_rows(amplitude):
-    return {(r["zone"], r["rung"], r["day"]): r for r in _read_all() if r["amplitude"] == amplitude}
+def _load_rows(backend, amplitude):
+    return {(r["zone"], r["rung"], r["day"]): r for r in _read_all(backend) if r["amplitude"] == amplitude}
 
 
-def _compress():
-    """Everything collected so far into RUNS_GZ, one row per (amplitude, zone, rung, day); RUNS removed."""
-    rows = {(r["amplitude"], r["zone"], r["rung"], r["day"]): r for r in _read_all()}
+def _compress(backend):
+    """Everything collected so far into the .jsonl.gz, one row per (amplitude, zone, rung, day); the .jsonl removed."""
+    rows = {(r["amplitude"], r["zone"], r["rung"], r["day"]): r for r in _read_all(backend)}
     text = "".join(json.dumps(rows[k]) + "\n" for k in sorted(rows))
-    tmp = RUNS_GZ.with_suffix(".tmp")
+    tmp = _gz(backend).with_suffix(".tmp")
     tmp.write_bytes(gzip.compress(text.encode(), mtime=0))
-    tmp.replace(RUNS_GZ)
-    RUNS.unlink(missing_ok=True)
+    tmp.replace(_gz(backend))
+    RUNS[backend].unlink(missing_ok=True)
 
 
 def collect(args):
     OUT.mkdir(parents=True, exist_ok=True)
-    done = _load_rows(args.amplitude)
+    done = _load_rows(args.backend, args.amplitude)
     # day by day (a replay can start on the first days), the slow books first within a day
     jobs = [(zone, rung, day, args.amplitude) for day in range(args.days) for zone in ZONES
             for rung in range(len(LADDER)) if (zone, rung, day) not in done]
     print(f"{len(done)} rows kept, {len(jobs)} to run", flush=True)
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool, RUNS.open("a") as out:
-        for k, row in enumerate(pool.map(_one, jobs), 1):
+    if args.backend == "ros":
+        pool, work = ThreadPoolExecutor(max_workers=args.jobs), RosRuns(str(ROOT / "out/tmp/zone_tuning"), args.rtf)
+    else:
+        pool, work = ProcessPoolExecutor(max_workers=args.jobs), _one
+    with pool, RUNS[args.backend].open("a") as out:
+        for k, row in enumerate(pool.map(work, jobs), 1):
             out.write(json.dumps(row) + "\n")
             out.flush()
             print(f"[{k}/{len(jobs)}] {row['zone']} {LADDER[row['rung']]} day {row['day']}: "
                   f"{100 * len(row['epcs']) / row['items']:.2f} % in {row['time_s']:.0f} s", flush=True)
-    _compress()
-    print(f"wrote {RUNS_GZ}")
+    _compress(args.backend)
+    print(f"wrote {_gz(args.backend)}")
     return 0
 
 
@@ -102,10 +149,10 @@ def _days_available(rows):
 
 
 def replay(args):
-    rows = _load_rows(args.amplitude)
+    rows = _load_rows(args.backend, args.amplitude)
     days = _days_available(rows)
     if len(days) < 3:
-        raise SystemExit(f"only {len(days)} complete days in {RUNS}; run `collect` first")
+        raise SystemExit(f"only {len(days)} complete days in {_gz(args.backend)}; run `collect` first")
     settings = TunerSettings(miss_tolerance=args.tolerance, history=args.history)
     tuner = ZoneTuner(settings)
     items = {zone: rows[(zone, 0, days[0])]["items"] for zone in ZONES}
@@ -139,7 +186,29 @@ def replay(args):
     for day, t, (acc, dur) in zip(days, tuned, tuned_site, strict=True):
         cells = " | ".join(f"({LADDER[t[z][0]][0]:g},{LADDER[t[z][0]][1]:g})" for z in ZONES)
         print(f"| {day} | {cells} | {acc:.2f} | {dur:.0f} |")
-    print(f"\nmeans over days {settled}–{days[-1]} (the tuner settled; days before: learning)\n")
+    windows = {"settled": [k for k, d in enumerate(days) if d >= settled], "all": list(range(len(days)))}
+    if not windows["settled"]:
+        raise SystemExit(f"--settled-from {settled} is after the last day {days[-1]}")
+    comparisons = {}
+    for window, sel in windows.items():
+        title = (f"days {days[sel[0]]}–{days[-1]}" + (" (the tuner settled; days before: learning)"
+                                                       if window == "settled" else " (learning included)"))
+        comparisons[window] = _compare(title, sel, days, rows, items, tuned, tuned_site, fixed)
+    result = {"args": vars(args), "days": days, "ladder": LADDER, "comparisons": comparisons,
+              "aim_met": comparisons["settled"]["aim_met"],
+              "tuned": [{"day": d, "zones": {z: {"pair": LADDER[t[z][0]], "found": t[z][1], "items": items[z],
+                                                  "time_s": t[z][2], "reason": t[z][3]} for z in ZONES}}
+                        for d, t in zip(days, tuned, strict=True)]}
+    stem = OUT / f"zone_tuning{'_ros' if args.backend == 'ros' else ''}{args.suffix}"
+    stem.with_suffix(".json").write_text(json.dumps(result, indent=1) + "\n")
+    _plot(stem.with_suffix(".png"), days, tuned_site, fixed, args)
+    print(f"wrote {stem}.json and {stem}.png")
+    return 0
+
+
+def _compare(title, sel, days, rows, items, tuned, tuned_site, fixed):
+    """The table of one window of days (indices `sel`) and the verdict on item 8's aim over it."""
+    print(f"\nmeans over {title}\n")
     print("| policy | site after 2 passes [%] (min) | time [s] | " + " | ".join(ZONES) + " |")
     print("|---|---|---|" + "---|" * len(ZONES))
     summary = {}
@@ -152,44 +221,28 @@ def replay(args):
         zone_cells = " | ".join(f"{per_zone[z][0]:.2f} / {per_zone[z][1]:.0f}" for z in ZONES)
         print(f"| {name} | {statistics.mean(acc):.2f} ({min(acc):.2f}) | {statistics.mean(dur):.0f} | {zone_cells} |")
 
-    sel = [k for k, d in enumerate(days) if d >= settled]
-    if not sel:
-        raise SystemExit(f"--settled-from {settled} is after the last day {days[-1]}")
-    for rung in range(len(LADDER)):
+    for rung, pair in enumerate(LADDER):
         per_zone = {z: (statistics.mean(100 * len(rows[(z, rung, days[k])]["epcs"]) / items[z] for k in sel),
                         statistics.mean(rows[(z, rung, days[k])]["time_s"] for k in sel)) for z in ZONES}
-        line(f"({LADDER[rung][0]:g},{LADDER[rung][1]:g})", [fixed[LADDER[rung]][k] for k in sel], per_zone)
+        line(f"({pair[0]:g},{pair[1]:g})", [fixed[pair][k] for k in sel], per_zone)
     per_zone = {z: (statistics.mean(100 * tuned[k][z][1] / items[z] for k in sel),
                     statistics.mean(tuned[k][z][2] for k in sel)) for z in ZONES}
     line("tuned per zone", [tuned_site[k] for k in sel], per_zone)
-    every = range(len(days))
-    per_zone_all = {z: (statistics.mean(100 * tuned[k][z][1] / items[z] for k in every),
-                        statistics.mean(tuned[k][z][2] for k in every)) for z in ZONES}
-    line(f"tuned per zone, all days {days[0]}–{days[-1]} (learning included)", tuned_site, per_zone_all)
     fixed_names = [n for n in summary if n.startswith("(")]
     reaching = [n for n in fixed_names if summary[n]["accuracy_pct"] >= 99.5]
     if reaching:
-        best = min(reaching, key=lambda n: summary[n]["time_s"])
-        why = "the fastest fixed pair reaching 99.5 %"
+        best, why = min(reaching, key=lambda n: summary[n]["time_s"]), "the fastest fixed pair reaching 99.5 %"
     else:
         best = max(fixed_names, key=lambda n: summary[n]["accuracy_pct"])
         why = "no fixed pair reaches 99.5 %: the most accurate one"
     t = summary["tuned per zone"]
     met = t["accuracy_pct"] >= 99.5 and t["time_s"] < summary[best]["time_s"]
-    verdict = (f"Days {settled}–{days[-1]}: tuned {t['accuracy_pct']:.2f} % in {t['time_s']:.0f} s; best fixed pair "
-               f"{best} ({why}) {summary[best]['accuracy_pct']:.2f} % in {summary[best]['time_s']:.0f} s. "
+    verdict = (f"Over {title}: tuned {t['accuracy_pct']:.2f} % in {t['time_s']:.0f} s; best fixed pair {best} ({why}) "
+               f"{summary[best]['accuracy_pct']:.2f} % in {summary[best]['time_s']:.0f} s. "
                f"Aim (>= 99.5 % in less time than the best fixed pair): {'met' if met else 'NOT met'}.")
     print("\n" + verdict)
-    result = {"args": vars(args), "days": days, "ladder": LADDER, "summary": summary, "verdict": verdict,
-              "aim_met": met,
-              "tuned": [{"day": d, "zones": {z: {"pair": LADDER[t[z][0]], "found": t[z][1], "items": items[z],
-                                                  "time_s": t[z][2], "reason": t[z][3]} for z in ZONES}}
-                        for d, t in zip(days, tuned, strict=True)]}
-    stem = OUT / f"zone_tuning{args.suffix}"
-    stem.with_suffix(".json").write_text(json.dumps(result, indent=1) + "\n")
-    _plot(stem.with_suffix(".png"), days, tuned_site, fixed, args)
-    print(f"wrote {stem}.json and {stem}.png")
-    return 0
+    return {"days": [days[k] for k in sel], "summary": summary, "best_fixed": best, "verdict": verdict,
+            "aim_met": met}
 
 
 def _plot(path, days, tuned_site, fixed, args):
@@ -224,6 +277,7 @@ def main():
     c.add_argument("--days", type=int, default=10)
     c.add_argument("--jobs", type=int, default=2)
     c.add_argument("--amplitude", type=float, default=0.7, help="twist amplitude [rad] (default 0.7)")
+    c.add_argument("--rtf", type=float, default=10.0, help="simulator real-time factor (--backend ros)")
     r = sub.add_parser("replay", help="run the tuner over the collected days")
     r.add_argument("--amplitude", type=float, default=0.7)
     r.add_argument("--tolerance", type=float, default=TunerSettings.miss_tolerance,
@@ -231,6 +285,9 @@ def main():
     r.add_argument("--history", type=int, default=TunerSettings.history, help="missions kept per zone")
     r.add_argument("--settled-from", type=int, default=5, help="first day of the comparison")
     r.add_argument("--suffix", default="", help="suffix of the output files")
+    for sp in (c, r):
+        sp.add_argument("--backend", choices=tuple(RUNS), default="offline",
+                        help="offline: the RFID model stepped in-process (default); ros: the full simulated stack")
     args = ap.parse_args()
     return collect(args) if args.command == "collect" else replay(args)
 
