@@ -119,64 +119,90 @@ def _compress(backend):
 
 
 def collect(args):
+    """Every (zone, pair, day); with --lazy, per day only the baselines (1,0), (2,1) and the tuner's choice."""
     OUT.mkdir(parents=True, exist_ok=True)
     done = _load_rows(args.backend, args.amplitude)
-    # day by day (a replay can start on the first days), the slow books first within a day
-    jobs = [(zone, rung, day, args.amplitude) for day in range(args.days) for zone in ZONES
-            for rung in range(len(LADDER)) if (zone, rung, day) not in done]
-    print(f"{len(done)} rows kept, {len(jobs)} to run", flush=True)
     if args.backend == "ros":
         pool, work = ThreadPoolExecutor(max_workers=args.jobs), RosRuns(str(ROOT / "out/tmp/zone_tuning"), args.rtf)
     else:
         pool, work = ProcessPoolExecutor(max_workers=args.jobs), _one
+    settings = TunerSettings()
     with pool, RUNS[args.backend].open("a") as out:
-        for k, row in enumerate(pool.map(work, jobs), 1):
-            out.write(json.dumps(row) + "\n")
-            out.flush()
-            print(f"[{k}/{len(jobs)}] {row['zone']} {LADDER[row['rung']]} day {row['day']}: "
-                  f"{100 * len(row['epcs']) / row['items']:.2f} % in {row['time_s']:.0f} s", flush=True)
+        for day in range(args.days):   # day by day (a replay can start on the first days), the books first
+            if args.lazy:
+                tuned = _run_tuner(done, range(day + 1), settings, stop_at_missing=True)
+                if len(tuned) < day:
+                    raise SystemExit(f"day {len(tuned)} lacks a row the tuner needs; run collect without --lazy")
+                chosen = {z: tuned[day][z][0] for z in ZONES} if len(tuned) > day else \
+                    {z: _choose_today(done, day, z, settings) for z in ZONES}
+                wanted = [(z, r) for z in ZONES for r in sorted(set(LAZY_BASELINES) | {chosen[z]})]
+            else:
+                wanted = [(z, r) for z in ZONES for r in range(len(LADDER))]
+            jobs = [(z, r, day, args.amplitude) for z, r in wanted if (z, r, day) not in done]
+            print(f"day {day}: {len(jobs)} runs", flush=True)
+            for k, row in enumerate(pool.map(work, jobs), 1):
+                out.write(json.dumps(row) + "\n")
+                out.flush()
+                done[(row["zone"], row["rung"], row["day"])] = row
+                print(f"[day {day} {k}/{len(jobs)}] {row['zone']} {LADDER[row['rung']]}: "
+                      f"{100 * len(row['epcs']) / row['items']:.2f} % in {row['time_s']:.0f} s", flush=True)
     _compress(args.backend)
     print(f"wrote {_gz(args.backend)}")
     return 0
 
 
-def _days_available(rows):
-    days = {}
-    for zone, rung, day in rows:
-        days.setdefault(day, set()).add((zone, rung))
-    full = {(z, r) for z in ZONES for r in range(len(LADDER))}
-    return sorted(d for d, have in days.items() if have >= full)
+LAZY_BASELINES = (0, 1)   # (1,0) and (2,1): the fixed pairs that reach 99.5 % on mixed_zones (offline)
 
 
-def replay(args):
-    rows = _load_rows(args.backend, args.amplitude)
-    days = _days_available(rows)
-    if len(days) < 3:
-        raise SystemExit(f"only {len(days)} complete days in {_gz(args.backend)}; run `collect` first")
-    settings = TunerSettings(miss_tolerance=args.tolerance, history=args.history)
+def _choose_today(rows, day, zone, settings):
+    """The tuner's rung for `zone` on `day`, from the rows of the earlier days."""
+    history = []
+    for d in range(day):
+        rung, _reason = ZoneTuner(settings).choose(history)
+        history = [*history, MissionRecord(rung=rung, epcs=frozenset(rows[(zone, rung, d)]["epcs"]))]
+        history = history[-settings.history:]
+    return ZoneTuner(settings).choose(history)[0]
+
+
+def _run_tuner(rows, days, settings, stop_at_missing=False):
+    """Per day {zone: (rung, found, time_s, reason)}: the tuner choosing each day from the days before."""
     tuner = ZoneTuner(settings)
-    items = {zone: rows[(zone, 0, days[0])]["items"] for zone in ZONES}
-    tuned = []   # per day: {zone: (rung, found, time_s, reason)}
-    history = {zone: [] for zone in ZONES}
+    tuned, history = [], {zone: [] for zone in ZONES}
     for day in days:
         today = {}
         for zone in ZONES:
             rung, reason = tuner.choose(history[zone])
-            row = rows[(zone, rung, day)]
+            row = rows.get((zone, rung, day))
+            if row is None:
+                if stop_at_missing:
+                    return tuned
+                raise SystemExit(f"no row for {zone} {LADDER[rung]} day {day}; run collect for it")
             today[zone] = (rung, len(row["epcs"]), row["time_s"], reason)
             record = MissionRecord(rung=rung, epcs=frozenset(row["epcs"]))
             history[zone] = [*history[zone], record][-settings.history:]
         tuned.append(today)
+    return tuned
+
+
+def replay(args):
+    rows = _load_rows(args.backend, args.amplitude)
+    settings = TunerSettings(miss_tolerance=args.tolerance, history=args.history)
+    # the days 0, 1, ... for which the tuner's choice was run, in every zone
+    tuned = _run_tuner(rows, range(1 + max((d for _z, _r, d in rows), default=-1)), settings, stop_at_missing=True)
+    days = list(range(len(tuned)))
+    if len(days) < 3:
+        raise SystemExit(f"only {len(days)} days with the tuner's choices in {_gz(args.backend)}; run `collect` first")
+    items = {zone: rows[(zone, tuned[0][zone][0], 0)]["items"] for zone in ZONES}
     total_items = sum(items.values())
 
     def site(day_cells):
         return (100 * sum(c[1] for c in day_cells.values()) / total_items, sum(c[2] for c in day_cells.values()))
 
-    fixed = {}
+    fixed = {}   # the pairs run in every zone on every day (all of them, or the lazy baselines)
     for rung in range(len(LADDER)):
-        per_day = [site({z: (rung, len(rows[(z, rung, d)]["epcs"]), rows[(z, rung, d)]["time_s"], "")
-                         for z in ZONES}) for d in days]
-        fixed[LADDER[rung]] = per_day
+        if all((z, rung, d) in rows for z in ZONES for d in days):
+            fixed[LADDER[rung]] = [site({z: (rung, len(rows[(z, rung, d)]["epcs"]), rows[(z, rung, d)]["time_s"], "")
+                                         for z in ZONES}) for d in days]
     tuned_site = [site(t) for t in tuned]
     settled = args.settled_from
     print(f"mixed_zones, twist ±{args.amplitude:g} rad, 2 passes per zone, days {days[0]}–{days[-1]}; "
@@ -222,6 +248,8 @@ def _compare(title, sel, days, rows, items, tuned, tuned_site, fixed):
         print(f"| {name} | {statistics.mean(acc):.2f} ({min(acc):.2f}) | {statistics.mean(dur):.0f} | {zone_cells} |")
 
     for rung, pair in enumerate(LADDER):
+        if pair not in fixed:
+            continue
         per_zone = {z: (statistics.mean(100 * len(rows[(z, rung, days[k])]["epcs"]) / items[z] for k in sel),
                         statistics.mean(rows[(z, rung, days[k])]["time_s"] for k in sel)) for z in ZONES}
         line(f"({pair[0]:g},{pair[1]:g})", [fixed[pair][k] for k in sel], per_zone)
@@ -280,6 +308,8 @@ def main():
     c.add_argument("--rtf", type=float, default=10.0, help="simulator real-time factor (--backend ros)")
     r = sub.add_parser("replay", help="run the tuner over the collected days")
     r.add_argument("--amplitude", type=float, default=0.7)
+    c.add_argument("--lazy", action="store_true",
+                   help="per day only (1,0), (2,1) and the pair the tuner (default settings) chooses")
     r.add_argument("--tolerance", type=float, default=TunerSettings.miss_tolerance,
                    help="share of the confirmed tags a mission may miss")
     r.add_argument("--history", type=int, default=TunerSettings.history, help="missions kept per zone")

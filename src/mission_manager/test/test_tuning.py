@@ -47,40 +47,53 @@ def test_no_records_start_at_the_starting_pair():
     assert ZoneTuner(TunerSettings(start_rung=2)).choose([])[0] == 2
 
 
-def test_stays_until_judged_then_climbs_one_rung():
+def test_stays_until_judged_then_climbs():
     tuner = ZoneTuner()
-    assert tuner.choose([_rec(0)])[0] == 0
-    assert tuner.choose([_rec(0), _rec(0)])[0] == 0
-    rung, reason = tuner.choose([_rec(0), _rec(0), _rec(0)])
-    assert rung == 1 and "clean" in reason and "(2,1)" in reason
+    hard = 5   # every mission misses a few tags of its own: a zone of hard tags, climbed one rung at a time
+    assert tuner.choose([_rec(0, hard)])[0] == 0
+    assert tuner.choose([_rec(0, hard), _rec(0, hard, start=100)])[0] == 0
+    three = [_rec(0, hard), _rec(0, hard, start=100), _rec(0, hard, start=200)]
+    rung, reason = tuner.choose(three)
+    assert rung == 1 and "(1,0) missed 0.51%" in reason and "trying the coarser (2,1)" in reason
     # the new rung is not judged until a mission after it
-    assert tuner.choose([_rec(0), _rec(0), _rec(0), _rec(1)])[0] == 1
-    assert tuner.choose([_rec(0), _rec(0), _rec(0), _rec(1), _rec(1)])[0] == 2
+    assert tuner.choose([*three, _rec(1, hard, start=300)])[0] == 1
+    assert tuner.choose([*three, _rec(1, hard, start=300), _rec(1, hard, start=400)])[0] == 2
 
 
-@pytest.mark.parametrize(("missing", "expected"), [(2, 2), (3, 0)])   # tolerance 0.2 % of 1000 = 2 tags
-def test_at_and_just_above_the_tolerance(missing, expected):
-    records = [_rec(0), _rec(0), _rec(1, missing=missing), _rec(1)]
+def test_a_zone_that_misses_nothing_climbs_two_rungs_at_a_time():
+    tuner = ZoneTuner()
+    rung, reason = tuner.choose([_rec(0), _rec(0), _rec(0)])
+    assert rung == 2 and "missed 0.00%" in reason and "(4,2)" in reason
+    assert tuner.choose([_rec(0), _rec(0), _rec(0), _rec(2), _rec(2)])[0] == 4
+
+
+@pytest.mark.parametrize(("missing", "expected"), [(6, 2), (8, 0)])   # limit: 5/990 + 0.2 % of 990 = 6.98 tags
+def test_a_coarser_pair_may_miss_up_to_the_tolerance_more_than_the_best(missing, expected):
+    records = [_rec(0, 5), _rec(0, 5, start=100), _rec(1, missing, start=200), _rec(1, 5, start=300)]
+    # mission 1 (1,0): confirmed = all but mission 0's and 2's misses, of which it missed its own 5;
+    # mission 2 (2,1): missed `missing` of the tags missions 1 and 3 both read
     assert ZoneTuner().choose(records)[0] == expected
 
 
 def test_a_bad_rung_sends_one_finer_and_is_not_retried_while_remembered():
     tuner = ZoneTuner(TunerSettings(history=6))
-    records = [_rec(0), _rec(0), _rec(0), _rec(1, missing=10), _rec(1)]
+    records = [_rec(0, 5), _rec(0, 5, start=100), _rec(0, 5, start=200), _rec(1, 20, start=300),
+               _rec(1, 5, start=400)]
     rung, reason = tuner.choose(records)
-    assert rung == 0 and "finer" in reason
-    records += [_rec(0), _rec(0)]   # back at (1,0), judged clean again; (2,1) still bad in the last 6
+    assert rung == 0 and "finer" in reason and "the best recent 0.51%" in reason
+    records += [_rec(0, 5, start=500), _rec(0, 5, start=600)]   # (1,0) judged again; (2,1) bad in the last 6
     rung, reason = tuner.choose(records)
     assert rung == 0 and "staying" in reason
-    records += [_rec(0), _rec(0), _rec(0)]   # the bad judgement has left the history: try (2,1) again
+    records += [_rec(0, 5, start=700), _rec(0, 5, start=800), _rec(0, 5, start=900)]   # the bad one is forgotten
     assert tuner.choose(records)[0] == 1
 
 
 def test_the_ends_of_the_ladder():
     top = len(LADDER) - 1
-    assert ZoneTuner().choose([_rec(top)] * 3) == (top, ZoneTuner().choose([_rec(top)] * 3)[1])
-    assert "coarsest" in ZoneTuner().choose([_rec(top)] * 3)[1]
-    rung, reason = ZoneTuner().choose([_rec(0), _rec(0, missing=50), _rec(0)])
+    rung, reason = ZoneTuner().choose([_rec(top)] * 3)
+    assert rung == top and "coarsest" in reason
+    # the most thorough pair missing far more than (2,1) did: nothing finer to go to
+    rung, reason = ZoneTuner().choose([_rec(1), _rec(1), _rec(0, 50, start=100), _rec(0)])
     assert rung == 0 and "most thorough" in reason
 
 

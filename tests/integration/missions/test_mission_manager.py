@@ -85,8 +85,9 @@ def test_detect_zone_service(ros_client, stack):
 
 def test_a_tuned_zone_climbs_the_ladder_over_missions(ros_client, stack):
     """Issue 4 item 8 through ROS: zone 1 tunes its pair. Missions 1-3 run (1,0) (mission 2 is judged only after
-    mission 3, by the tags missions 1 and 3 both read), mission 4 runs (2,1); each pair reaches rfid_driven_nav's
-    dynamic_reconfigure before the zone is activated, and the mission's end puts (1,0) back."""
+    mission 3, by the tags missions 1 and 3 both read); it missed none, so mission 4 runs two rungs coarser, (4,2).
+    The pair reaches rfid_driven_nav's dynamic_reconfigure before the zone is activated, and the mission's end
+    puts (1,0) back."""
     import json
 
     import yaml
@@ -102,13 +103,13 @@ def test_a_tuned_zone_climbs_the_ladder_over_missions(ros_client, stack):
         state, result, _ = _mission(ros_client, "zone_1", ["zone_1"])
         assert state == actionlib.GoalStatus.SUCCEEDED, result.message
         pairs.append(result.zones[0].message.split("thresholds ")[1].split(":")[0])
-    assert pairs == ["(1,0)", "(1,0)", "(1,0)", "(2,1)"], [z.message for z in result.zones]
+    assert pairs == ["(1,0)", "(1,0)", "(1,0)", "(4,2)"], [z.message for z in result.zones]
     records = sorted((site / "zones" / "zone_1" / "tuning").glob("*.json"))
     assert len(records) == 4
-    assert [json.loads(r.read_text())["pair"] for r in records] == [[1.0, 0.0]] * 3 + [[2.0, 1.0]]
+    assert [json.loads(r.read_text())["pair"] for r in records] == [[1.0, 0.0]] * 3 + [[4.0, 2.0]]
     assert all(len(json.loads(r.read_text())["epcs"]) == 30 for r in records)   # 3 waypoints x 10 tags
     events = stack.events()
     configured = [e[1] for e in events if e[0] == "rfid_configure"]
-    assert configured == [{"th_twist": 2.0, "th_journey": 1.0}, {"th_twist": 1.0, "th_journey": 0.0}]
+    assert configured == [{"th_twist": 4.0, "th_journey": 2.0}, {"th_twist": 1.0, "th_journey": 0.0}]
     activations = [i for i, e in enumerate(events) if e == ["rfid_activate", True]]
-    assert events.index(["rfid_configure", {"th_twist": 2.0, "th_journey": 1.0}]) < activations[-1]
+    assert events.index(["rfid_configure", {"th_twist": 4.0, "th_journey": 2.0}]) < activations[-1]

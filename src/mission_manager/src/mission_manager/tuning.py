@@ -13,11 +13,13 @@ blind to tags no mission ever reads (no pair can do anything for those). Judging
 mission j+1.
 
 The tuner walks a ladder of pairs, from the most thorough (§5.2.3's (1,0), configuration C) towards coarser
-ones: from the rung of the last mission it goes one rung coarser once that rung has been judged clean (its
-confirmed misses at most `miss_tolerance`) and the rung above is not known to be bad, one rung finer when the
-current rung is judged bad, and stays while the current rung is not judged yet. Judgements are kept for the
-last `history` missions only, so a rung found bad is tried again once that evidence is old (the layout and the
-goods change). Plain logic, no rospy: the mission manager stores the records and applies the choice.
+ones. A rung is *bad* when its judged missions missed more than `miss_tolerance` of their confirmed tags beyond
+the best share any rung reached in the history (hard tags are missed a little by every pair; what counts is
+what a coarser pair loses on top). From the rung of the last mission it stays while that rung is not judged
+yet, goes one rung finer when it is bad, and one rung coarser when it is good and the rung above is not known to
+be bad — two rungs when it missed nothing at all (an easy zone: the ladder is climbed in half the missions).
+Judgements are kept for the last `history` missions only, so a rung found bad is tried again once that evidence
+is old (the layout and the goods change). Plain logic, no rospy: the mission manager stores the records and applies the choice.
 """
 import dataclasses
 import datetime
@@ -37,7 +39,7 @@ class TuningError(ValueError):
 class TunerSettings:
     ladder: tuple = LADDER
     start_rung: int = 0              # where a zone without records starts (0 = the most thorough pair)
-    miss_tolerance: float = 0.002    # share of the confirmed tags a mission may miss and still be clean
+    miss_tolerance: float = 0.002    # share of the confirmed tags a pair may miss beyond the zone's best pair
     history: int = 6                 # missions kept per zone (judgements older than that are forgotten)
     min_confirmed: int = 20          # confirmed tags needed to judge a mission (fewer: not judged)
 
@@ -92,13 +94,19 @@ class ZoneTuner:
     def __init__(self, settings=None):
         self.settings = settings if settings is not None else TunerSettings()
 
-    def _status(self, judgements, rung):
-        """'good', 'bad' or None (not judged), with the pooled miss share."""
+    @staticmethod
+    def _share(judgements, rung):
+        """The pooled miss share of the rung's judged missions, None when it has none."""
         mine = [j for j in judgements if j.rung == rung]
-        if not mine:
+        return sum(j.missed for j in mine) / sum(j.confirmed for j in mine) if mine else None
+
+    def _status(self, judgements, rung, floor):
+        """'good', 'bad' or None (not judged), with the pooled miss share: bad when it misses more than
+        `miss_tolerance` beyond `floor`, the best share any rung reached in the history."""
+        share = self._share(judgements, rung)
+        if share is None:
             return None, None
-        share = sum(j.missed for j in mine) / sum(j.confirmed for j in mine)
-        return ("bad" if share > self.settings.miss_tolerance else "good"), share
+        return ("bad" if share > floor + self.settings.miss_tolerance else "good"), share
 
     def choose(self, records):
         """(rung, reason) for the next mission; `records` oldest first (only the last `history` are used)."""
@@ -112,23 +120,30 @@ class ZoneTuner:
             return s.start_rung, "no missions recorded yet: the starting pair"
         current = records[-1].rung
         judgements = judge(records, s.min_confirmed)
-        status, share = self._status(judgements, current)
+        shares = [x for x in (self._share(judgements, r) for r in range(len(s.ladder))) if x is not None]
+        floor = min(shares, default=0.0)   # what this zone allows at best: hard tags are missed by every pair
+        status, share = self._status(judgements, current, floor)
         pair = self._name(current)
         if status is None:
             return current, f"{pair} not judged yet (a mission is judged by the ones before and after it)"
+        limit = f"the best recent {floor:.2%} + {s.miss_tolerance:.2%}"
         if status == "bad":
             finer = max(current - 1, 0)
             if finer == current:
                 return current, f"{pair} missed {share:.2%} of the confirmed tags, and it is the most thorough pair"
-            return finer, f"{pair} missed {share:.2%} of the confirmed tags (> {s.miss_tolerance:.2%}): finer"
+            return finer, f"{pair} missed {share:.2%} of the confirmed tags (> {limit}): finer"
         if current + 1 == len(s.ladder):
-            return current, f"{pair} missed {share:.2%} (clean), and it is the coarsest pair"
-        above, above_share = self._status(judgements, current + 1)
+            return current, f"{pair} missed {share:.2%} (<= {limit}), and it is the coarsest pair"
+        above, above_share = self._status(judgements, current + 1, floor)
         if above == "bad":
-            return current, (f"{pair} clean ({share:.2%}); {self._name(current + 1)} missed {above_share:.2%} "
-                             "in recent missions: staying")
-        return current + 1, (f"{pair} clean ({share:.2%} <= {s.miss_tolerance:.2%}): "
-                             f"trying the coarser {self._name(current + 1)}")
+            return current, (f"{pair} missed {share:.2%} (<= {limit}); {self._name(current + 1)} missed "
+                             f"{above_share:.2%} in recent missions: staying")
+        step = 1
+        if share == 0.0 and current + 2 < len(s.ladder) and above is None and \
+                self._status(judgements, current + 2, floor)[0] != "bad":
+            step = 2   # nothing missed at all: an easy zone, so the ladder is climbed two rungs at a time
+        return current + step, (f"{pair} missed {share:.2%} (<= {limit}): trying the coarser "
+                                f"{self._name(current + step)}")
 
     def _name(self, rung):
         a, b = self.settings.ladder[rung]
