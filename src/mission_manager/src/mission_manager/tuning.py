@@ -19,7 +19,8 @@ what a coarser pair loses on top). From the rung of the last mission it stays wh
 yet, goes one rung finer when it is bad, and one rung coarser when it is good and the rung above is not known to
 be bad — two rungs when it missed nothing at all (an easy zone: the ladder is climbed in half the missions).
 Judgements are kept for the last `history` missions only, so a rung found bad is tried again once that evidence
-is old (the layout and the goods change). Plain logic, no rospy: the mission manager stores the records and applies the choice.
+is old (the layout and the goods change).
+Plain logic, no rospy: the mission manager stores the records and applies the choice.
 """
 import dataclasses
 import datetime
