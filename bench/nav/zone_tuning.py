@@ -283,8 +283,9 @@ def _plot(path, days, tuned_site, fixed, args):
     for pair, per_day in fixed.items():
         ax_acc.plot(days, [a for a, _ in per_day], color="0.6", lw=0.8)
         ax_time.plot(days, [d for _, d in per_day], color="0.6", lw=0.8)
-        ax_time.annotate(f"({pair[0]:g},{pair[1]:g})", (days[-1], per_day[-1][1]), fontsize=7, color="0.4",
-                         xytext=(3, 0), textcoords="offset points", va="center")
+        for ax, value in ((ax_acc, per_day[-1][0]), (ax_time, per_day[-1][1])):
+            ax.annotate(f"({pair[0]:g},{pair[1]:g})", (days[-1], value), fontsize=7, color="0.4",
+                        xytext=(3, 0), textcoords="offset points", va="center")
     ax_acc.plot(days, [a for a, _ in tuned_site], "o-", color="C3", label="tuned per zone")
     ax_time.plot(days, [d for _, d in tuned_site], "o-", color="C3")
     ax_acc.axhline(99.5, ls="--", color="k", lw=0.8, label="aim 99.5 %")
