@@ -354,6 +354,8 @@ def test_tuned_zone_runs_the_pair_its_history_chooses_and_records_the_mission(si
     records = history.load(MissionSettings().tuner.ladder, 10)
     assert len(records) == 4 and records[-1].rung == 2 and records[-1].epcs == frozenset(every - {"E000"})
     assert ports.nav_params["th_twist"] == 1.0   # restored after the mission
+    last = site.zone("zone_1").state.last_mission
+    assert last["pair"] == [4.0, 2.0] and "missed 0.00%" in last["tuning"]
 
 
 def test_cancelled_tuned_zone_writes_no_record(site_dir):

@@ -251,6 +251,8 @@ class MissionRunner:
         if outcome.status == PREEMPTED:
             return finish(CANCELLED, "cancelled during the waypoints")
         self._record_zone_mission(zone, outcome, ports.wall_time(), scan_disagreement)
+        if tuned is not None:   # shown with the zone (mission_manager/site, Reports -> Maps information)
+            zone.state.last_mission.update(pair=list(tuned), tuning=tuning_note)
         if outcome.status != SUCCEEDED:
             return finish(FAILED, f"goal_dispatcher: {outcome.message or outcome.status}")
         if settings.goto_end_after_dispatch:
