@@ -130,6 +130,7 @@ function lastMission(m) {
   if (!m) return '–';
   if (typeof m !== 'object') return String(m);
   const parts = [m.status, m.items !== undefined ? `${m.items} items` : null, m.date || m.at ? fmtDate(m.date || m.at)
-    : null].filter(Boolean);
+    : null, Array.isArray(m.pair) ? `thresholds (${m.pair[0]}, ${m.pair[1]}) chosen by the zone's tuning` : null]
+    .filter(Boolean);
   return parts.join(' · ') || JSON.stringify(m);
 }
