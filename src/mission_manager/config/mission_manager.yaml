@@ -15,4 +15,4 @@ initial_pose_std_xy_m: 0.1
 initial_pose_std_yaw_rad: 0.1
 image_max_age_s: 2.0
 tuning_miss_tolerance: 0.002   # zones with tune_thresholds: true (README "Per-zone tuning")
-tuning_history: 6
+tuning_history: 12

@@ -11,11 +11,11 @@ def _get(tmp_path, **params):
 
 def test_defaults(tmp_path):
     cfg = MissionManagerConfig.from_params(_get(tmp_path))
-    assert cfg.tuning_miss_tolerance == 0.002 and cfg.tuning_history == 6 and cfg.site_dir == str(tmp_path)
+    assert cfg.tuning_miss_tolerance == 0.002 and cfg.tuning_history == 12 and cfg.site_dir == str(tmp_path)
 
 
 @pytest.mark.parametrize(("params", "expected"), [
-    ({"tuning_history": 2}, "~tuning_history must be an integer >= 3"),
+    ({"tuning_history": 7}, "~tuning_history must be an integer >= 8"),
     ({"tuning_history": 6.5}, "~tuning_history must be an integer"),
     ({"tuning_history": True}, "~tuning_history must be an integer"),
     ({"tuning_miss_tolerance": 0.9}, "~tuning_miss_tolerance must be <= 0.5"),

@@ -22,10 +22,17 @@ def _rec(rung, missing=0, start=0):
     return MissionRecord(rung=rung, epcs=ALL - {f"E{i:04d}" for i in range(start, start + missing)})
 
 
-def test_a_mission_is_judged_by_the_tags_its_neighbours_both_read():
-    records = [_rec(0), _rec(0, missing=5), _rec(0)]
-    (j,) = judge(records)
-    assert (j.rung, j.missed, j.confirmed) == (0, 5, 1000)
+def test_a_mission_is_judged_by_the_tags_the_reference_missions_around_it_both_read():
+    records = [_rec(0), _rec(2, missing=5), _rec(3, missing=9, start=100), _rec(0)]
+    judged = judge(records)
+    assert [(j.rung, j.missed, j.confirmed) for j in judged] == [(2, 5, 1000), (3, 9, 1000)]
+
+
+def test_coarse_neighbours_do_not_hide_what_a_coarse_pair_misses():
+    # the hard tags E0000-E0019 are read by the references only: a coarse mission between coarse ones still
+    # counts them as missed (its immediate neighbours missed them too)
+    records = [_rec(0), _rec(3, missing=20), _rec(3, missing=20), _rec(3, missing=20), _rec(0)]
+    assert [j.missed for j in judge(records)] == [20, 20, 20]
 
 
 def test_turnover_is_not_a_miss():
@@ -55,46 +62,46 @@ def test_stays_until_judged_then_climbs():
     three = [_rec(0, hard), _rec(0, hard, start=100), _rec(0, hard, start=200)]
     rung, reason = tuner.choose(three)
     assert rung == 1 and "(1,0) missed 0.51%" in reason and "trying the coarser (2,1)" in reason
-    # the new rung is not judged until a mission after it
-    assert tuner.choose([*three, _rec(1, hard, start=300)])[0] == 1
-    assert tuner.choose([*three, _rec(1, hard, start=300), _rec(1, hard, start=400)])[0] == 2
+    # (2,1) is judged only once a reference mission follows it: one in every 4 runs (1,0)
+    explored = [*three, _rec(1, hard, start=300), _rec(1, hard, start=400)]
+    assert tuner.choose(explored)[0] == 1
+    rung, reason = tuner.choose([*explored, _rec(1, hard, start=500)])
+    assert rung == 0 and "reference mission" in reason
+    # after the reference, the zone goes on from (2,1), now judged
+    assert tuner.choose([*explored, _rec(1, hard, start=500), _rec(0, hard, start=600)])[0] == 2
 
 
 def test_a_zone_that_misses_nothing_climbs_two_rungs_at_a_time():
     tuner = ZoneTuner()
     rung, reason = tuner.choose([_rec(0), _rec(0), _rec(0)])
     assert rung == 2 and "missed 0.00%" in reason and "(4,2)" in reason
-    assert tuner.choose([_rec(0), _rec(0), _rec(0), _rec(2), _rec(2)])[0] == 4
+    assert tuner.choose([_rec(0)] * 3 + [_rec(2)] * 3 + [_rec(0)])[0] == 4
 
 
 @pytest.mark.parametrize(("missing", "expected"), [(6, 2), (8, 0)])   # limit: 5/990 + 0.2 % of 990 = 6.98 tags
-def test_a_coarser_pair_may_miss_up_to_the_tolerance_more_than_the_best(missing, expected):
-    records = [_rec(0, 5), _rec(0, 5, start=100), _rec(1, missing, start=200), _rec(1, 5, start=300)]
-    # mission 1 (1,0): confirmed = all but mission 0's and 2's misses, of which it missed its own 5;
-    # mission 2 (2,1): missed `missing` of the tags missions 1 and 3 both read
+def test_a_coarser_pair_may_miss_up_to_the_tolerance_more_than_the_most_thorough(missing, expected):
+    records = [_rec(0, 5), _rec(0, 5, start=100), _rec(1, missing, start=200), _rec(0, 5, start=300)]
+    # mission 1 (1,0) missed 5 of the 990 tags missions 0 and 3 both read; mission 2 (2,1) missed `missing`
     assert ZoneTuner().choose(records)[0] == expected
 
 
 def test_a_bad_rung_sends_one_finer_and_is_not_retried_while_remembered():
-    tuner = ZoneTuner(TunerSettings(history=6))
+    tuner = ZoneTuner(TunerSettings(history=6, reference_every=3))
     records = [_rec(0, 5), _rec(0, 5, start=100), _rec(0, 5, start=200), _rec(1, 20, start=300),
-               _rec(1, 5, start=400)]
+               _rec(0, 5, start=400)]
     rung, reason = tuner.choose(records)
     assert rung == 0 and "finer" in reason and "the best recent 0.51%" in reason
-    records += [_rec(0, 5, start=500), _rec(0, 5, start=600)]   # (1,0) judged again; (2,1) bad in the last 6
+    records += [_rec(0, 5, start=500)]   # back at (1,0); (2,1) still bad in the last 6
     rung, reason = tuner.choose(records)
     assert rung == 0 and "staying" in reason
-    records += [_rec(0, 5, start=700), _rec(0, 5, start=800), _rec(0, 5, start=900)]   # the bad one is forgotten
+    records += [_rec(0, 5, start=600 + 100 * k) for k in range(4)]   # the bad judgement has left the history
     assert tuner.choose(records)[0] == 1
 
 
-def test_the_ends_of_the_ladder():
+def test_the_coarsest_pair_stays():
     top = len(LADDER) - 1
-    rung, reason = ZoneTuner().choose([_rec(top)] * 3)
+    rung, reason = ZoneTuner().choose([_rec(0)] * 3 + [_rec(top)] * 3 + [_rec(0)])
     assert rung == top and "coarsest" in reason
-    # the most thorough pair missing far more than (2,1) did: nothing finer to go to
-    rung, reason = ZoneTuner().choose([_rec(1), _rec(1), _rec(0, 50, start=100), _rec(0)])
-    assert rung == 0 and "most thorough" in reason
 
 
 def test_too_few_confirmed_tags_are_not_judged():
@@ -113,6 +120,8 @@ def test_a_record_outside_the_ladder_is_refused():
     ({"start_rung": 5}, "start_rung"),
     ({"miss_tolerance": 1.0}, "miss_tolerance"),
     ({"history": 2}, "at least 3"),
+    ({"reference_every": 1}, "reference_every"),
+    ({"history": 6, "reference_every": 4}, r"history / 2"),
     ({"min_confirmed": 0}, "min_confirmed"),
 ])
 def test_bad_settings_are_refused_naming_the_setting(kw, expected):

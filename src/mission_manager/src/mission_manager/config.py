@@ -90,5 +90,5 @@ class MissionManagerConfig:
             initial_pose_std_yaw_rad=_number(get, "initial_pose_std_yaw_rad", 0.1, 0.0),
             image_max_age_s=_number(get, "image_max_age_s", 2.0, 0.0, low_open=True),
             tuning_miss_tolerance=_number(get, "tuning_miss_tolerance", 0.002, 0.0, 0.5),
-            tuning_history=_integer(get, "tuning_history", 6, 3),
+            tuning_history=_integer(get, "tuning_history", 12, 8),
         )

@@ -6,18 +6,21 @@ easy tags and a zone of hard tags both give a high rate, and a sparse zone read 
 gives a low one (rfid_driven_nav docs/experiments.md, "mixed_zones"). What does tell is how many tags a
 mission *missed*, and a store is inventoried again and again (daily), so the missions measure it for each other.
 
-A tag is *confirmed* present at mission j when the missions before and after it both read it in the zone; a
-confirmed tag that mission j did not read is a miss of j. Requiring both neighbours makes the measure robust to
-stock turnover (an item sold after mission j-1 is not read by j+1 either; a new one was not read by j-1) and
-blind to tags no mission ever reads (no pair can do anything for those). Judging mission j therefore waits for
-mission j+1.
+One mission in every `reference_every` is a *reference*: it runs the most thorough pair. A tag is *confirmed*
+present for mission j when the reference missions before and after it both read it in the zone; a confirmed tag
+that mission j did not read is a miss of j. Requiring both sides makes the measure robust to stock turnover
+(an item sold after the earlier reference is not read by the later one either; a new one was not read by the
+earlier one) and blind to tags no mission ever reads (no pair can do anything for those). References rather
+than the immediate neighbours: between two coarse missions a coarse one would be judged only on what coarse
+pairs read, look clean, and the zone would drift coarser (it did, through ROS). Judging mission j therefore
+waits for the next reference.
 
 The tuner walks a ladder of pairs, from the most thorough (§5.2.3's (1,0), configuration C) towards coarser
 ones. A rung is *bad* when its judged missions missed more than `miss_tolerance` of their confirmed tags beyond
-the best share any rung reached in the history (hard tags are missed a little by every pair; what counts is
-what a coarser pair loses on top). From the rung of the last mission it stays while that rung is not judged
-yet, goes one rung finer when it is bad, and one rung coarser when it is good and the rung above is not known to
-be bad — two rungs when it missed nothing at all (an easy zone: the ladder is climbed in half the missions).
+what the reference missions missed (hard tags are missed a little by every pair; what counts is what a
+coarser pair loses on top). From the rung the zone is exploring it stays while that rung is not judged yet,
+goes one rung finer when it is bad, and one rung coarser when it is good and the rung above is not known to be
+bad — two rungs when it missed nothing at all (an easy zone: the ladder is climbed in half the missions).
 Judgements are kept for the last `history` missions only, so a rung found bad is tried again once that evidence
 is old (the layout and the goods change).
 Plain logic, no rospy: the mission manager stores the records and applies the choice.
@@ -41,7 +44,8 @@ class TunerSettings:
     ladder: tuple = LADDER
     start_rung: int = 0              # where a zone without records starts (0 = the most thorough pair)
     miss_tolerance: float = 0.002    # share of the confirmed tags a pair may miss beyond the zone's best pair
-    history: int = 6                 # missions kept per zone (judgements older than that are forgotten)
+    history: int = 12                # missions kept per zone (judgements older than that are forgotten)
+    reference_every: int = 4         # at least one mission in this many runs the most thorough pair (rung 0)
     min_confirmed: int = 20          # confirmed tags needed to judge a mission (fewer: not judged)
 
     def __post_init__(self):
@@ -55,6 +59,9 @@ class TunerSettings:
             raise TuningError(f"miss_tolerance {self.miss_tolerance}: must be in [0, 1)")
         if self.history < 3:
             raise TuningError(f"history {self.history}: at least 3 missions are needed to judge one")
+        if not 2 <= self.reference_every <= self.history // 2:
+            raise TuningError(f"reference_every {self.reference_every}: must be in [2, history / 2] so that the "
+                              "history holds references on both sides of a mission")
         if self.min_confirmed < 1:
             raise TuningError(f"min_confirmed {self.min_confirmed}: must be at least 1")
 
@@ -79,11 +86,20 @@ class Judgement:
         return self.missed / self.confirmed
 
 
-def judge(records, min_confirmed=1):
-    """Judgements of the missions that have a neighbour on both sides, oldest first."""
+def judge(records, min_confirmed=1, reference_rung=0):
+    """Judgements of the missions that have a reference mission (run at `reference_rung`, the most thorough pair)
+    on both sides, oldest first: the confirmed tags are those the nearest reference before and after both read.
+
+    References, not the immediate neighbours: a mission between two coarse ones would be judged only on the tags
+    coarse pairs read, so a coarse pair would look clean and the zone would drift coarser (seen through ROS)."""
+    refs = [i for i, r in enumerate(records) if r.rung == reference_rung]
     out = []
-    for before, this, after in zip(records, records[1:], records[2:], strict=False):
-        confirmed = before.epcs & after.epcs
+    for j, this in enumerate(records):
+        before = [i for i in refs if i < j]
+        after = [i for i in refs if i > j]
+        if not before or not after:
+            continue
+        confirmed = records[before[-1]].epcs & records[after[0]].epcs
         if len(confirmed) >= min_confirmed:
             out.append(Judgement(this.rung, len(confirmed - this.epcs), len(confirmed)))
     return out
@@ -119,14 +135,21 @@ class ZoneTuner:
                                   "pairs; delete the zone's tuning history or restore the ladder")
         if not records:
             return s.start_rung, "no missions recorded yet: the starting pair"
-        current = records[-1].rung
+        recent = records[-(s.reference_every - 1):]
+        if len(recent) == s.reference_every - 1 and all(r.rung != 0 for r in recent):
+            return 0, (f"reference mission with the most thorough pair {self._name(0)} (one in every "
+                       f"{s.reference_every}): it measures what the coarser pairs miss")
+        explored = [r.rung for r in records if r.rung != 0]
+        current = explored[-1] if explored and records[-1].rung == 0 and len(records) > 1 and \
+            records[-2].rung != 0 else records[-1].rung   # after a reference mission, go on where the zone was
         judgements = judge(records, s.min_confirmed)
-        shares = [x for x in (self._share(judgements, r) for r in range(len(s.ladder))) if x is not None]
-        floor = min(shares, default=0.0)   # what this zone allows at best: hard tags are missed by every pair
-        status, share = self._status(judgements, current, floor)
+        floor = self._share(judgements, 0)   # what the zone allows at best: hard tags are missed by every pair
         pair = self._name(current)
+        if floor is None:
+            return current, f"{pair}: the most thorough pair {self._name(0)} not judged yet (two references needed)"
+        status, share = self._status(judgements, current, floor)
         if status is None:
-            return current, f"{pair} not judged yet (a mission is judged by the ones before and after it)"
+            return current, f"{pair} not judged yet (a mission is judged by the reference missions around it)"
         limit = f"the best recent {floor:.2%} + {s.miss_tolerance:.2%}"
         if status == "bad":
             finer = max(current - 1, 0)
