@@ -90,7 +90,7 @@ def test_a_bad_rung_sends_one_finer_and_is_not_retried_while_remembered():
     records = [_rec(0, 5), _rec(0, 5, start=100), _rec(0, 5, start=200), _rec(1, 20, start=300),
                _rec(0, 5, start=400)]
     rung, reason = tuner.choose(records)
-    assert rung == 0 and "finer" in reason and "the best recent 0.51%" in reason
+    assert rung == 0 and "finer" in reason and "the references' 0.51%" in reason
     records += [_rec(0, 5, start=500)]   # back at (1,0); (2,1) still bad in the last 6
     rung, reason = tuner.choose(records)
     assert rung == 0 and "staying" in reason

@@ -119,7 +119,7 @@ class ZoneTuner:
 
     def _status(self, judgements, rung, floor):
         """'good', 'bad' or None (not judged), with the pooled miss share: bad when it misses more than
-        `miss_tolerance` beyond `floor`, the best share any rung reached in the history."""
+        `miss_tolerance` beyond `floor`, the share the reference missions themselves missed."""
         share = self._share(judgements, rung)
         if share is None:
             return None, None
@@ -139,9 +139,9 @@ class ZoneTuner:
         if len(recent) == s.reference_every - 1 and all(r.rung != 0 for r in recent):
             return 0, (f"reference mission with the most thorough pair {self._name(0)} (one in every "
                        f"{s.reference_every}): it measures what the coarser pairs miss")
-        explored = [r.rung for r in records if r.rung != 0]
-        current = explored[-1] if explored and records[-1].rung == 0 and len(records) > 1 and \
-            records[-2].rung != 0 else records[-1].rung   # after a reference mission, go on where the zone was
+        current = records[-1].rung
+        if current == 0 and len(records) > 1 and records[-2].rung != 0:
+            current = records[-2].rung   # after a reference mission, go on where the zone was
         judgements = judge(records, s.min_confirmed)
         floor = self._share(judgements, 0)   # what the zone allows at best: hard tags are missed by every pair
         pair = self._name(current)
@@ -150,7 +150,7 @@ class ZoneTuner:
         status, share = self._status(judgements, current, floor)
         if status is None:
             return current, f"{pair} not judged yet (a mission is judged by the reference missions around it)"
-        limit = f"the best recent {floor:.2%} + {s.miss_tolerance:.2%}"
+        limit = f"the references' {floor:.2%} + {s.miss_tolerance:.2%}"
         if status == "bad":
             finer = max(current - 1, 0)
             if finer == current:
