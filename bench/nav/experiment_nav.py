@@ -177,6 +177,15 @@ def one_run(label, params, seed, args, work, world=None):
         master.stop()
 
 
+def run_with_retry(label, params, seed, args, work, world=None):
+    """one_run, once more after a failure (e.g. devel/ rebuilt under the run)."""
+    try:
+        return one_run(label, params, seed, args, work, world=world)
+    except (RuntimeError, subprocess.TimeoutExpired) as exc:
+        print(f"{label} seed {seed}: failed, retrying once: {str(exc)[:300]}", flush=True)
+        return one_run(label, params, seed, args, work, world=world)
+
+
 def summarise(runs, passes):
     rows = []
     for p in range(passes):
@@ -325,11 +334,7 @@ def main():
                 if run is not None:
                     print(f"{label} seed {seed}: reused from an earlier run", flush=True)
                 else:
-                    try:
-                        run = one_run(label, params, seed, args, work)
-                    except (RuntimeError, subprocess.TimeoutExpired) as exc:  # e.g. devel/ rebuilt under the run
-                        print(f"{label} seed {seed}: failed, retrying once: {str(exc)[:300]}", flush=True)
-                        run = one_run(label, params, seed, args, work)
+                    run = run_with_retry(label, params, seed, args, work)
                     run["seed"] = seed
                     with journal.open("a") as f:  # at once: an interrupted experiment loses no finished run
                         f.write(json.dumps({"key": key, "label": label, "run": run}) + "\n")

@@ -24,7 +24,6 @@ import json
 import os
 import pathlib
 import statistics
-import subprocess
 import sys
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
@@ -65,7 +64,7 @@ class RosRuns:
 
         from advanrobot_sim import map_io, worldgen
 
-        self._run = experiment_nav.one_run
+        self._run = experiment_nav.run_with_retry
         world = offline_nav.mixed_zones_world()
         os.makedirs(work, exist_ok=True)
         self.world_path = worldgen.write_world(world, work)[0]
@@ -81,12 +80,7 @@ class RosRuns:
         start = self.zones[zone].start
         world = {"path": self.world_path, "map_file": self.map_file, "zone": zone,
                  "start_pose": [start.x, start.y, start.yaw]}
-        label = f"{zone}-{rung}-{day}"
-        try:
-            run = self._run(label, params, day, self.args, self.work, world=world)
-        except (RuntimeError, subprocess.TimeoutExpired) as exc:
-            print(f"{label}: failed, retrying once: {str(exc)[:300]}", flush=True)
-            run = self._run(label, params, day, self.args, self.work, world=world)
+        run = self._run(f"{zone}-{rung}", params, day, self.args, self.work, world=world)
         return {"zone": zone, "rung": rung, "day": day, "amplitude": amplitude,
                 "time_s": run["passes"][-1]["time_s"], "items": run["truth"], "epcs": run["epcs"]}
 
@@ -130,11 +124,10 @@ def collect(args):
     with pool, RUNS[args.backend].open("a") as out:
         for day in range(args.days):   # day by day (a replay can start on the first days), the books first
             if args.lazy:
-                tuned = _run_tuner(done, range(day + 1), settings, stop_at_missing=True)
+                tuned, history = _run_tuner(done, range(day), settings, stop_at_missing=True)
                 if len(tuned) < day:
                     raise SystemExit(f"day {len(tuned)} lacks a row the tuner needs; run collect without --lazy")
-                chosen = {z: tuned[day][z][0] for z in ZONES} if len(tuned) > day else \
-                    {z: _choose_today(done, day, z, settings) for z in ZONES}
+                chosen = {z: ZoneTuner(settings).choose(history[z])[0] for z in ZONES}
                 wanted = [(z, r) for z in ZONES for r in sorted(set(LAZY_BASELINES) | {chosen[z]})]
             else:
                 wanted = [(z, r) for z in ZONES for r in range(len(LADDER))]
@@ -154,18 +147,9 @@ def collect(args):
 LAZY_BASELINES = (0, 1)   # (1,0) and (2,1): the fixed pairs that reach 99.5 % on mixed_zones (offline)
 
 
-def _choose_today(rows, day, zone, settings):
-    """The tuner's rung for `zone` on `day`, from the rows of the earlier days."""
-    history = []
-    for d in range(day):
-        rung, _reason = ZoneTuner(settings).choose(history)
-        history = [*history, MissionRecord(rung=rung, epcs=frozenset(rows[(zone, rung, d)]["epcs"]))]
-        history = history[-settings.history:]
-    return ZoneTuner(settings).choose(history)[0]
-
-
 def _run_tuner(rows, days, settings, stop_at_missing=False):
-    """Per day {zone: (rung, found, time_s, reason)}: the tuner choosing each day from the days before."""
+    """(per day {zone: (rung, found, time_s, reason)}, {zone: its records}): the tuner choosing each day from the
+    days before; with `stop_at_missing` it ends at the first day whose chosen row was not run."""
     tuner = ZoneTuner(settings)
     tuned, history = [], {zone: [] for zone in ZONES}
     for day in days:
@@ -175,20 +159,21 @@ def _run_tuner(rows, days, settings, stop_at_missing=False):
             row = rows.get((zone, rung, day))
             if row is None:
                 if stop_at_missing:
-                    return tuned
+                    return tuned, history
                 raise SystemExit(f"no row for {zone} {LADDER[rung]} day {day}; run collect for it")
             today[zone] = (rung, len(row["epcs"]), row["time_s"], reason)
             record = MissionRecord(rung=rung, epcs=frozenset(row["epcs"]))
             history[zone] = [*history[zone], record][-settings.history:]
         tuned.append(today)
-    return tuned
+    return tuned, history
 
 
 def replay(args):
     rows = _load_rows(args.backend, args.amplitude)
     settings = TunerSettings(miss_tolerance=args.tolerance, history=args.history)
     # the days 0, 1, ... for which the tuner's choice was run, in every zone
-    tuned = _run_tuner(rows, range(1 + max((d for _z, _r, d in rows), default=-1)), settings, stop_at_missing=True)
+    tuned, _history = _run_tuner(rows, range(1 + max((d for _z, _r, d in rows), default=-1)), settings,
+                                 stop_at_missing=True)
     days = list(range(len(tuned)))
     if len(days) < 3:
         raise SystemExit(f"only {len(days)} days with the tuner's choices in {_gz(args.backend)}; run `collect` first")

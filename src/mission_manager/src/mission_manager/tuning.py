@@ -81,10 +81,6 @@ class Judgement:
     missed: int
     confirmed: int
 
-    @property
-    def miss_share(self):
-        return self.missed / self.confirmed
-
 
 def judge(records, min_confirmed=1, reference_rung=0):
     """Judgements of the missions that have a reference mission (run at `reference_rung`, the most thorough pair)
@@ -151,11 +147,8 @@ class ZoneTuner:
         if status is None:
             return current, f"{pair} not judged yet (a mission is judged by the reference missions around it)"
         limit = f"the references' {floor:.2%} + {s.miss_tolerance:.2%}"
-        if status == "bad":
-            finer = max(current - 1, 0)
-            if finer == current:
-                return current, f"{pair} missed {share:.2%} of the confirmed tags, and it is the most thorough pair"
-            return finer, f"{pair} missed {share:.2%} of the confirmed tags (> {limit}): finer"
+        if status == "bad":   # never rung 0: its share is the floor
+            return current - 1, f"{pair} missed {share:.2%} of the confirmed tags (> {limit}): finer"
         if current + 1 == len(s.ladder):
             return current, f"{pair} missed {share:.2%} (<= {limit}), and it is the coarsest pair"
         above, above_share = self._status(judgements, current + 1, floor)
