@@ -82,8 +82,8 @@ class FakePorts:
     def items_seen(self):
         return self.size
 
-    def start_zone_items(self):
-        pass
+    def start_zone_items(self, collect):
+        self.collecting = collect
 
     def zone_items(self):
         return frozenset()
@@ -134,6 +134,7 @@ def test_mission_dispatches_selected_and_crosses_the_others(site_dir):
     ports = FakePorts()
     outcome = MissionRunner(site, MissionSettings(settle_s=0.5), ports).run("zone_1", ["zone_1", "zone_3"])
     assert outcome.status == SUCCEEDED
+    assert ports.collecting is False   # no zone tunes: no per-zone EPC set is kept
     assert ports.calls == [
         ("change_map", "zone_1"), ("initialpose", 0.0), ("rfid", True, True), ("layout", "zone_1"),
         ("dispatch", "zone_1", 3),
@@ -354,6 +355,7 @@ def test_tuned_zone_runs_the_pair_its_history_chooses_and_records_the_mission(si
     records = history.load(MissionSettings().tuner.ladder, 10)
     assert len(records) == 4 and records[-1].rung == 2 and records[-1].epcs == frozenset(every - {"E000"})
     assert ports.nav_params["th_twist"] == 1.0   # restored after the mission
+    assert ports.collecting is True   # the zone's EPCs are collected only for a tuned zone
     last = site.zone("zone_1").state.last_mission
     assert last["pair"] == [4.0, 2.0] and "missed 0.00%" in last["tuning"]
 

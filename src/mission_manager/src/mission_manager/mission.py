@@ -235,7 +235,7 @@ class MissionRunner:
         ok, why = ports.rfid_control(active=True, reset=True)
         if not ok:
             return finish(FAILED, f"could not reset/activate rfid_driven_nav: {why}")
-        ports.start_zone_items()
+        ports.start_zone_items(collect=tuned is not None)
         summary.waypoints_total = len(waypoints)
         feedback("DISPATCH", 0, len(waypoints))
         ports.start_layout_check(zone)

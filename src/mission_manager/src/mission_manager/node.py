@@ -165,8 +165,9 @@ class _RosPorts:
     def items_seen(self):
         return len(self._node.mission_epcs)
 
-    def start_zone_items(self):
-        self._node.zone_epcs = set()
+    def start_zone_items(self, collect):
+        """Collect the zone's EPCs from now on (a tuned zone), or stop collecting (None: no work per batch)."""
+        self._node.zone_epcs = set() if collect else None
 
     def zone_items(self):
         """The EPCs read since start_zone_items (this zone's inventory), as a frozenset."""
@@ -251,7 +252,7 @@ class MissionManagerNode:
         self.detector = None
         self.odometer = conversions.Odometer()
         self.mission_epcs = set()     # distinct EPCs on /rfid/reads since the mission began
-        self.zone_epcs = set()        # ... since the inventory of the current zone began (per-zone tuning)
+        self.zone_epcs = None         # ... since a tuned zone's inventory began (None: not collected)
         self._layout = None           # LayoutCheck of the zone being dispatched
         self._last_layout_scan = -math.inf
         self.recorded_waypoints = 0
@@ -297,9 +298,10 @@ class MissionManagerNode:
         self.odometer.update(msg.pose.pose.position.x, msg.pose.pose.position.y)
 
     def _on_reads(self, msg):
-        epcs = [r.epc for r in msg.reads]
-        self.mission_epcs.update(epcs)   # one set per mission (per zone): replaced, never shared
-        self.zone_epcs.update(epcs)
+        self.mission_epcs.update(r.epc for r in msg.reads)   # one set per mission: replaced, never shared
+        zone_epcs = self.zone_epcs   # read once: the mission thread may replace it meanwhile
+        if zone_epcs is not None:
+            zone_epcs.update(r.epc for r in msg.reads)
 
     def _on_path(self, msg):
         self.recorded_waypoints = len(msg.poses)
