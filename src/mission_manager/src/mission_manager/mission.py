@@ -188,6 +188,8 @@ class MissionRunner:
         ports, settings = self._ports, self._settings
         t0, d0 = ports.now(), ports.distance()
         items_before = ports.items_seen()
+        # a tuned zone's record holds what was read from here on, as ZoneSummary.items counts from here
+        ports.start_zone_items(collect=selected and zone.tune_thresholds)
         summary = ZoneSummary(zone=zone.name, selected=selected)
 
         def feedback(stage, wp_done=0, wp_total=0):
@@ -235,7 +237,6 @@ class MissionRunner:
         ok, why = ports.rfid_control(active=True, reset=True)
         if not ok:
             return finish(FAILED, f"could not reset/activate rfid_driven_nav: {why}")
-        ports.start_zone_items(collect=tuned is not None)
         summary.waypoints_total = len(waypoints)
         feedback("DISPATCH", 0, len(waypoints))
         ports.start_layout_check(zone)
