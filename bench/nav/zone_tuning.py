@@ -170,7 +170,8 @@ def _run_tuner(rows, days, settings, stop_at_missing=False):
 
 def replay(args):
     rows = _load_rows(args.backend, args.amplitude)
-    settings = TunerSettings(miss_tolerance=args.tolerance, history=args.history)
+    settings = TunerSettings(miss_tolerance=args.tolerance, history=args.history, confidence_z=args.confidence_z,
+                             max_trials=args.max_trials)
     # the days 0, 1, ... for which the tuner's choice was run, in every zone
     tuned, _history = _run_tuner(rows, range(1 + max((d for _z, _r, d in rows), default=-1)), settings,
                                  stop_at_missing=True)
@@ -191,28 +192,33 @@ def replay(args):
     tuned_site = [site(t) for t in tuned]
     settled = args.settled_from
     print(f"mixed_zones, twist ±{args.amplitude:g} rad, 2 passes per zone, days {days[0]}–{days[-1]}; "
-          f"tuner tolerance {args.tolerance:.2%}, history {args.history} missions\n")
+          f"tuner tolerance {args.tolerance:.2%}, ±{args.confidence_z:g} standard errors, at most {args.max_trials} "
+          f"undecided trials, history {args.history} missions\n")
     print("| day | " + " | ".join(f"{z} pair" for z in ZONES) + " | site [%] | time [s] |")
     print("|---|" + "---|" * (len(ZONES) + 2))
     for day, t, (acc, dur) in zip(days, tuned, tuned_site, strict=True):
         cells = " | ".join(f"({LADDER[t[z][0]][0]:g},{LADDER[t[z][0]][1]:g})" for z in ZONES)
         print(f"| {day} | {cells} | {acc:.2f} | {dur:.0f} |")
     windows = {"settled": [k for k, d in enumerate(days) if d >= settled], "all": list(range(len(days)))}
-    if not windows["settled"]:
-        raise SystemExit(f"--settled-from {settled} is after the last day {days[-1]}")
+    notes = {"settled": " (the tuner settled; days before: learning)", "all": " (learning included)"}
+    if args.test_from is not None:
+        windows["test"] = [k for k, d in enumerate(days) if d >= args.test_from]
+        notes["test"] = " (run after the tuner's settings were fixed: the independent test)"
+    for window, sel in windows.items():
+        if not sel:
+            raise SystemExit(f"the {window} window starts after the last day {days[-1]} with the tuner's choice")
     comparisons = {}
     for window, sel in windows.items():
-        title = (f"days {days[sel[0]]}–{days[-1]}" + (" (the tuner settled; days before: learning)"
-                                                       if window == "settled" else " (learning included)"))
+        title = f"days {days[sel[0]]}–{days[-1]}{notes[window]}"
         comparisons[window] = _compare(title, sel, days, rows, items, tuned, tuned_site, fixed)
     result = {"args": vars(args), "days": days, "ladder": LADDER, "comparisons": comparisons,
-              "aim_met": comparisons["settled"]["aim_met"],
+              "aim_met": comparisons["test" if "test" in comparisons else "settled"]["aim_met"],
               "tuned": [{"day": d, "zones": {z: {"pair": LADDER[t[z][0]], "found": t[z][1], "items": items[z],
                                                   "time_s": t[z][2], "reason": t[z][3]} for z in ZONES}}
                         for d, t in zip(days, tuned, strict=True)]}
     stem = OUT / f"zone_tuning{'_ros' if args.backend == 'ros' else ''}{args.suffix}"
     stem.with_suffix(".json").write_text(json.dumps(result, indent=1) + "\n")
-    _plot(stem.with_suffix(".png"), days, tuned_site, fixed, args)
+    _plot(stem.with_suffix(".png"), days, tuned, tuned_site, fixed, args)
     print(f"wrote {stem}.json and {stem}.png")
     return 0
 
@@ -258,13 +264,14 @@ def _compare(title, sel, days, rows, items, tuned, tuned_site, fixed):
             "aim_met": met}
 
 
-def _plot(path, days, tuned_site, fixed, args):
+def _plot(path, days, tuned, tuned_site, fixed, args):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (ax_acc, ax_time) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
+    fig, (ax_acc, ax_time, ax_pair) = plt.subplots(3, 1, figsize=(7.5, 8.5), sharex=True,
+                                                   gridspec_kw={"height_ratios": (3, 3, 2)})
     for pair, per_day in fixed.items():
         ax_acc.plot(days, [a for a, _ in per_day], color="0.6", lw=0.8)
         ax_time.plot(days, [d for _, d in per_day], color="0.6", lw=0.8)
@@ -274,9 +281,19 @@ def _plot(path, days, tuned_site, fixed, args):
     ax_acc.plot(days, [a for a, _ in tuned_site], "o-", color="C3", label="tuned per zone")
     ax_time.plot(days, [d for _, d in tuned_site], "o-", color="C3")
     ax_acc.axhline(99.5, ls="--", color="k", lw=0.8, label="aim 99.5 %")
+    if args.test_from is not None:
+        for ax in (ax_acc, ax_time):
+            ax.axvline(args.test_from - 0.5, color="C0", lw=0.8, ls=":")
+        ax_acc.text(args.test_from - 0.4, 0.97, "independent test →", fontsize=7, color="C0", va="top",
+                    transform=ax_acc.get_xaxis_transform())
     ax_acc.set_ylabel("site accuracy after 2 passes [%]")
     ax_time.set_ylabel("time for 2 passes, all zones [s]")
-    ax_time.set_xlabel("day (one mission per day)")
+    for k, zone in enumerate(ZONES):   # the pair each zone ran (offset a little so the zones do not hide each other)
+        ax_pair.step(days, [t[zone][0] + 0.08 * (k - 1) for t in tuned], where="mid", label=zone, color=f"C{k}")
+    ax_pair.set_yticks(range(len(LADDER)), [f"({a:g},{b:g})" for a, b in LADDER], fontsize=7)
+    ax_pair.set_ylabel("pair run")
+    ax_pair.legend(loc="upper left", fontsize=7, ncol=3)
+    ax_pair.set_xlabel("day (one mission per day)")
     ax_acc.legend(loc="lower right", fontsize=8)
     ax_acc.set_title("mixed_zones: per-zone tuning across missions (grey: fixed pairs), "
                      f"twist ±{args.amplitude:g} rad", fontsize=9)
@@ -299,7 +316,13 @@ def main():
     r.add_argument("--tolerance", type=float, default=TunerSettings.miss_tolerance,
                    help="share of the confirmed tags a mission may miss")
     r.add_argument("--history", type=int, default=TunerSettings.history, help="missions kept per zone")
+    r.add_argument("--confidence-z", type=float, default=TunerSettings.confidence_z,
+                   help="confidence bounds of a pair's excess miss share, in standard errors")
+    r.add_argument("--max-trials", type=int, default=TunerSettings.max_trials,
+                   help="judged missions a pair may stay undecided")
     r.add_argument("--settled-from", type=int, default=5, help="first day of the comparison")
+    r.add_argument("--test-from", type=int, default=None,
+                   help="first day collected after the tuner's settings were fixed (a third comparison)")
     r.add_argument("--suffix", default="", help="suffix of the output files")
     for sp in (c, r):
         sp.add_argument("--backend", choices=tuple(RUNS), default="offline",

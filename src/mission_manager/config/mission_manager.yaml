@@ -14,5 +14,7 @@ server_timeout_s: 10.0
 initial_pose_std_xy_m: 0.1
 initial_pose_std_yaw_rad: 0.1
 image_max_age_s: 2.0
-tuning_miss_tolerance: 0.002   # zones with tune_thresholds: true (README "Per-zone tuning")
+tuning_miss_tolerance: 0.001   # zones with tune_thresholds: true (README "Per-zone tuning")
 tuning_history: 12
+tuning_confidence_z: 1.28
+tuning_max_trials: 3

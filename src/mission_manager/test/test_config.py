@@ -11,7 +11,7 @@ def _get(tmp_path, **params):
 
 def test_defaults(tmp_path):
     cfg = MissionManagerConfig.from_params(_get(tmp_path))
-    assert cfg.tuning_miss_tolerance == 0.002 and cfg.tuning_history == 12 and cfg.site_dir == str(tmp_path)
+    assert cfg.tuning_miss_tolerance == 0.001 and cfg.tuning_history == 12 and cfg.site_dir == str(tmp_path)
 
 
 @pytest.mark.parametrize(("params", "expected"), [
@@ -20,6 +20,8 @@ def test_defaults(tmp_path):
     ({"tuning_history": True}, "~tuning_history must be an integer"),
     ({"tuning_miss_tolerance": 0.9}, "~tuning_miss_tolerance must be <= 0.5"),
     ({"tuning_miss_tolerance": -0.1}, "~tuning_miss_tolerance must be >= 0"),
+    ({"tuning_confidence_z": -1}, "~tuning_confidence_z must be >= 0"),
+    ({"tuning_max_trials": 0}, "~tuning_max_trials must be an integer >= 1"),
     ({"settle_s": "1"}, "~settle_s must be a number"),
     ({"site_dir": ""}, "~site_dir must name the site folder"),
     ({"map_saver_cmd": ""}, "~map_saver_cmd must be a command line"),

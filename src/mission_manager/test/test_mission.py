@@ -351,7 +351,7 @@ def test_tuned_zone_runs_the_pair_its_history_chooses_and_records_the_mission(si
     assert outcome.status == SUCCEEDED
     # nothing missed at all: two rungs coarser
     assert next(c[1] for c in ports.calls if c[0] == "configure") == {"th_twist": 4.0, "th_journey": 2.0}
-    assert "thresholds (4,2): (1,0) missed 0.00%" in outcome.zones[0].message
+    assert "thresholds (4,2): (1,0): missed 0.00%" in outcome.zones[0].message
     records = history.load(MissionSettings().tuner.ladder, 10)
     assert len(records) == 4 and records[-1].rung == 2 and records[-1].epcs == frozenset(every - {"E000"})
     assert ports.nav_params["th_twist"] == 1.0   # restored after the mission

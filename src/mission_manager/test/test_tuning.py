@@ -5,7 +5,10 @@ import json
 import pytest
 
 from mission_manager.tuning import (
+    BAD,
+    GOOD,
     LADDER,
+    UNDECIDED,
     MissionRecord,
     TunerSettings,
     TuningError,
@@ -54,48 +57,98 @@ def test_no_records_start_at_the_starting_pair():
     assert ZoneTuner(TunerSettings(start_rung=2)).choose([])[0] == 2
 
 
-def test_stays_until_judged_then_climbs():
+def test_a_trial_is_judged_by_a_reference_mission_right_after_it():
     tuner = ZoneTuner()
     hard = 5   # every mission misses a few tags of its own: a zone of hard tags, climbed one rung at a time
     assert tuner.choose([_rec(0, hard)])[0] == 0
-    assert tuner.choose([_rec(0, hard), _rec(0, hard, start=100)])[0] == 0
+    rung, reason = tuner.choose([_rec(0, hard), _rec(0, hard, start=100)])
+    assert rung == 0 and "not judged yet" in reason
     three = [_rec(0, hard), _rec(0, hard, start=100), _rec(0, hard, start=200)]
     rung, reason = tuner.choose(three)
-    assert rung == 1 and "(1,0) missed 0.51%" in reason and "trying the coarser (2,1)" in reason
-    # (2,1) is judged only once a reference mission follows it: one in every 4 runs (1,0)
-    explored = [*three, _rec(1, hard, start=300), _rec(1, hard, start=400)]
-    assert tuner.choose(explored)[0] == 1
-    rung, reason = tuner.choose([*explored, _rec(1, hard, start=500)])
-    assert rung == 0 and "reference mission" in reason
-    # after the reference, the zone goes on from (2,1), now judged
-    assert tuner.choose([*explored, _rec(1, hard, start=500), _rec(0, hard, start=600)])[0] == 2
+    assert rung == 1 and "(1,0): missed 0.51%" in reason and "trying the coarser (2,1)" in reason
+    rung, reason = tuner.choose([*three, _rec(1, hard, start=300)])
+    assert rung == 0 and "judges the last mission's (2,1)" in reason
+
+
+BIG = frozenset(f"B{i:05d}" for i in range(20000))
+
+
+def _big(rung, missing, start):
+    return MissionRecord(rung=rung, epcs=BIG - {f"B{i:05d}" for i in range(start, start + missing)})
+
+
+def _trials(misses):
+    """A zone of 20,000 tags whose references miss 100 each (0.5 %); one trial of (2,1) per entry of `misses`
+    (the tags it missed), each followed by a reference."""
+    records = [_big(0, 100, 0), _big(0, 100, 1000), _big(0, 100, 2000)]
+    for k, missed in enumerate(misses):
+        records += [_big(1, missed, 3000 + 2000 * k), _big(0, 100, 4000 + 2000 * k)]
+    return records
+
+
+@pytest.mark.parametrize(("missed", "status"), [(100, GOOD), (120, UNDECIDED), (160, BAD)])
+def test_a_pair_is_judged_with_confidence_bounds_on_what_it_misses_beyond_the_references(missed, status):
+    # one trial, 19,800 confirmed tags: excess 0, 0.1 % and 0.3 %, about ±0.08 % (1.28 standard errors) around it;
+    # good only when the bound is within the tolerance of 0.1 %, bad only when it is beyond
+    tuner = ZoneTuner()
+    records = _trials([missed])
+    ev = tuner.evidence(judge(records, 20))
+    assert ev[0].share == pytest.approx(100 / 19800) and ev[1].missions == 1
+    assert ev[1].status == status
+    rung, reason = tuner.choose(records)
+    assert rung == {GOOD: 2, UNDECIDED: 1, BAD: 0}[status]
+    assert {GOOD: "trying the coarser (4,2)", UNDECIDED: "trying it again", BAD: "back to (1,0)"}[status] in reason
+
+
+def test_an_undecided_pair_gets_max_trials_judged_missions_then_counts_as_bad():
+    tuner = ZoneTuner()
+    assert tuner.choose(_trials([120]))[0] == 1
+    assert tuner.choose(_trials([120, 120]))[0] == 1
+    rung, reason = tuner.choose(_trials([120, 120, 120]))
+    assert rung == 0 and "not shown within 0.10% of them in 3 judged missions" in reason and "back to (1,0)" in reason
+    # more trials pool into a tighter bound: with max_trials 5 the same misses end undecided, not given up early
+    assert ZoneTuner(TunerSettings(max_trials=5)).choose(_trials([120, 120, 120]))[0] == 1
+
+
+def test_without_confidence_bounds_one_lucky_trial_would_pass():
+    # z = 0 is the old rule (the pooled share against the tolerance alone): a pair missing 0.08 % more passes at once
+    assert ZoneTuner(TunerSettings(confidence_z=0.0)).choose(_trials([116]))[0] == 2
+    assert ZoneTuner().choose(_trials([116]))[0] == 1
 
 
 def test_a_zone_that_misses_nothing_climbs_two_rungs_at_a_time():
     tuner = ZoneTuner()
     rung, reason = tuner.choose([_rec(0), _rec(0), _rec(0)])
     assert rung == 2 and "missed 0.00%" in reason and "(4,2)" in reason
-    assert tuner.choose([_rec(0)] * 3 + [_rec(2)] * 3 + [_rec(0)])[0] == 4
+    assert tuner.choose([_rec(0)] * 3 + [_rec(2)])[0] == 0          # the trial is judged by a reference
+    assert tuner.choose([_rec(0)] * 3 + [_rec(2), _rec(0)])[0] == 4
 
 
-@pytest.mark.parametrize(("missing", "expected"), [(6, 2), (8, 0)])   # limit: 5/990 + 0.2 % of 990 = 6.98 tags
-def test_a_coarser_pair_may_miss_up_to_the_tolerance_more_than_the_most_thorough(missing, expected):
-    records = [_rec(0, 5), _rec(0, 5, start=100), _rec(1, missing, start=200), _rec(0, 5, start=300)]
-    # mission 1 (1,0) missed 5 of the 990 tags missions 0 and 3 both read; mission 2 (2,1) missed `missing`
-    assert ZoneTuner().choose(records)[0] == expected
+def test_the_coarsest_pair_stays_with_a_reference_in_every_four_missions():
+    top = len(LADDER) - 1
+    records = [_rec(0)] * 3 + [_rec(top), _rec(0)]
+    rung, reason = ZoneTuner().choose(records)
+    assert rung == top and "coarsest" in reason
+    assert ZoneTuner().choose([*records, _rec(top), _rec(top)])[0] == top   # shown good: no reference after each
+    rung, reason = ZoneTuner().choose([*records, _rec(top), _rec(top), _rec(top)])
+    assert rung == 0 and "one in every 4" in reason
 
 
-def test_a_bad_rung_sends_one_finer_and_is_not_retried_while_remembered():
-    tuner = ZoneTuner(TunerSettings(history=6, reference_every=3))
-    records = [_rec(0, 5), _rec(0, 5, start=100), _rec(0, 5, start=200), _rec(1, 20, start=300),
-               _rec(0, 5, start=400)]
+def test_a_bad_rung_sends_back_to_the_highest_good_one_and_is_not_retried_while_remembered():
+    tuner = ZoneTuner(TunerSettings(history=8, reference_every=3))
+    # (2,1) shown good (nothing missed), (4,2) missed 30 of 1000: bad
+    records = [_rec(0), _rec(0), _rec(0), _rec(1), _rec(0), _rec(2, 30), _rec(0)]
     rung, reason = tuner.choose(records)
-    assert rung == 0 and "finer" in reason and "the references' 0.51%" in reason
-    records += [_rec(0, 5, start=500)]   # back at (1,0); (2,1) still bad in the last 6
+    assert rung == 1 and "(4,2): missed 3.00%" in reason and "bad (more than 0.10% beyond them)" in reason
+    records += [_rec(1)]
     rung, reason = tuner.choose(records)
-    assert rung == 0 and "staying" in reason
-    records += [_rec(0, 5, start=600 + 100 * k) for k in range(4)]   # the bad judgement has left the history
+    assert rung == 1 and "staying" in reason
+    records += [_rec(1), _rec(0)]   # a reference in every 3
     assert tuner.choose(records)[0] == 1
+    records += [_rec(1)] * 2 + [_rec(0)]    # the bad judgement has left the last 8 missions
+    rung, reason = tuner.choose(records)
+    # tried again (and as (2,1) missed nothing, two rungs up)
+    assert rung == 3 and "trying the coarser (8,4)" in reason
 
 
 def test_the_coarsest_pair_stays():
@@ -123,6 +176,9 @@ def test_a_record_outside_the_ladder_is_refused():
     ({"reference_every": 1}, "reference_every"),
     ({"history": 6, "reference_every": 4}, r"history / 2"),
     ({"min_confirmed": 0}, "min_confirmed"),
+    ({"confidence_z": -1.0}, "confidence_z"),
+    ({"confidence_z": float("nan")}, "confidence_z"),
+    ({"max_trials": 0}, "max_trials"),
 ])
 def test_bad_settings_are_refused_naming_the_setting(kw, expected):
     with pytest.raises(TuningError, match=expected):

@@ -55,6 +55,8 @@ class MissionManagerConfig:
     image_max_age_s: float
     tuning_miss_tolerance: float
     tuning_history: int
+    tuning_confidence_z: float
+    tuning_max_trials: int
 
     @classmethod
     def from_params(cls, get):
@@ -89,6 +91,8 @@ class MissionManagerConfig:
             initial_pose_std_xy_m=_number(get, "initial_pose_std_xy_m", 0.1, 0.0),
             initial_pose_std_yaw_rad=_number(get, "initial_pose_std_yaw_rad", 0.1, 0.0),
             image_max_age_s=_number(get, "image_max_age_s", 2.0, 0.0, low_open=True),
-            tuning_miss_tolerance=_number(get, "tuning_miss_tolerance", 0.002, 0.0, 0.5),
+            tuning_miss_tolerance=_number(get, "tuning_miss_tolerance", 0.001, 0.0, 0.5),
             tuning_history=_integer(get, "tuning_history", 12, 8),
+            tuning_confidence_z=_number(get, "tuning_confidence_z", 1.28, 0.0, 5.0),
+            tuning_max_trials=_integer(get, "tuning_max_trials", 3, 1),
         )

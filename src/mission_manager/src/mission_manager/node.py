@@ -375,7 +375,9 @@ class MissionManagerNode:
                                        remap_skip_fraction=self.cfg.remap_skip_fraction,
                                        remap_scan_fraction=self.cfg.remap_scan_fraction,
                                        tuner=TunerSettings(miss_tolerance=self.cfg.tuning_miss_tolerance,
-                                                           history=self.cfg.tuning_history))
+                                                           history=self.cfg.tuning_history,
+                                                           confidence_z=self.cfg.tuning_confidence_z,
+                                                           max_trials=self.cfg.tuning_max_trials))
             runner = MissionRunner(self.site, settings, _RosPorts(self, self.mission_server, MissionFeedback))
             try:
                 outcome = runner.run(goal.start_zone, list(goal.zones))

@@ -16,18 +16,23 @@ pairs read, look clean, and the zone would drift coarser (it did, through ROS). 
 waits for the next reference.
 
 The tuner walks a ladder of pairs, from the most thorough (§5.2.3's (1,0), configuration C) towards coarser
-ones. A rung is *bad* when its judged missions missed more than `miss_tolerance` of their confirmed tags beyond
-what the reference missions missed (hard tags are missed a little by every pair; what counts is what a
-coarser pair loses on top). From the rung the zone is exploring it stays while that rung is not judged yet,
-goes one rung finer when it is bad, and one rung coarser when it is good and the rung above is not known to be
-bad — two rungs when it missed nothing at all (an easy zone: the ladder is climbed in half the missions).
-Judgements are kept for the last `history` missions only, so a rung found bad is tried again once that evidence
-is old (the layout and the goods change).
+ones. What a coarser rung costs is its *excess*: the share of the confirmed tags its judged missions missed beyond
+what the reference missions themselves missed (hard tags are missed a little by every pair; what counts is what a
+coarser pair loses on top). One mission's miss share is noisy (through ROS about ±0.15 point on a zone of 3,000
+books, as large as the differences between neighbouring rungs), so a rung is judged on the missions pooled, with
+a confidence bound: *good* when the upper bound of its excess is within `miss_tolerance`, *bad* when the lower
+bound is above it, *undecided* otherwise. An undecided rung is tried again (each trial followed at once by a
+reference, which judges it), for at most `max_trials` judged missions; a rung still undecided then counts as bad,
+so that a zone does not keep paying for a pair that cannot show it is as good. From a good rung the zone tries the
+next coarser one (two rungs at a time while nothing at all was missed: an easy zone); from a bad one it goes back
+to the highest rung shown good. Judgements are kept for the last `history` missions only, so a rung found bad is
+tried again once that evidence is old (the layout and the goods change).
 Plain logic, no rospy: the mission manager stores the records and applies the choice.
 """
 import dataclasses
 import datetime
 import json
+import math
 import os
 import tempfile
 
@@ -43,10 +48,12 @@ class TuningError(ValueError):
 class TunerSettings:
     ladder: tuple = LADDER
     start_rung: int = 0              # where a zone without records starts (0 = the most thorough pair)
-    miss_tolerance: float = 0.002    # share of the confirmed tags a pair may miss beyond the zone's best pair
+    miss_tolerance: float = 0.001    # share of the confirmed tags a pair may miss beyond the references
     history: int = 12                # missions kept per zone (judgements older than that are forgotten)
     reference_every: int = 4         # at least one mission in this many runs the most thorough pair (rung 0)
     min_confirmed: int = 20          # confirmed tags needed to judge a mission (fewer: not judged)
+    confidence_z: float = 1.28       # confidence bounds of a rung's excess miss share: ± z standard errors (90 %)
+    max_trials: int = 3              # judged missions a rung may stay undecided before it counts as bad
 
     def __post_init__(self):
         if not self.ladder or any(len(p) != 2 or not p[0] > p[1] >= 0 for p in self.ladder):
@@ -64,6 +71,10 @@ class TunerSettings:
                               "history holds references on both sides of a mission")
         if self.min_confirmed < 1:
             raise TuningError(f"min_confirmed {self.min_confirmed}: must be at least 1")
+        if not self.confidence_z >= 0.0:
+            raise TuningError(f"confidence_z {self.confidence_z}: must be at least 0 (0: no confidence bounds)")
+        if self.max_trials < 1:
+            raise TuningError(f"max_trials {self.max_trials}: must be at least 1")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -101,6 +112,23 @@ def judge(records, min_confirmed=1, reference_rung=0):
     return out
 
 
+@dataclasses.dataclass(frozen=True)
+class RungEvidence:
+    """What a rung's judged missions show against the references: its pooled miss share, how much it exceeds the
+    references' (`excess`) and the standard error of that excess (binomial, pooled over the judged missions)."""
+
+    rung: int
+    missions: int
+    share: float
+    excess: float
+    stderr: float
+    status: str          # GOOD, BAD or UNDECIDED
+    why: str = ""        # for BAD: the bound above the tolerance, or the trials used up
+
+
+GOOD, BAD, UNDECIDED = "good", "bad", "undecided"
+
+
 class ZoneTuner:
     """Chooses the ladder rung of a zone's next mission from its records (see the module docstring)."""
 
@@ -108,18 +136,37 @@ class ZoneTuner:
         self.settings = settings if settings is not None else TunerSettings()
 
     @staticmethod
-    def _share(judgements, rung):
-        """The pooled miss share of the rung's judged missions, None when it has none."""
+    def _pooled(judgements, rung):
         mine = [j for j in judgements if j.rung == rung]
-        return sum(j.missed for j in mine) / sum(j.confirmed for j in mine) if mine else None
+        return len(mine), sum(j.missed for j in mine), sum(j.confirmed for j in mine)
 
-    def _status(self, judgements, rung, floor):
-        """'good', 'bad' or None (not judged), with the pooled miss share: bad when it misses more than
-        `miss_tolerance` beyond `floor`, the share the reference missions themselves missed."""
-        share = self._share(judgements, rung)
-        if share is None:
-            return None, None
-        return ("bad" if share > floor + self.settings.miss_tolerance else "good"), share
+    def evidence(self, judgements):
+        """{rung: RungEvidence} for the rungs with judged missions; {} while the references are not judged.
+
+        A rung is GOOD when the upper confidence bound of its excess is within `miss_tolerance`, BAD when the lower
+        bound is above it, or when it stayed UNDECIDED for `max_trials` judged missions (it had its chance to show it
+        is as good: the zone stops paying for it). The binomial error fits what was measured: through ROS the books'
+        miss share with (1,0) varies by 0.13 point from day to day, its binomial error is 0.14 point."""
+        s = self.settings
+        n0, missed0, confirmed0 = self._pooled(judgements, 0)
+        if not n0:
+            return {}
+        floor = missed0 / confirmed0
+        out = {0: RungEvidence(0, n0, floor, 0.0, 0.0, GOOD)}
+        for rung in sorted({j.rung for j in judgements} - {0}):
+            n, missed, confirmed = self._pooled(judgements, rung)
+            share = missed / confirmed
+            excess = share - floor
+            stderr = math.sqrt(share * (1 - share) / confirmed + floor * (1 - floor) / confirmed0)
+            status, why = UNDECIDED, ""
+            if excess + s.confidence_z * stderr <= s.miss_tolerance:
+                status = GOOD
+            elif excess - s.confidence_z * stderr > s.miss_tolerance:
+                status, why = BAD, f"more than {s.miss_tolerance:.2%} beyond them"
+            elif n >= s.max_trials:
+                status, why = BAD, f"not shown within {s.miss_tolerance:.2%} of them in {n} judged missions"
+            out[rung] = RungEvidence(rung, n, share, excess, stderr, status, why)
+        return out
 
     def choose(self, records):
         """(rung, reason) for the next mission; `records` oldest first (only the last `history` are used)."""
@@ -131,36 +178,59 @@ class ZoneTuner:
                                   "pairs; delete the zone's tuning history or restore the ladder")
         if not records:
             return s.start_rung, "no missions recorded yet: the starting pair"
+        reference = f"reference mission with the most thorough pair {self._name(0)}"
         recent = records[-(s.reference_every - 1):]
         if len(recent) == s.reference_every - 1 and all(r.rung != 0 for r in recent):
-            return 0, (f"reference mission with the most thorough pair {self._name(0)} (one in every "
-                       f"{s.reference_every}): it measures what the coarser pairs miss")
+            return 0, f"{reference} (one in every {s.reference_every}): it measures what the coarser pairs miss"
         current = records[-1].rung
         if current == 0 and len(records) > 1 and records[-2].rung != 0:
             current = records[-2].rung   # after a reference mission, go on where the zone was
-        judgements = judge(records, s.min_confirmed)
-        floor = self._share(judgements, 0)   # what the zone allows at best: hard tags are missed by every pair
+        evidence = self.evidence(judge(records, s.min_confirmed))
         pair = self._name(current)
-        if floor is None:
+        if not evidence:
             return current, f"{pair}: the most thorough pair {self._name(0)} not judged yet (two references needed)"
-        status, share = self._status(judgements, current, floor)
-        if status is None:
-            return current, f"{pair} not judged yet (a mission is judged by the reference missions around it)"
-        limit = f"the references' {floor:.2%} + {s.miss_tolerance:.2%}"
-        if status == "bad":   # never rung 0: its share is the floor
-            return current - 1, f"{pair} missed {share:.2%} of the confirmed tags (> {limit}): finer"
+        status = evidence[current].status if current in evidence else None
+        if records[-1].rung != 0 and status != GOOD:
+            # a mission at a pair not shown good yet is judged at once: by a reference right after it
+            return 0, f"{reference}: it judges the last mission's {pair}, not shown to be good yet"
+        # the highest rung shown good with no bad rung below it: where the zone goes back to from a bad trial
+        base = 0
+        for rung in range(1, len(s.ladder)):
+            state = evidence[rung].status if rung in evidence else None
+            if state == BAD:
+                break
+            if state == GOOD:
+                base = rung
+        if status in (BAD, UNDECIDED) or (status is None and current > base):
+            if status != BAD:   # a trial judged undecided: tried again (a reference follows it)
+                return current, f"{pair}: {self._describe(evidence.get(current))}: trying it again"
+            return base, f"{pair}: {self._describe(evidence[current])}: back to {self._name(base)}"
+        if current < base:
+            return base, f"{self._name(base)} shown good ({self._describe(evidence[base])})"
         if current + 1 == len(s.ladder):
-            return current, f"{pair} missed {share:.2%} (<= {limit}), and it is the coarsest pair"
-        above, above_share = self._status(judgements, current + 1, floor)
-        if above == "bad":
-            return current, (f"{pair} missed {share:.2%} (<= {limit}); {self._name(current + 1)} missed "
-                             f"{above_share:.2%} in recent missions: staying")
+            return current, f"{pair}: {self._describe(evidence[current])}, and it is the coarsest pair"
+        above = evidence.get(current + 1)
+        if above is not None and above.status == BAD:
+            return current, (f"{pair}: {self._describe(evidence[current])}; {self._name(current + 1)}: "
+                             f"{self._describe(above)} in recent missions: staying")
         step = 1
-        if share == 0.0 and current + 2 < len(s.ladder) and above is None and \
-                self._status(judgements, current + 2, floor)[0] != "bad":
+        two = evidence.get(current + 2)
+        if evidence[current].share == 0.0 and current + 2 < len(s.ladder) and above is None and \
+                (two is None or two.status != BAD):
             step = 2   # nothing missed at all: an easy zone, so the ladder is climbed two rungs at a time
-        return current + step, (f"{pair} missed {share:.2%} (<= {limit}): trying the coarser "
+        return current + step, (f"{pair}: {self._describe(evidence[current])}: trying the coarser "
                                 f"{self._name(current + step)}")
+
+    def _describe(self, ev):
+        if ev is None:
+            return "not judged yet"
+        if ev.rung == 0:
+            return f"missed {ev.share:.2%} of the confirmed tags (the references)"
+        z = self.settings.confidence_z
+        verdict = f"{ev.status} ({ev.why})" if ev.why else ev.status
+        return (f"missed {ev.share:.2%} of the confirmed tags in {ev.missions} judged missions, "
+                f"{ev.excess:+.2%} ± {z * ev.stderr:.2%} beyond the references' {ev.share - ev.excess:.2%}: "
+                f"{verdict}")
 
     def _name(self, rung):
         a, b = self.settings.ladder[rung]
