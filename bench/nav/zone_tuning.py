@@ -1,7 +1,8 @@
 """Per-zone threshold tuning across daily missions (issue 4 item 8), screened without ROS.
 
-    tools/run python bench/nav/zone_tuning.py collect [--days 10] [--jobs 2] [--amplitude 0.7]
-    tools/run python bench/nav/zone_tuning.py replay [--tolerance 0.002] [--history 6]
+    tools/run python bench/nav/zone_tuning.py collect [--backend offline|ros] [--lazy] [--days 10] [--jobs 2]
+    tools/run python bench/nav/zone_tuning.py replay [--backend offline|ros] [--settled-from 5] [--test-from D]
+        [--tolerance 0.001] [--confidence-z 1.28] [--max-trials 3] [--history 12]
 
 `collect` inventories every zone of `mixed_zones` (bench/nav/offline_nav.py: the RFID model stepped in-process,
 rfid_driven_nav's own NavControl deciding, a scripted base) with every pair of the tuner's ladder, two passes,
