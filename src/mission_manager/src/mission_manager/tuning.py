@@ -178,7 +178,7 @@ class ZoneTuner:
                                   "pairs; delete the zone's tuning history or restore the ladder")
         if not records:
             return s.start_rung, "no missions recorded yet: the starting pair"
-        reference = f"reference mission with the most thorough pair {self._name(0)}"
+        reference = f"reference mission with the most thorough pair {self.name(0)}"
         recent = records[-(s.reference_every - 1):]
         if len(recent) == s.reference_every - 1 and all(r.rung != 0 for r in recent):
             return 0, f"{reference} (one in every {s.reference_every}): it measures what the coarser pairs miss"
@@ -186,9 +186,9 @@ class ZoneTuner:
         if current == 0 and len(records) > 1 and records[-2].rung != 0:
             current = records[-2].rung   # after a reference mission, go on where the zone was
         evidence = self.evidence(judge(records, s.min_confirmed))
-        pair = self._name(current)
+        pair = self.name(current)
         if not evidence:
-            return current, f"{pair}: the most thorough pair {self._name(0)} not judged yet (two references needed)"
+            return current, f"{pair}: the most thorough pair {self.name(0)} not judged yet (two references needed)"
         status = evidence[current].status if current in evidence else None
         if records[-1].rung != 0 and status != GOOD:
             # a mission at a pair not shown good yet is judged at once: by a reference right after it
@@ -204,14 +204,14 @@ class ZoneTuner:
         if status in (BAD, UNDECIDED) or (status is None and current > base):
             if status != BAD:   # a trial judged undecided: tried again (a reference follows it)
                 return current, f"{pair}: {self._describe(evidence.get(current))}: trying it again"
-            return base, f"{pair}: {self._describe(evidence[current])}: back to {self._name(base)}"
+            return base, f"{pair}: {self._describe(evidence[current])}: back to {self.name(base)}"
         if current < base:
-            return base, f"{self._name(base)} shown good ({self._describe(evidence[base])})"
+            return base, f"{self.name(base)} shown good ({self._describe(evidence[base])})"
         if current + 1 == len(s.ladder):
             return current, f"{pair}: {self._describe(evidence[current])}, and it is the coarsest pair"
         above = evidence.get(current + 1)
         if above is not None and above.status == BAD:
-            return current, (f"{pair}: {self._describe(evidence[current])}; {self._name(current + 1)}: "
+            return current, (f"{pair}: {self._describe(evidence[current])}; {self.name(current + 1)}: "
                              f"{self._describe(above)} in recent missions: staying")
         step = 1
         two = evidence.get(current + 2)
@@ -219,7 +219,7 @@ class ZoneTuner:
                 (two is None or two.status != BAD):
             step = 2   # nothing missed at all: an easy zone, so the ladder is climbed two rungs at a time
         return current + step, (f"{pair}: {self._describe(evidence[current])}: trying the coarser "
-                                f"{self._name(current + step)}")
+                                f"{self.name(current + step)}")
 
     def _describe(self, ev):
         if ev is None:
@@ -232,7 +232,8 @@ class ZoneTuner:
                 f"{ev.excess:+.2%} ± {z * ev.stderr:.2%} beyond the references' {ev.share - ev.excess:.2%}: "
                 f"{verdict}")
 
-    def _name(self, rung):
+    def name(self, rung):
+        """The pair of `rung` as people write it, e.g. (2,1)."""
         a, b = self.settings.ladder[rung]
         return f"({a:g},{b:g})"
 
