@@ -174,8 +174,10 @@ def replay(args):
     settings = TunerSettings(miss_tolerance=args.tolerance, history=args.history, confidence_z=args.confidence_z,
                              max_trials=args.max_trials)
     # the days 0, 1, ... for which the tuner's choice was run, in every zone
-    tuned, _history = _run_tuner(rows, range(1 + max((d for _z, _r, d in rows), default=-1)), settings,
-                                 stop_at_missing=True)
+    last = max((d for _z, _r, d in rows), default=-1)
+    if args.until is not None:
+        last = min(last, args.until - 1)
+    tuned, _history = _run_tuner(rows, range(1 + last), settings, stop_at_missing=True)
     days = list(range(len(tuned)))
     if len(days) < 3:
         raise SystemExit(f"only {len(days)} days with the tuner's choices in {_gz(args.backend)}; run `collect` first")
@@ -324,6 +326,7 @@ def main():
     r.add_argument("--settled-from", type=int, default=5, help="first day of the comparison")
     r.add_argument("--test-from", type=int, default=None,
                    help="first day collected after the tuner's settings were fixed (a third comparison)")
+    r.add_argument("--until", type=int, default=None, help="replay the days before this one only")
     r.add_argument("--suffix", default="", help="suffix of the output files")
     for sp in (c, r):
         sp.add_argument("--backend", choices=tuple(RUNS), default="offline",
