@@ -125,6 +125,11 @@ class RungEvidence:
     status: str          # GOOD, BAD or UNDECIDED
     why: str = ""        # for BAD: the bound above the tolerance, or the trials used up
 
+    @property
+    def verdict(self):
+        """The status with its reason, as people read it: 'bad (not shown within ...)'."""
+        return f"{self.status} ({self.why})" if self.why else self.status
+
 
 GOOD, BAD, UNDECIDED = "good", "bad", "undecided"
 
@@ -227,10 +232,9 @@ class ZoneTuner:
         if ev.rung == 0:
             return f"missed {ev.share:.2%} of the confirmed tags (the references)"
         z = self.settings.confidence_z
-        verdict = f"{ev.status} ({ev.why})" if ev.why else ev.status
         return (f"missed {ev.share:.2%} of the confirmed tags in {ev.missions} judged missions, "
                 f"{ev.excess:+.2%} ± {z * ev.stderr:.2%} beyond the references' {ev.share - ev.excess:.2%}: "
-                f"{verdict}")
+                f"{ev.verdict}")
 
     def name(self, rung):
         """The pair of `rung` as people write it, e.g. (2,1)."""

@@ -35,9 +35,8 @@ def zone_report(zone, settings):
         elif k == 0:
             cells = f"{ev.missions} | {100 * ev.share:.2f} | (the references) | good"
         else:
-            verdict = f"{ev.status} ({ev.why})" if ev.why else ev.status
             cells = (f"{ev.missions} | {100 * ev.share:.2f} | {100 * ev.excess:+.2f} ± "
-                     f"{100 * z * ev.stderr:.2f} | {verdict}")
+                     f"{100 * z * ev.stderr:.2f} | {ev.verdict}")
         lines.append(f"  | {tuner.name(k)} | {run} | {cells} |")
     return lines
 
