@@ -1,16 +1,23 @@
 """Issue 4 "Done when": in the simulator the base really stops and turns when R crosses th_twist, and
 resumes when R falls to th_journey (thesis §4.3.2, Algorithm 2 lines 9-14).
 
-The full chain runs on `library_aisle` under sim time (rtf 10): the simulator's readers publish
-/rfid/reads, rfid_driven_nav decides, the goal dispatcher cancels and re-sends the move_base goal, the
-move_base stand-in and the twist both command /cmd_vel, and the simulated base integrates it into /odom.
-One DispatchWaypoints goal leads from the zone start (−0.8, 0) along the aisle and back; the books raise R on
-the way out, and on the way back (the books already read) the journey after the last stop is long, so a clean
-episode (drive, stop and turn, resume and drive on) comes in every run, not only when two stops happen to be
-far enough apart on the way out.
-The evidence is taken from the base, not from the controller: /odom shows no forward motion and a yaw
-swing while the state is TWIST, and forward motion after the JOURNEY the rate caused. /cmd_vel is
-attributed to its publisher (connection header), so the twist and move_base's commands are told apart.
+The full chain runs under sim time (rtf 10): the simulator's readers publish /rfid/reads, rfid_driven_nav
+decides, the goal dispatcher cancels and re-sends the move_base goal, the move_base stand-in and the twist
+both command /cmd_vel, and the simulated base integrates it into /odom.
+
+The world is `library_aisle` with only two 0.6 m stretches of its books kept (CLUSTERS_X_M), and one
+DispatchWaypoints goal leads from the zone start (−0.8, 0) through the aisle to the zone end past the racks.
+In the full aisle the books keep coming, so a JOURNEY lasts a fraction of a second before R rises again:
+whether the base got 0.1 m further in one of them was luck (a CI run under load saw 24 stops and not one
+such journey). Here the route goes on 3.4 m past the last stretch, so the journey after the last stop is
+long by construction (the 0.9 m between the stretches is not: the readers reach books farther than that).
+
+Every episode is checked, not one chosen: each TWIST was caused by R >= th_twist and each JOURNEY by
+R <= th_journey; in every TWIST move_base fell silent within STOP_LATENCY_MAX_S; in every TWIST the base
+stood in long enough to see (STOPPED_MIN_S after move_base's last command) it did not travel and its heading
+swung both ways; in every JOURNEY long enough to see (RESUME_MIN_S) the base drove on. The evidence is taken
+from the base, not from the controller: /odom, and /cmd_vel attributed to its publisher (connection header),
+so the twist and move_base's commands are told apart.
 """
 import itertools
 import math
@@ -21,11 +28,14 @@ import pytest
 from tests.harness.plugin import wait_for
 
 WORLD = "library_aisle"
-TH_TWIST, TH_JOURNEY = 4.0, 1.0          # items/s; a pair of Fig. 5.8, low enough to stop at the first shelves
+TH_TWIST, TH_JOURNEY = 4.0, 1.0          # items/s; a pair of Fig. 5.8, low enough to stop at every stretch
 AMPLITUDE_RAD, OMEGA_RAD_S = 0.3, 0.6    # twist period 4 A / w = 2 s of sim time
 SETTLE_S = 1.0                           # sim time for the base to decelerate after move_base's last command [s]
 STOP_LATENCY_MAX_S = 10.0                # sim time from TWIST to move_base's last command, at most [s]
-STOPPED_MIN_S = 2.0                      # an episode shows the stop when the base stands this long (a twist period)
+CLUSTERS_X_M = ((0.3, 0.9), (1.8, 2.4))  # the stretches of aisle whose books are kept [m]
+STOPPED_MIN_S = 2.0                      # a TWIST shows the stop when the base stands this long (a twist period) [s]
+RESUME_MIN_S = 4.0                       # a JOURNEY this long shows the base driving on (0.1 m takes < 1 s) [s]
+ROUTE_END_X_M = 5.8                      # the zone end, past the racks: 3.4 m without books after the last stretch
 
 
 def _yaw(q):
@@ -48,9 +58,28 @@ class Log:
             return [(t, v) for t, v in self._rows if t0_s <= t <= t1_s]
 
 
+def _clustered_world(folder):
+    """library_aisle with only the books in CLUSTERS_X_M (along the aisle): a file in `folder`, its path returned."""
+    import dataclasses
+
+    from advanrobot_sim.world import dump_world, load_world
+
+    world = load_world(WORLD)
+    kept = [item for item in world.items if any(x0 <= item.x <= x1 for x0, x1 in CLUSTERS_X_M)]
+    path = folder / "clustered_aisle.yaml"
+    dump_world(dataclasses.replace(world, name="clustered_aisle", items=kept), str(path))
+    return path
+
+
+def _map_file():
+    import rospkg
+
+    return f"{rospkg.RosPack().get_path('advanrobot_sim')}/maps/{WORLD}/map.yaml"
+
+
 @pytest.fixture
 def aisle_stack(ros_client, spawn, tmp_path):
-    """sim.launch (library_aisle, navigation stand-ins), goal_dispatcher and rfid_driven_nav, and the recorders."""
+    """sim.launch (the clustered aisle, navigation stand-ins), goal_dispatcher, rfid_driven_nav, the recorders."""
     import actionlib
     from geometry_msgs.msg import Twist
     from nav_msgs.msg import Odometry
@@ -72,8 +101,9 @@ def aisle_stack(ros_client, spawn, tmp_path):
                 m.pose.pose.position.x, m.pose.pose.position.y, _yaw(m.pose.pose.orientation), m.twist.twist.linear.x)),
                 queue_size=200),
             rospy.Subscriber("/cmd_vel", Twist, on_cmd, queue_size=200)]
-    sim = spawn(["roslaunch", "advanrobot_sim", "sim.launch", f"world:={WORLD}", "nav:=amcl", "rtf:=10", "seed:=2",
-                 "camera_rate:=0"], name="sim")
+    world_file = _clustered_world(tmp_path)
+    sim = spawn(["roslaunch", "advanrobot_sim", "sim.launch", f"world:={world_file}", f"map_file:={_map_file()}",
+                 "nav:=amcl", "rtf:=10", "seed:=2", "camera_rate:=0"], name="sim")
     wait_for(lambda: clock_s[0] > 0.5 or not sim.running(), 60, what="/clock from the simulator")
     assert sim.running(), f"sim.launch exited:\n{sim.log_tail(40)}"
     dispatcher = spawn(["rosrun", "goal_dispatcher", "goal_dispatcher"], name="goal_dispatcher")
@@ -84,7 +114,7 @@ def aisle_stack(ros_client, spawn, tmp_path):
     client = actionlib.SimpleActionClient("goal_dispatcher", DispatchWaypointsAction)
     assert client.wait_for_server(rospy.Duration(60)), f"goal_dispatcher did not come up:\n{dispatcher.log_tail()}"
     wait_for(lambda: states.rows(), 30, what=f"/rfid_nav/state\n{nav.log_tail()}")
-    yield rospy, client, states, odom, cmds, nav
+    yield rospy, client, states, odom, cmds, nav, dispatcher, sim
     client.cancel_all_goals()
     for sub in subs:
         sub.unregister()
@@ -122,97 +152,93 @@ def _transitions(states):
     return out
 
 
+def _episodes(changes, t_done):
+    """(t_twist, twist msg, t_journey, journey msg, t_next) for every TWIST followed by a JOURNEY; t_next is
+    the next change of state, or t_done (the end of the goal) after the last one."""
+    from advanrobot_msgs.msg import NavControlState
+
+    out = []
+    for i, (t_twist, msg) in enumerate(changes):
+        if msg.state != NavControlState.TWIST or i + 1 >= len(changes):
+            continue
+        t_journey, after = changes[i + 1]
+        if after.state == NavControlState.JOURNEY:
+            t_next = changes[i + 2][0] if i + 2 < len(changes) else t_done
+            out.append((t_twist, msg, t_journey, after, t_next))
+    return out
+
+
 def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_stack):
+    from actionlib_msgs.msg import GoalStatus
+
     from advanrobot_msgs.msg import DispatchWaypointsGoal, NavControlState
 
-    rospy, client, states, odom, cmds, nav = aisle_stack
+    rospy, client, states, odom, cmds, nav, dispatcher, sim = aisle_stack
     assert states.rows()[-1][1].state == NavControlState.JOURNEY
-    client.send_goal(DispatchWaypointsGoal(waypoints=_waypoints([-0.8, 4.7, 0.0]), zone="aisle"))
-
-    latencies = {}   # TWIST stamp -> sim time until move_base's last command in it, for every episode looked at
-
-    def settled_at(t_twist, t_journey):
-        """When the base has stopped in this TWIST: move_base's last command in it, plus SETTLE_S."""
-        drove = [t for t, (who, lin, ang) in cmds.rows(t_twist, t_journey)
-                 if not who.endswith("rfid_driven_nav") and (abs(lin) > 0.01 or abs(ang) > 0.01)]
-        latencies[t_twist] = (max(drove) if drove else t_twist) - t_twist
-        return (max(drove) if drove else t_twist) + SETTLE_S
-
-    def twist_then_rate_journey_then_moved():
-        # an episode: the base drives, R crosses th_twist (TWIST), R falls to th_journey (JOURNEY) and the base
-        # drives on 0.1 m before the next state change (a new TWIST may come soon after: the books keep coming).
-        # On a loaded machine the dispatcher's re-sent goal and the planner take a while, so wait for the motion
-        # rather than for a fixed sim time. The goal is cancelled in wall time while the simulator runs 10x
-        # faster, so on a loaded machine move_base's last command can come seconds of sim time after the
-        # decision (that latency is bounded below, for every episode looked at): the episode shown is one where
-        # the base then stood at least STOPPED_MIN_S before JOURNEY.
-        changes = _transitions(states)
-        for i, (t_twist, msg) in enumerate(changes):
-            if msg.state != NavControlState.TWIST or i + 1 >= len(changes):
-                continue
-            t_journey, after = changes[i + 1]
-            if after.state == NavControlState.JOURNEY and "th_journey" in after.reason and t_journey - t_twist > 3.0:
-                before = odom.rows(t_twist - 1.0, t_twist)
-                if not before or max(v for _t, (_x, _y, _yaw, v) in before) <= 0.1:
-                    continue  # a stop that came before the base had got going again: not a clean episode
-                if t_journey - settled_at(t_twist, t_journey) < STOPPED_MIN_S:
-                    continue  # move_base's cancel took most of this TWIST: the stop cannot be seen in it
-                t_end = changes[i + 2][0] if i + 2 < len(changes) else math.inf
-                journey_odom = odom.rows(t_journey, t_end)
-                if _travel_m(journey_odom) > 0.1:
-                    return t_twist, msg, t_journey, after, t_end
-        return None
+    client.send_goal(DispatchWaypointsGoal(waypoints=_waypoints([-0.8, ROUTE_END_X_M]), zone="aisle"))
 
     def seen():
         rows = odom.rows()
-        last = f"x {rows[-1][1][0]:.2f} m at {rows[-1][0]:.1f} s" if rows else "no /odom"
+        last = f"x {rows[-1][1][0]:.2f} m (odom) at {rows[-1][0]:.1f} s" if rows else "no /odom"
         changes = "\n".join(f"  {t:7.2f} s {m.state} R {m.new_read_rate:.1f} ({m.reason})"
                             for t, m in _transitions(states))
-        return (f"a TWIST of > 3 s ended by R <= th_journey, then 0.1 m of journey; goal state {client.get_state()}, "
-                f"{last}; move_base's last command after TWIST (at [s]: after [s]): "
-                f"{ {round(t, 2): round(v, 2) for t, v in latencies.items()} }; "
-                f"state changes:\n{changes}\n{nav.log_tail()}")
+        return (f"goal state {client.get_state()}, {last}; state changes:\n{changes}\n"
+                f"rfid_driven_nav:\n{nav.log_tail()}\ngoal_dispatcher:\n{dispatcher.log_tail(40)}\n"
+                f"sim.launch:\n{sim.log_tail(40)}")
 
-    found = wait_for(twist_then_rate_journey_then_moved, 120, what=seen)
-    t_twist, twist, t_journey, journey, t_journey_end = found
-    client.cancel_all_goals()
+    # the result, not the state: the status topic can report the end before the result message has come
+    result = wait_for(client.get_result, 240, what=lambda: f"the goal's result; {seen()}")
+    assert client.get_state() == GoalStatus.SUCCEEDED and result.skipped == 0, f"{result}\n{seen()}"
+    t_done = odom.rows()[-1][0]
+    episodes = _episodes(_transitions(states), t_done)
+    assert len(episodes) >= len(CLUSTERS_X_M), f"fewer stops than stretches of books:\n{seen()}"
 
-    # The decisions: TWIST because R crossed th_twist, JOURNEY because R fell to th_journey.
-    assert twist.new_read_rate >= TH_TWIST and "th_twist" in twist.reason, twist.reason
-    assert journey.new_read_rate <= TH_JOURNEY, journey.reason
-    before = odom.rows(t_twist - 1.0, t_twist)
-    assert before and max(v for _t, (_x, _y, _yaw, v) in before) > 0.1, "the base was not moving before the stop"
+    def drove_by_move_base(t0, t1):
+        return [(t, lin, ang) for t, (who, lin, ang) in cmds.rows(t0, t1)
+                if not who.endswith("rfid_driven_nav") and (abs(lin) > 0.01 or abs(ang) > 0.01)]
 
-    # The base in TWIST (after the cancel has taken effect): no travel, but the heading swings both ways.
-    # In every episode looked at, move_base fell silent within STOP_LATENCY_MAX_S of the decision.
-    slow = {round(t, 2): round(lat, 2) for t, lat in latencies.items() if lat >= STOP_LATENCY_MAX_S}
-    assert not slow, f"move_base still drove this long [s] after TWIST (at [s]): {slow}"
-    t_settled = settled_at(t_twist, t_journey)
-    stopped = odom.rows(t_settled, t_journey)
-    assert len(stopped) > 10, f"{len(stopped)} /odom messages while stopped in {t_journey - t_settled:.1f} s"
-    x0, y0 = stopped[0][1][0], stopped[0][1][1]
-    travel_m = max(math.hypot(x - x0, y - y0) for _t, (x, y, _yaw, _v) in stopped)
-    assert travel_m < 0.05, f"the base travelled {travel_m:.3f} m while in TWIST"
-    assert max(abs(v) for _t, (_x, _y, _yaw, v) in stopped) < 0.02
-    yaws = [yaw for _t, (_x, _y, yaw, _v) in stopped]
-    assert max(yaws) - min(yaws) > AMPLITUDE_RAD, f"yaw swing {max(yaws) - min(yaws):.3f} rad in TWIST"
-    steps = [b - a for a, b in itertools.pairwise(yaws)]
-    assert max(steps) > 0.005 and min(steps) < -0.005, "the twist did not turn both ways"
+    stops, resumes = 0, 0
+    for t_twist, twist, t_journey, journey, t_next in episodes:
+        at = f"TWIST at {t_twist:.2f} s, JOURNEY at {t_journey:.2f} s, next change at {t_next:.2f} s"
+        # The decisions: TWIST because R crossed th_twist, JOURNEY because R fell to th_journey.
+        assert twist.new_read_rate >= TH_TWIST and "th_twist" in twist.reason, f"{at}: {twist.reason}"
+        assert journey.new_read_rate <= TH_JOURNEY and "th_journey" in journey.reason, f"{at}: {journey.reason}"
 
-    # /cmd_vel in TWIST: rfid_driven_nav turns in place both ways, within the angular speed; move_base is silent.
-    # (the twist's commands are looked at over the whole TWIST: /cmd_vel has no stamp, and on a loaded machine
-    # this test's /clock, which times them, lags the simulator's)
-    mine = [(lin, ang) for _t, (who, lin, ang) in cmds.rows(t_twist, t_journey) if who.endswith("rfid_driven_nav")]
-    in_twist = cmds.rows(t_settled, t_journey)
-    assert mine and all(lin == 0.0 and abs(ang) <= OMEGA_RAD_S + 1e-6 for lin, ang in mine)
-    assert max(ang for _lin, ang in mine) > 0.1 and min(ang for _lin, ang in mine) < -0.1
-    others = [(who, lin, ang) for _t, (who, lin, ang) in in_twist
-              if not who.endswith("rfid_driven_nav") and (abs(lin) > 0.01 or abs(ang) > 0.01)]
-    assert not others, f"another node drove the base during TWIST: {others[:3]}"
+        # move_base falls silent soon after the decision (the cancel goes in wall time while sim time runs 10x).
+        drove = drove_by_move_base(t_twist, t_journey)
+        t_last_command = max(t for t, _lin, _ang in drove) if drove else t_twist
+        assert t_last_command - t_twist < STOP_LATENCY_MAX_S, f"{at}: move_base drove until {t_last_command:.2f} s"
 
-    # After JOURNEY the base drives on: move_base commands forward motion and /odom advances along the aisle.
-    resumed = odom.rows(t_journey, t_journey_end)
-    assert _travel_m(resumed) > 0.1, "the base did not move on after JOURNEY"
-    assert any(lin > 0.05 for t, (who, lin, _ang) in cmds.rows(t_journey, t_journey_end)
-               if not who.endswith("rfid_driven_nav"))
+        # The base in TWIST, once it has decelerated: no travel, but the heading swings both ways, turned by
+        # rfid_driven_nav alone. Looked at where the base was moving before and then stood long enough.
+        before = odom.rows(t_twist - 1.0, t_twist)
+        t_settled = t_last_command + SETTLE_S
+        if before and max(v for _t, (_x, _y, _yaw, v) in before) > 0.1 and t_journey - t_settled >= STOPPED_MIN_S:
+            stops += 1
+            stopped = odom.rows(t_settled, t_journey)
+            assert len(stopped) > 10, f"{at}: {len(stopped)} /odom messages while stopped"
+            x0, y0 = stopped[0][1][0], stopped[0][1][1]
+            travel_m = max(math.hypot(x - x0, y - y0) for _t, (x, y, _yaw, _v) in stopped)
+            assert travel_m < 0.05, f"{at}: the base travelled {travel_m:.3f} m while in TWIST"
+            assert max(abs(v) for _t, (_x, _y, _yaw, v) in stopped) < 0.02, f"{at}: the base moved in TWIST"
+            yaws = [yaw for _t, (_x, _y, yaw, _v) in stopped]
+            assert max(yaws) - min(yaws) > AMPLITUDE_RAD, f"{at}: yaw swing {max(yaws) - min(yaws):.3f} rad"
+            steps = [b - a for a, b in itertools.pairwise(yaws)]
+            assert max(steps) > 0.005 and min(steps) < -0.005, (
+                f"{at}: the twist did not turn both ways; yaw from {t_settled:.2f} s: "
+                f"{[(round(t, 2), round(yaw, 3)) for t, (_x, _y, yaw, _v) in stopped]}; /cmd_vel: "
+                f"{[(round(t, 2), who, round(ang, 3)) for t, (who, _lin, ang) in cmds.rows(t_twist, t_journey)]}")
+            # (the twist's commands are looked at over the whole TWIST: /cmd_vel has no stamp, and on a loaded
+            # machine this test's /clock, which times them, lags the simulator's)
+            mine = [(lin, ang) for _t, (who, lin, ang) in cmds.rows(t_twist, t_journey)
+                    if who.endswith("rfid_driven_nav")]
+            assert mine and all(lin == 0.0 and abs(ang) <= OMEGA_RAD_S + 1e-6 for lin, ang in mine), at
+            assert max(ang for _lin, ang in mine) > 0.1 and min(ang for _lin, ang in mine) < -0.1, at
+
+        # After JOURNEY the base drives on: move_base commands forward motion and /odom advances.
+        if t_next - t_journey >= RESUME_MIN_S:
+            resumes += 1
+            assert _travel_m(odom.rows(t_journey, t_next)) > 0.1, f"{at}: the base did not move on after JOURNEY"
+            assert any(lin > 0.05 for _t, lin, _ang in drove_by_move_base(t_journey, t_next)), at
+    assert stops >= 1 and resumes >= 1, f"{stops} stop(s) and {resumes} journey(s) long enough to see:\n{seen()}"
     assert nav.running()
