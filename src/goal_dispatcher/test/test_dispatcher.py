@@ -1,4 +1,5 @@
 """Unit tests of the dispatch bookkeeping: timeouts, passed flags, skips, pause/resume, ETA, cleaning."""
+import dataclasses
 import math
 
 import pytest
@@ -48,6 +49,9 @@ def test_config_refuses_bad_values_naming_the_parameter():
         DispatcherConfig(passed_radius_m=float("nan"))
     with pytest.raises(ConfigError, match="move_base_action"):
         DispatcherConfig(move_base_action="")
+    for bad in (-0.1, math.pi + 0.01, float("inf")):
+        with pytest.raises(ConfigError, match="passed_yaw_tolerance_rad"):
+            DispatcherConfig(passed_yaw_tolerance_rad=bad)
 
 
 def test_all_reached_in_order():
@@ -105,6 +109,48 @@ def test_waypoint_passed_on_the_way_is_flagged_and_never_sent():
     assert isinstance(cmds[-1], Finished)
     s = d.summary(9.0)
     assert (s.reached, s.passed, s.passed_indices) == (3, 1, [2])
+
+
+def _out_and_back(cfg=CFG):
+    """Along y = 0 to x = 3 (heading 0) and back to x = 0 (heading pi): a dead-end aisle's route."""
+    poses = [(1, 0, 0.0), (2, 0, 0.0), (3, 0, 0.0), (2, 0, math.pi), (1, 0, math.pi), (0, 0, math.pi)]
+    cleaned = clean_waypoints([Waypoint(*p) for p in poses], cfg.duplicate_tolerance_m,
+                              cfg.duplicate_yaw_tolerance_rad)
+    d = WaypointDispatch(cleaned, cfg)
+    return d, d.start(0.0, robot_xy=(0.0, 0.0), robot_yaw_rad=0.0)
+
+
+def test_a_waypoint_of_the_way_back_is_not_passed_on_the_way_out():
+    d, cmds = _out_and_back()
+    sent = sends(cmds)
+    for t, x in enumerate((0.5, 1.0, 1.5, 2.0, 2.5), start=1):
+        d.on_pose(float(t), x, 0.0, 0.0)
+    assert d.status(1) is Status.PASSED    # on the way out, heading its way
+    assert [d.status(i) for i in (3, 4)] == [Status.PENDING, Status.PENDING]
+    for t in (6.0, 7.0, 8.0):
+        sent += sends(d.on_goal_done(t, sent[-1].token, GoalOutcome.SUCCEEDED))
+    assert [s.index for s in sent] == [0, 2, 3, 4]
+    d.on_pose(9.0, 1.05, 0.0, math.pi - 0.2)   # on the way back, heading back: the last one is near
+    d.on_pose(9.5, 0.25, 0.0, math.pi - 0.2)
+    cmds = d.on_goal_done(10.0, sent[-1].token, GoalOutcome.SUCCEEDED)
+    assert isinstance(cmds[-1], Finished)
+    s = d.summary(10.0)
+    assert (s.reached, s.passed, s.passed_indices) == (4, 2, [1, 5])
+
+
+def test_passed_yaw_tolerance_pi_or_no_heading_compares_the_position_only():
+    for cfg, yaw in ((dataclasses.replace(CFG, passed_yaw_tolerance_rad=math.pi), 0.0), (CFG, None)):
+        d, _cmds = _out_and_back(cfg)
+        d.on_pose(1.0, 1.0, 0.0, yaw)
+        d.on_pose(2.0, 2.0, 0.0, yaw)
+        assert [d.status(i) for i in (3, 4)] == [Status.PASSED, Status.PASSED], (cfg, yaw)
+
+
+def test_a_twist_at_a_waypoint_still_passes_it():
+    # a stop and turn of +-0.7 rad is within the default pi / 2 of the heading of the route
+    d, _cmds = make([(3, 0), (1, 0.1), (4, 0)])
+    d.on_pose(1.0, 1.0, 0.0, -0.7)
+    assert d.status(1) is Status.PASSED
 
 
 def test_next_waypoint_already_within_radius_is_passed_at_once():

@@ -26,6 +26,11 @@ def pose_to_waypoint(pose):
     return Waypoint(pose.position.x, pose.position.y, yaw), True
 
 
+def transform_to_robot_pose(transform):
+    """geometry_msgs/Transform map→robot → (x [m], y [m], yaw [rad]); yaw None for a degenerate rotation."""
+    return geometry.planar_pose_from_transform(transform, default_yaw=None)
+
+
 def waypoint_to_move_base_goal(waypoint, frame_id, stamp):
     pose = PoseStamped()
     pose.header.frame_id = frame_id

@@ -42,6 +42,9 @@ class DispatcherConfig:
     average_speed_mps: float = 0.3       # average robot speed used for timeouts and ETA [m/s]
     timeout_margin_s: float = 10.0       # added to every waypoint timeout [s]
     passed_radius_m: float = 0.3         # a waypoint within this radius of the robot counts as passed [m]
+    # ... and only when the robot heads within this of the waypoint's yaw [rad]; pi: any heading. A route out
+    # and back along an aisle (a dead end) passes the way back's waypoints on the way out, in the other direction
+    passed_yaw_tolerance_rad: float = math.pi / 2
     duplicate_tolerance_m: float = 0.05  # consecutive waypoints closer than this (and with close yaw) merge [m]
     duplicate_yaw_tolerance_rad: float = 0.1  # yaw difference under which two close waypoints are duplicates [rad]
     pose_check_rate_hz: float = 5.0      # how often the robot pose and timeouts are checked [Hz]
@@ -53,7 +56,7 @@ class DispatcherConfig:
 
     def __post_init__(self):
         positive = ("timeout_factor", "average_speed_mps", "pose_check_rate_hz", "transform_timeout_s")
-        non_negative = ("timeout_margin_s", "passed_radius_m", "duplicate_tolerance_m",
+        non_negative = ("timeout_margin_s", "passed_radius_m", "passed_yaw_tolerance_rad", "duplicate_tolerance_m",
                         "duplicate_yaw_tolerance_rad", "move_base_wait_s")
         for name in positive:
             value = getattr(self, name)
@@ -63,6 +66,9 @@ class DispatcherConfig:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise ConfigError(f"parameter ~{name} must be a finite number >= 0, got {value!r}")
+        if self.passed_yaw_tolerance_rad > math.pi:
+            raise ConfigError(f"parameter ~passed_yaw_tolerance_rad must be <= pi (any heading), "
+                              f"got {self.passed_yaw_tolerance_rad!r}")
         for name in ("move_base_action", "map_frame", "robot_frame"):
             value = getattr(self, name)
             if not isinstance(value, str) or not value.strip("/"):
@@ -206,6 +212,7 @@ class WaypointDispatch:
         self._timeout_s = 0.0
         self._timeout_without_pose = False  # the current timeout was set before any robot pose was known
         self._robot_xy = None
+        self._robot_yaw = None          # heading [rad]; None when the pose source gives none
         self._start_s = None
         self._end_s = None
         self._finished = False
@@ -278,18 +285,23 @@ class WaypointDispatch:
                        paused_time_s=paused, message="; ".join(parts))
 
     # --- events --------------------------------------------------------------------------------
-    def start(self, now_s, paused=False, robot_xy=None):
+    def start(self, now_s, paused=False, robot_xy=None, robot_yaw_rad=None):
         """Begin the dispatch; `paused` is true when the RFID control is in TWIST right now."""
         self._start_s = now_s
         self._robot_xy = robot_xy
+        self._robot_yaw = robot_yaw_rad
         if paused:
             self._paused = True
             self._pause_started_s = now_s
         return self._advance(now_s)
 
-    def on_pose(self, now_s, x, y):
-        """The robot is at (x, y) in the map frame: flag waypoints passed within the radius."""
+    def on_pose(self, now_s, x, y, yaw_rad=None):
+        """The robot is at (x, y) heading yaw_rad in the map frame: flag waypoints passed within the radius.
+
+        Without a heading (None) only the position is compared.
+        """
         self._robot_xy = (x, y)
+        self._robot_yaw = yaw_rad
         if self._finished or self._current is None:
             return []
         if self._timeout_without_pose:
@@ -356,10 +368,13 @@ class WaypointDispatch:
 
     # --- internals -----------------------------------------------------------------------------
     def _near(self, index):
+        """The robot stands on waypoint `index`: within the radius, heading its way (a pose, not a point)."""
         if self._robot_xy is None:
             return False
         wp = self._wps[index]
-        return math.hypot(wp.x - self._robot_xy[0], wp.y - self._robot_xy[1]) <= self._cfg.passed_radius_m
+        if math.hypot(wp.x - self._robot_xy[0], wp.y - self._robot_xy[1]) > self._cfg.passed_radius_m:
+            return False
+        return self._robot_yaw is None or _yaw_gap(wp.yaw, self._robot_yaw) <= self._cfg.passed_yaw_tolerance_rad
 
     def _flag_passed(self):
         """Later waypoints the robot came within the radius of are passed: they will not be sent (§4.3.1)."""

@@ -122,14 +122,15 @@ class GoalDispatcherNode:
             waypoints.append(waypoint)
         return waypoints, unset
 
-    def _robot_xy(self):
+    def _robot_pose(self):
+        """(x [m], y [m], yaw [rad] or None) of the robot in the map frame, or None before tf has it."""
         try:
             t = self._tf_buffer.lookup_transform(self._cfg.map_frame, self._cfg.robot_frame, rospy.Time(0))
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
             rospy.logwarn_throttle(10.0, "goal_dispatcher: no tf %s→%s yet: passed waypoints are not detected "
                                    "and ETAs start at the current waypoint", self._cfg.map_frame, self._cfg.robot_frame)
             return None
-        return (t.transform.translation.x, t.transform.translation.y)
+        return conversions.transform_to_robot_pose(t.transform)
 
     def _execute(self, goal):
         zone = goal.zone or "(no zone)"
@@ -161,7 +162,10 @@ class GoalDispatcherNode:
         rospy.loginfo("goal_dispatcher: zone %s: dispatching %d waypoint(s)%s", zone, len(cleaned.waypoints),
                       "; " + "; ".join(cleaned.notes) if cleaned.notes else "")
         rate = rospy.Rate(self._cfg.pose_check_rate_hz)
-        done = self._carry_out(dispatch.start(rospy.get_time(), paused=paused, robot_xy=self._robot_xy()))
+        pose = self._robot_pose()
+        done = self._carry_out(dispatch.start(rospy.get_time(), paused=paused,
+                                              robot_xy=pose[:2] if pose is not None else None,
+                                              robot_yaw_rad=pose[2] if pose is not None else None))
         while done is None and not rospy.is_shutdown():
             now = rospy.get_time()
             commands = []
@@ -174,9 +178,9 @@ class GoalDispatcherNode:
                     commands += dispatch.on_nav_state(now, event[1])
                 else:
                     commands += dispatch.on_goal_done(now, event[1], event[2])
-            xy = self._robot_xy()
-            if xy is not None:
-                commands += dispatch.on_pose(now, *xy)
+            pose = self._robot_pose()
+            if pose is not None:
+                commands += dispatch.on_pose(now, *pose)
             commands += dispatch.on_tick(now)
             if self._server.is_preempt_requested():
                 commands += dispatch.preempt(now)
