@@ -43,17 +43,20 @@ def mock_log(ros_client):
 
 
 def dispatch_goal(points, zone="zone_test", frame_id="map"):
-    """DispatchWaypointsGoal for [(x, y), ...] facing along +x."""
+    """DispatchWaypointsGoal for [(x, y), ...] facing along +x, or [(x, y, yaw), ...] facing yaw [rad]."""
+    import math
+
     from geometry_msgs.msg import PoseStamped
 
     from advanrobot_msgs.msg import DispatchWaypointsGoal
 
     waypoints = []
-    for x, y in points:
+    for point in points:
+        x, y, yaw = (*point, 0.0)[:3]
         p = PoseStamped()
         p.header.frame_id = frame_id
         p.pose.position.x, p.pose.position.y = float(x), float(y)
-        p.pose.orientation.w = 1.0
+        p.pose.orientation.z, p.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
         waypoints.append(p)
     return DispatchWaypointsGoal(waypoints=waypoints, zone=zone)
 

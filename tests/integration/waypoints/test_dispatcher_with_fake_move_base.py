@@ -69,6 +69,31 @@ def test_dispatch_skips_unreachable_flags_passed_and_pauses_on_twist(ros_client,
     state_pub.unregister()
 
 
+def test_route_out_and_back_drives_back_to_the_waypoints_it_passed_facing_away(ros_client, sim_time, spawn,
+                                                                               mock_log):
+    """A dead-end aisle: on the way out the robot passes (2, 0), a waypoint of the way back facing the other
+    way; it is not flagged passed, so the robot comes back through it to the exit (0, 0)."""
+    import math
+
+    import actionlib
+
+    from advanrobot_msgs.msg import NavControlState
+    from tests.integration.waypoints.conftest import dispatch_goal, nav_state
+
+    spawn(["rosrun", "goal_dispatcher", "fake_move_base", f"_seconds_per_metre:={SECONDS_PER_METRE}"],
+          name="fake_move_base")
+    dispatcher = spawn(["rosrun", "goal_dispatcher", "goal_dispatcher", *DISPATCHER_PARAMS], name="goal_dispatcher")
+    state_pub = ros_client.Publisher("/rfid_nav/state", NavControlState, queue_size=1, latch=True)
+    state_pub.publish(nav_state(NavControlState.JOURNEY))
+    client = _client(ros_client, dispatcher)
+    client.send_goal(dispatch_goal([(1, 0, 0.0), (3, 0, 0.0), (2, 0, math.pi), (0, 0, math.pi)]))
+    assert client.wait_for_result(ros_client.Duration(120)), f"no result:\n{dispatcher.log_tail()}"
+    assert client.get_state() == actionlib.GoalStatus.SUCCEEDED
+    result = client.get_result()
+    assert (result.reached, result.passed, result.skipped) == (4, 0, 0), result.message
+    assert mock_log.goals() == [(1, 0), (3, 0), (2, 0), (0, 0)]
+
+
 def test_aborted_goal_is_skipped_and_preemption_cancels_move_base(ros_client, sim_time, spawn, mock_log):
     import actionlib
 
