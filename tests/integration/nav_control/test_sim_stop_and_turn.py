@@ -38,10 +38,6 @@ RESUME_MIN_S = 4.0                       # a JOURNEY this long shows the base dr
 ROUTE_END_X_M = 5.8                      # the zone end, past the racks: 3.4 m without books after the last stretch
 
 
-def _yaw(q):
-    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-
-
 class Log:
     """Thread-safe record of (sim time [s], value) pairs for one topic."""
 
@@ -85,6 +81,7 @@ def aisle_stack(ros_client, spawn, tmp_path):
     from nav_msgs.msg import Odometry
     from rosgraph_msgs.msg import Clock
 
+    from advanrobot_common.geometry import yaw_from_quaternion
     from advanrobot_msgs.msg import DispatchWaypointsAction, NavControlState
 
     rospy = ros_client
@@ -98,7 +95,8 @@ def aisle_stack(ros_client, spawn, tmp_path):
             rospy.Subscriber("/rfid_nav/state", NavControlState, lambda m: states.add(m.header.stamp.to_sec(), m),
                              queue_size=100),
             rospy.Subscriber("/odom", Odometry, lambda m: odom.add(m.header.stamp.to_sec(), (
-                m.pose.pose.position.x, m.pose.pose.position.y, _yaw(m.pose.pose.orientation), m.twist.twist.linear.x)),
+                m.pose.pose.position.x, m.pose.pose.position.y, yaw_from_quaternion(m.pose.pose.orientation),
+                m.twist.twist.linear.x)),
                 queue_size=200),
             rospy.Subscriber("/cmd_vel", Twist, on_cmd, queue_size=200)]
     world_file = _clustered_world(tmp_path)
@@ -124,6 +122,8 @@ def _waypoints(xs, step_m=0.5):
     """Waypoints every step_m along y = 0 through the x's in turn (the first x is the start, not a waypoint)."""
     from geometry_msgs.msg import PoseStamped
 
+    from goal_dispatcher.conversions import quaternion_from_yaw
+
     poses = []
     for x_from, x_to in itertools.pairwise(xs):
         n = int(round(abs(x_to - x_from) / step_m))
@@ -132,7 +132,7 @@ def _waypoints(xs, step_m=0.5):
             pose = PoseStamped()
             pose.header.frame_id = "map"
             pose.pose.position.x = x_from + math.copysign(k * step_m, x_to - x_from)
-            pose.pose.orientation.z, pose.pose.orientation.w = math.sin(heading / 2), math.cos(heading / 2)
+            pose.pose.orientation = quaternion_from_yaw(heading)
             poses.append(pose)
     return poses
 

@@ -44,11 +44,10 @@ def mock_log(ros_client):
 
 def dispatch_goal(points, zone="zone_test", frame_id="map"):
     """DispatchWaypointsGoal for [(x, y), ...] facing along +x, or [(x, y, yaw), ...] facing yaw [rad]."""
-    import math
-
     from geometry_msgs.msg import PoseStamped
 
     from advanrobot_msgs.msg import DispatchWaypointsGoal
+    from goal_dispatcher.conversions import quaternion_from_yaw
 
     waypoints = []
     for point in points:
@@ -56,7 +55,7 @@ def dispatch_goal(points, zone="zone_test", frame_id="map"):
         p = PoseStamped()
         p.header.frame_id = frame_id
         p.pose.position.x, p.pose.position.y = float(x), float(y)
-        p.pose.orientation.z, p.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        p.pose.orientation = quaternion_from_yaw(yaw)
         waypoints.append(p)
     return DispatchWaypointsGoal(waypoints=waypoints, zone=zone)
 

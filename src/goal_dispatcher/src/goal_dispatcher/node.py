@@ -163,9 +163,8 @@ class GoalDispatcherNode:
                       "; " + "; ".join(cleaned.notes) if cleaned.notes else "")
         rate = rospy.Rate(self._cfg.pose_check_rate_hz)
         pose = self._robot_pose()
-        done = self._carry_out(dispatch.start(rospy.get_time(), paused=paused,
-                                              robot_xy=pose[:2] if pose is not None else None,
-                                              robot_yaw_rad=pose[2] if pose is not None else None))
+        xy, yaw = (pose[:2], pose[2]) if pose is not None else (None, None)
+        done = self._carry_out(dispatch.start(rospy.get_time(), paused=paused, robot_xy=xy, robot_yaw_rad=yaw))
         while done is None and not rospy.is_shutdown():
             now = rospy.get_time()
             commands = []
