@@ -10,6 +10,7 @@
   <buildtool_depend>python3-setuptools</buildtool_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>advanrobot_msgs</exec_depend>
+  <exec_depend>advanrobot_common</exec_depend>
   <exec_depend>advanrobot_sim</exec_depend>
   <exec_depend>rfid_reader</exec_depend>
   <exec_depend>rfid_driven_nav</exec_depend>

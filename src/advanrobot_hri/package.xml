@@ -16,6 +16,7 @@
   <exec_depend>rosservice</exec_depend>
   <exec_depend>genpy</exec_depend>
   <exec_depend>advanrobot_msgs</exec_depend>
+  <exec_depend>advanrobot_common</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>diagnostic_updater</exec_depend>
   <exec_depend>dynamic_reconfigure</exec_depend>

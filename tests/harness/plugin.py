@@ -75,9 +75,14 @@ def _top_level_params(rospy):
 def ros_client(request, ros_master):
     import rospy
 
+    from advanrobot_common.subscriptions import SubscriptionRepair
+
     rospy.init_node("harness_client", anonymous=True, disable_signals=True)
+    # the test process subscribes while the nodes it spawned register: rospy's race applies to it too
+    repair = SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     request.config.stash[_BASELINE_KEY] = frozenset(_top_level_params(rospy))  # params before any test
     yield rospy
+    repair.stop()
     rospy.signal_shutdown("test session over")
 
 

@@ -49,6 +49,31 @@ def test_jump_is_kept_until_next_initial_pose():
     assert loc.estimate(truth, 501.0)[0] == pytest.approx(truth)
 
 
+def test_the_simulators_fault_offset_jumps_by_its_changes_and_a_repeat_changes_nothing():
+    loc = LocalizationStandin()
+    truth = (1.0, 1.0, 0.0)
+    assert loc.set_fault_offset(0.0, 0.0, 0.0) == (0.0, 0.0, 0.0)  # the latched value at connection
+    assert loc.set_fault_offset(0.5, -0.2, 0.1) == pytest.approx((0.5, -0.2, 0.1))
+    assert loc.set_fault_offset(0.5, -0.2, 0.1) == pytest.approx((0.0, 0.0, 0.0))  # re-delivered
+    assert loc.estimate(truth, 5.0)[0] == pytest.approx((1.5, 0.8, 0.1))
+    loc.set_initial_pose(truth, truth, 6.0)  # an operator's pose ends the jump, the fault stays
+    assert loc.estimate(truth, 7.0)[0] == pytest.approx(truth)
+    assert loc.set_fault_offset(0.5, -0.2, 0.1) == pytest.approx((0.0, 0.0, 0.0))
+    assert loc.estimate(truth, 8.0)[0] == pytest.approx(truth)
+    assert loc.set_fault_offset(0.0, 0.0, 0.0) == pytest.approx((-0.5, 0.2, -0.1))  # the fault cleared
+    assert loc.estimate(truth, 9.0)[0] == pytest.approx((0.5, 1.2, -0.1))
+
+
+def test_the_start_pose_keeps_a_jump_an_operators_pose_ends():
+    loc = LocalizationStandin()
+    truth = (2.0, 0.0, 0.0)
+    loc.set_fault_offset(0.3, 0.0, 0.0)
+    loc.set_initial_pose(truth, truth, 0.0, clear_jump=False)
+    assert loc.estimate(truth, 1.0)[0] == pytest.approx((2.3, 0.0, 0.0))
+    loc.set_initial_pose(truth, truth, 2.0)
+    assert loc.estimate(truth, 3.0)[0] == pytest.approx(truth)
+
+
 def test_noise_has_the_configured_spread():
     loc = LocalizationStandin(LocalizationConfig(noise_xy=0.05, noise_yaw=0.02), seed=3)
     poses = np.array([loc.estimate((0.0, 0.0, 0.0), float(t))[0] for t in range(2000)])

@@ -160,18 +160,22 @@ def test_reader_disconnect_stops_its_reads_and_they_come_back(ros_client, sim_la
     assert not bad.success and "reader_9" in bad.message and "reader_1" in bad.message
     reads.close()
 
-    # A localization jump goes out on /sim/localization_jump (the amcl stand-in adds it), then back.
+    # The fault's localization offset is latched on /sim/localization_offset (the amcl stand-in jumps by its
+    # changes): none at start, the values while enabled, none again after.
     from geometry_msgs.msg import Pose2D
 
-    jumps = Topic(ros_client, "/sim/localization_jump", Pose2D)
-    wait_for(lambda: jumps._sub.get_num_connections() > 0, 20, what="connection to /sim/localization_jump")
+    offsets = Topic(ros_client, "/sim/localization_offset", Pose2D)
+
+    def told():
+        return [(m.x, m.y, m.theta) for m in offsets.messages()]
+
+    wait_for(lambda: told()[:1] == [(0.0, 0.0, 0.0)], 20, what=lambda: f"the latched start offset, got {told()}")
     assert inject(fault="localization_jump", target="", enable=True, values=[0.5, -0.2, 0.1]).success
     assert inject(fault="localization_jump", target="", enable=False, values=[]).success
-    wait_for(lambda: jumps.count >= 2, 20, what="two localization jumps")
-    first, second = jumps.messages()[:2]
-    assert (first.x, first.y, first.theta) == pytest.approx((0.5, -0.2, 0.1))
-    assert (second.x, second.y, second.theta) == pytest.approx((-0.5, 0.2, -0.1))
-    jumps.close()
+    wait_for(lambda: len(told()) >= 3 and told()[-1] == (0.0, 0.0, 0.0), 20,
+             what=lambda: f"two changes of the offset, got {told()}")
+    assert any(t == pytest.approx((0.5, -0.2, 0.1)) for t in told()[1:-1]), told()
+    offsets.close()
 
 
 def _run_node(ros_master, name, *args):

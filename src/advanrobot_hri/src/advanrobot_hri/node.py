@@ -24,6 +24,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from std_msgs.msg import String
 from std_srvs.srv import SetBool
 
+from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_hri import bridge, conversions, rostypes, server, sessions, settings, taskdb, users
 from advanrobot_hri.config import ConfigError, HriConfig
 
@@ -286,6 +287,7 @@ class HriNode:
 
 def main():
     rospy.init_node("hri_server", disable_signals=True)
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     try:
         config = read_config()
     except ConfigError as exc:

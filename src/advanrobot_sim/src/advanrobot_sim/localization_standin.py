@@ -8,7 +8,8 @@ estimate is the truth, spoiled on purpose in the ways our nodes must cope with:
   `convergence_time / 3` (so ~95 % of the error is gone after `convergence_time` seconds), like a
   filter that re-localises once the laser has seen enough;
 - a localisation jump (fault injection) adds a fixed offset to the estimate until the next
-  /initialpose.
+  /initialpose. The simulator tells its fault's offset as a value (latched); each change of that
+  value is a jump (`set_fault_offset`).
 The covariance grows with the remaining error, as a filter's spread does while it converges.
 No rospy: times [s] and poses (x, y, yaw) are passed in.
 """
@@ -49,16 +50,34 @@ class LocalizationStandin:
         self._offset = (0.0, 0.0, 0.0)  # believed pose seen from the true pose, at _t0
         self._t0 = None
         self._jump = (0.0, 0.0, 0.0)
+        self._fault_offset = (0.0, 0.0, 0.0)  # the simulator's localization_jump offset last told
 
-    def set_initial_pose(self, believed, truth, now_s):
-        """/initialpose: the filter believes `believed` (map frame) while the robot is at `truth`."""
+    def set_initial_pose(self, believed, truth, now_s, clear_jump=True):
+        """/initialpose: the filter believes `believed` (map frame) while the robot is at `truth`.
+
+        An operator's pose ends a localisation jump; the start pose (`clear_jump=False`) does not.
+        """
         self._offset = relative(truth, believed)
         self._t0 = float(now_s)
-        self._jump = (0.0, 0.0, 0.0)
+        if clear_jump:
+            self._jump = (0.0, 0.0, 0.0)
 
     def add_jump(self, dx, dy, dyaw):
         """A localisation fault: the estimate is shifted by (dx, dy, dyaw) until the next /initialpose."""
         self._jump = (self._jump[0] + dx, self._jump[1] + dy, wrap_angle(self._jump[2] + dyaw))
+
+    def set_fault_offset(self, dx, dy, dyaw):
+        """The simulator's current localization_jump offset; returns the jump (dx, dy, dyaw) it made.
+
+        The change since the last value told is the jump: so a jump still lasts until the next
+        /initialpose, and the same value told again (a latched topic re-delivered on a new connection)
+        changes nothing, while a value that arrives late still arrives.
+        """
+        last = self._fault_offset
+        self._fault_offset = (float(dx), float(dy), float(dyaw))
+        jump = (dx - last[0], dy - last[1], wrap_angle(dyaw - last[2]))
+        self.add_jump(*jump)
+        return jump
 
     def _fade(self, now_s):
         if self._t0 is None:

@@ -81,9 +81,11 @@ def main():
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import LaserScan
 
+    from advanrobot_common.subscriptions import SubscriptionRepair
     from advanrobot_sim import nav_conversions as conv
 
     rospy.init_node("sim")
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     world = resolve_world(rospy.get_param("~world", "rack_room"))
     rtf = float(rospy.get_param("~rtf", 5.0))
     step_s = float(rospy.get_param("~step", 0.02))

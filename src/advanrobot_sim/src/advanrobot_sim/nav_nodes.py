@@ -26,6 +26,7 @@ from nav_msgs.srv import GetMap, GetMapResponse, GetPlan, GetPlanResponse, LoadM
 from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
 
+from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_sim import nav_conversions as conv
 from advanrobot_sim.costmap import CostmapConfig
 from advanrobot_sim.follower import FollowerConfig
@@ -92,7 +93,11 @@ class _Diagnostics:
         return stat
 
     def update(self):
-        self.updater.update()
+        try:
+            self.updater.update()
+        except rospy.ROSException:
+            if not rospy.is_shutdown():
+                raise  # at shutdown the timer may still fire once after /diagnostics closed
 
 
 # ====================================================================== map_server
@@ -190,8 +195,9 @@ class AmclNode:
         seed = p("~seed", None)
         self.loc = LocalizationStandin(_config_from_params(LocalizationConfig), seed=seed)
         if any(rospy.has_param(f"~initial_pose_{k}") for k in ("x", "y", "a")):
-            self._pending_initial = (float(p("~initial_pose_x", 0.0)), float(p("~initial_pose_y", 0.0)),
-                                     float(p("~initial_pose_a", 0.0)))
+            # the start pose is no relocalisation: a localization_jump fault of the start stays
+            self._pending_initial = ((float(p("~initial_pose_x", 0.0)), float(p("~initial_pose_y", 0.0)),
+                                      float(p("~initial_pose_a", 0.0))), False)
         self.diag = _Diagnostics("amcl_standin", "amcl stand-in: localization", self.truth_topic, 1.0)
         rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
         self.tf_buffer = tf2_ros.Buffer()
@@ -201,7 +207,7 @@ class AmclNode:
         self.cloud_pub = rospy.Publisher("particlecloud", PoseArray, queue_size=2)
         rospy.Subscriber(self.truth_topic, Odometry, self._on_truth, queue_size=5)
         rospy.Subscriber("initialpose", PoseWithCovarianceStamped, self._on_initial_pose, queue_size=2)
-        rospy.Subscriber("/sim/localization_jump", Pose2D, self._on_jump, queue_size=5)
+        rospy.Subscriber("/sim/localization_offset", Pose2D, self._on_fault_offset, queue_size=5)
         rospy.Service("global_localization", Empty, self._on_global_localization)
         rospy.Service("request_nomotion_update", Empty, lambda _req: EmptyResponse())
 
@@ -213,7 +219,8 @@ class AmclNode:
             self._truth, self._truth_stamp = truth, stamp
             self.diag.last_input = stamp
             if self._pending_initial is not None:
-                self.loc.set_initial_pose(self._pending_initial, truth, now_s)
+                believed, clear_jump = self._pending_initial
+                self.loc.set_initial_pose(believed, truth, now_s, clear_jump=clear_jump)
                 self._pending_initial = None
             due_tf = self._last_tf is None or now_s - self._last_tf >= self.tf_period or now_s < self._last_tf
             due_pose = (self._last_pose_pub is None or now_s - self._last_pose_pub >= self.pose_period
@@ -265,16 +272,17 @@ class AmclNode:
         believed = conv.pose_to_tuple(msg.pose.pose)
         with self._lock:
             if self._truth is None:
-                self._pending_initial = believed
+                self._pending_initial = (believed, True)
             else:
                 self.loc.set_initial_pose(believed, self._truth, self._truth_stamp.to_sec())
         rospy.loginfo("amcl stand-in: initial pose (%.2f, %.2f, %.2f)", *believed)
 
-    def _on_jump(self, msg):
+    def _on_fault_offset(self, msg):
         with self._lock:
-            self.loc.add_jump(msg.x, msg.y, msg.theta)
-        rospy.logwarn("amcl stand-in: localization jump (%.2f m, %.2f m, %.2f rad) until the next /initialpose",
-                      msg.x, msg.y, msg.theta)
+            jump = self.loc.set_fault_offset(msg.x, msg.y, msg.theta)
+        if any(jump):
+            rospy.logwarn("amcl stand-in: localization jump (%.2f m, %.2f m, %.2f rad) until the next /initialpose",
+                          *jump)
 
     def _on_global_localization(self, _req):
         with self._lock:
@@ -285,6 +293,7 @@ class AmclNode:
 
 def amcl_main():
     rospy.init_node("amcl")
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     node = AmclNode()
     try:
         node.setup()
@@ -517,6 +526,7 @@ class MoveBaseNode:
 
 def move_base_main():
     rospy.init_node("move_base")
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     node = MoveBaseNode()
     try:
         node.setup()
@@ -650,6 +660,7 @@ class SlamGmappingNode:
 
 def slam_gmapping_main():
     rospy.init_node("slam_gmapping")
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     node = SlamGmappingNode()
     try:
         node.setup()
@@ -670,6 +681,7 @@ def map_saver_main():
     if not 0 <= args.free < args.occ <= 100:
         parser.error("thresholds must satisfy 0 <= --free < --occ <= 100")
     rospy.init_node("map_saver", anonymous=True)
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     got = threading.Event()
     holder = {}
 

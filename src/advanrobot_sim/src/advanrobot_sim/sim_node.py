@@ -19,6 +19,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, CameraInfo, Image, LaserScan
 
+from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import TagReadArray
 from advanrobot_msgs.srv import InjectFault, InjectFaultResponse
 from advanrobot_sim import conversions as conv
@@ -70,8 +71,11 @@ class SimNode:
             "info": rospy.Publisher("/camera/color/camera_info", CameraInfo, queue_size=2),
             "battery": rospy.Publisher("/battery_state", BatteryState, queue_size=2),
             "reads": rospy.Publisher("/rfid/reads", TagReadArray, queue_size=50),
-            "jump": rospy.Publisher("/sim/localization_jump", Pose2D, queue_size=5),
+            # latched: the offset reaches a subscriber that connects late (rospy's registration race)
+            "offset": rospy.Publisher("/sim/localization_offset", Pose2D, queue_size=5, latch=True),
         }
+        offset = self.core.faults.localization_offset  # a localization_jump among ~faults, or none
+        self._pubs["offset"].publish(conv.pose2d_msg(offset.x, offset.y, offset.yaw))
         self._tf = tf2_ros.TransformBroadcaster()
         self._static_tf = tf2_ros.StaticTransformBroadcaster()
         self._static_tf.sendTransform(conv.static_transforms(robot))
@@ -97,12 +101,10 @@ class SimNode:
     def _on_inject_fault(self, req):
         request = conv.fault_request(req)
         with self._lock:
-            before = self.core.faults.localization_offset
             result = self.core.inject_fault(request)
-            after = self.core.faults.localization_offset
+            offset = self.core.faults.localization_offset
         if result.localization_changed:
-            # The localization stand-in adds each jump it receives: publish the change of the offset.
-            self._pubs["jump"].publish(conv.pose2d_msg(after.x - before.x, after.y - before.y, after.yaw - before.yaw))
+            self._pubs["offset"].publish(conv.pose2d_msg(offset.x, offset.y, offset.yaw))
         (rospy.loginfo if result.success else rospy.logwarn)("simulator: inject_fault %s: %s", request.fault,
                                                               result.message)
         self._updater.force_update()
@@ -160,6 +162,7 @@ class SimNode:
 
 def main(argv=None):
     rospy.init_node("simulator", argv=argv)
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     node = SimNode()
     try:
         node.setup()

@@ -25,6 +25,7 @@ from geometry_msgs.msg import TransformStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseResult
 from std_msgs.msg import String
 
+from advanrobot_common.subscriptions import SubscriptionRepair
 from goal_dispatcher.conversions import quaternion_from_yaw, yaw_from_quaternion
 
 
@@ -198,6 +199,7 @@ class FakeMoveBase:
 
 def main(argv=None):
     rospy.init_node("fake_move_base", argv=argv if argv is not None else sys.argv)
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     values = {}
     for f in dataclasses.fields(FakeMoveBaseConfig):
         default = f.default if f.default is not dataclasses.MISSING else f.default_factory()

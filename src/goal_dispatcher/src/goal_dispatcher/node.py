@@ -16,6 +16,7 @@ import tf2_geometry_msgs  # noqa: F401 - registers PoseStamped with tf2's transf
 import tf2_ros
 from move_base_msgs.msg import MoveBaseAction
 
+from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import DispatchWaypointsAction, DispatchWaypointsResult, NavControlState
 from goal_dispatcher import conversions
 from goal_dispatcher.dispatcher import (
@@ -229,6 +230,7 @@ class GoalDispatcherNode:
 
 def main(argv=None):
     rospy.init_node("goal_dispatcher", argv=argv if argv is not None else sys.argv)
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     try:
         config = read_config()
     except ConfigError as exc:

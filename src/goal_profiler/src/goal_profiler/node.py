@@ -12,6 +12,7 @@ import tf2_ros
 from nav_msgs.msg import Path
 from visualization_msgs.msg import MarkerArray
 
+from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.srv import (
     EditWaypoint,
     EditWaypointRequest,
@@ -174,6 +175,7 @@ class GoalProfilerNode:
 
 def main(argv=None):
     rospy.init_node("goal_profiler", argv=argv if argv is not None else sys.argv)
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     try:
         config = read_config()
     except ConfigError as exc:

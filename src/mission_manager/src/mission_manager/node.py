@@ -25,6 +25,7 @@ from sensor_msgs.msg import Image, LaserScan
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, SetBoolRequest, Trigger, TriggerRequest
 
+from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import (
     DispatchWaypointsAction,
     DispatchWaypointsGoal,
@@ -428,6 +429,7 @@ class MissionManagerNode:
 
 def main():
     rospy.init_node("mission_manager")
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     try:
         cfg = MissionManagerConfig.from_params(lambda name, default: rospy.get_param("~" + name, default))
     except ConfigError as err:

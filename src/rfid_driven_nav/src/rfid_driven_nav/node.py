@@ -20,6 +20,7 @@ from geometry_msgs.msg import Twist
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, SetBoolResponse, Trigger, TriggerResponse
 
+from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import NavControlState, TagReadArray
 from rfid_driven_nav import conversions
 from rfid_driven_nav.auto import AutoThresholds
@@ -351,6 +352,7 @@ def main(argv=None):
     # the 5 ms default keeps a timer or the store commit from delaying a decision by a whole interval.
     sys.setswitchinterval(0.0005)
     rospy.init_node("rfid_driven_nav", argv=argv if argv is not None else sys.argv)
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     try:
         config = read_config()
     except ConfigError as exc:

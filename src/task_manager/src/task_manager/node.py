@@ -25,6 +25,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Bool, String
 
+from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import (
     MissionAction,
     MissionGoal,
@@ -400,6 +401,7 @@ class TaskManagerNode:
 
 def main():
     rospy.init_node("task_manager")
+    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     ros_home = os.environ.get("ROS_HOME", os.path.expanduser("~/.ros"))
     try:
         cfg = TaskManagerConfig.from_params(lambda name, default: rospy.get_param("~" + name, default), ros_home)
