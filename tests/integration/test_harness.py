@@ -113,6 +113,7 @@ def test_a_failing_test_reports_the_output_of_its_processes(tmp_path):
         "    assert False, 'inner failure'\n")
     run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "tests.harness.plugin", "-p", "no:cacheprovider",
                           "test_inner.py"], cwd=tmp_path, capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "PYTHONPATH": str(root)})
+                         env={**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, (
+                             str(root), os.environ.get("PYTHONPATH"))))})  # the workspace's packages too
     assert run.returncode == 1 and "1 failed" in run.stdout, run.stdout + run.stderr
     assert "log of child (exited with 3)" in run.stdout and "child says why" in run.stdout, run.stdout
