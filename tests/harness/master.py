@@ -54,12 +54,16 @@ class ManagedProcess:
     def returncode(self):
         return None if self._proc is None else self._proc.poll()
 
-    def log_tail(self, lines=30):
+    def log_lines(self):
+        """Every line the process wrote so far ([] when its log cannot be read)."""
         try:
             with open(self.log_path, errors="replace") as f:
-                return "".join(f.readlines()[-lines:])
+                return f.readlines()
         except OSError:
-            return ""
+            return []
+
+    def log_tail(self, lines=30):
+        return "".join(self.log_lines()[-lines:])
 
     def _descendants(self):
         try:

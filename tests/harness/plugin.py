@@ -27,6 +27,7 @@ from tests.harness.master import PrivateMaster, processes_using_master
 _MASTER_KEY = pytest.StashKey[PrivateMaster]()
 _BASELINE_KEY = pytest.StashKey[frozenset]()
 _SPAWNED_KEY = pytest.StashKey[list]()
+_REPAIRS_KEY = pytest.StashKey[list]()   # (test id, process name, log line) of each subscription repair seen
 FAILURE_LOG_LINES = 25
 
 
@@ -78,8 +79,14 @@ def ros_client(request, ros_master):
     from advanrobot_common.subscriptions import SubscriptionRepair
 
     rospy.init_node("harness_client", anonymous=True, disable_signals=True)
+    repairs = request.config.stash.setdefault(_REPAIRS_KEY, [])
+
+    def on_repair(line):
+        rospy.logwarn(line)
+        repairs.append(("(the test process)", "harness_client", line))
+
     # the test process subscribes while the nodes it spawned register: rospy's race applies to it too
-    repair = SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    repair = SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=on_repair).start()
     request.config.stash[_BASELINE_KEY] = frozenset(_top_level_params(rospy))  # params before any test
     yield rospy
     repair.stop()
@@ -108,6 +115,12 @@ def spawn(request, ros_client, ros_master):
     for proc in reversed(started):
         proc.stop()
     _reset_params(ros_client, request.config)
+    from advanrobot_common.subscriptions import RACE_MARK
+
+    repairs = request.config.stash.setdefault(_REPAIRS_KEY, [])
+    for proc in started:
+        repairs.extend((request.node.nodeid, proc.name, line.strip()) for line in proc.log_lines()
+                       if RACE_MARK in line)
 
 
 @pytest.fixture
@@ -134,6 +147,14 @@ def pytest_runtest_makereport(item, call):
 
 
 def pytest_sessionfinish(session, exitstatus):
+    repairs = session.config.stash.get(_REPAIRS_KEY, [])
+    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+    if repairs and reporter:
+        # not a failure: the repair worked. Listed so that how often rospy's race strikes is on record.
+        reporter.write_line(f"harness: {len(repairs)} subscription(s) repaired after rospy's registration race:",
+                            yellow=True)
+        for test, name, line in repairs:
+            reporter.write_line(f"  {test} [{name}]: {line}", yellow=True)
     master = session.config.stash.get(_MASTER_KEY, None)
     if master is None:
         return

@@ -117,3 +117,29 @@ def test_a_failing_test_reports_the_output_of_its_processes(tmp_path):
                              str(root), os.environ.get("PYTHONPATH"))))})  # the workspace's packages too
     assert run.returncode == 1 and "1 failed" in run.stdout, run.stdout + run.stderr
     assert "log of child (exited with 3)" in run.stdout and "child says why" in run.stdout, run.stdout
+
+
+def test_the_session_lists_the_subscription_repairs_its_processes_logged(tmp_path):
+    """How often rospy's registration race strikes is on record: every repair a spawned node logged is listed."""
+    import os
+    import pathlib
+    import subprocess
+
+    from advanrobot_common.subscriptions import RACE_MARK
+
+    root = pathlib.Path(__file__).resolve().parents[2]
+    (tmp_path / "pytest.ini").write_text("[pytest]\n")
+    child_code = f"print({'/n: /t had no connection (' + RACE_MARK + '); reconnecting'!r})"
+    (tmp_path / "test_inner.py").write_text(
+        "import sys\n"
+        "from tests.harness.plugin import wait_for\n"
+        "def test_passes(spawn):\n"
+        f"    child = spawn([sys.executable, '-c', {child_code!r}], name='child')\n"
+        "    wait_for(lambda: not child.running(), 30, what='the child to exit')\n")
+    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "tests.harness.plugin", "-p", "no:cacheprovider",
+                          "test_inner.py"], cwd=tmp_path, capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, (
+                             str(root), os.environ.get("PYTHONPATH"))))})
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "harness: 1 subscription(s) repaired" in run.stdout, run.stdout
+    assert "test_inner.py::test_passes [child]: /n: /t had no connection" in run.stdout, run.stdout

@@ -26,6 +26,8 @@ from __future__ import annotations
 import threading
 import xmlrpc.client
 
+RACE_MARK = "rospy's registration race"  # in every repair's log line, for whoever counts them
+
 
 class _TimeoutTransport(xmlrpc.client.Transport):
     """An XML-RPC transport whose sockets time out, so a hung node cannot hang the repair thread."""
@@ -144,7 +146,7 @@ class SubscriptionRepair:
                     announced.append((topic, u))
                     if self._log is not None:
                         self._log(f"{self.caller_id}: subscription to {topic} had no connection to its "
-                                  f"publisher at {u} (rospy's registration race); reconnecting")
+                                  f"publisher at {u} ({RACE_MARK}); reconnecting")
         self._suspects = suspects
         self._announced = (self._announced & suspects) | set(announced)
         self.repairs.extend(announced)
