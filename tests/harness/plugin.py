@@ -28,6 +28,7 @@ _MASTER_KEY = pytest.StashKey[PrivateMaster]()
 _BASELINE_KEY = pytest.StashKey[frozenset]()
 _SPAWNED_KEY = pytest.StashKey[list]()
 _REPAIRS_KEY = pytest.StashKey[list]()   # (test id, process name, log line) of each subscription repair seen
+_REPAIR_KEY = pytest.StashKey[object]()  # the test process's SubscriptionRepair
 FAILURE_LOG_LINES = 25
 
 
@@ -85,12 +86,21 @@ def ros_client(request, ros_master):
         rospy.logwarn(line)
         repairs.append(("(the test process)", "harness_client", line))
 
-    # the test process subscribes while the nodes it spawned register: rospy's race applies to it too
-    repair = SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=on_repair).start()
+    # The test process subscribes while the nodes it spawned register: rospy's race applies to it too, at any
+    # time of the session, so it is checked every 2 s (a node checks often only after its start).
+    repair = SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=on_repair,
+                                max_period_s=2.0).start()
+    request.config.stash[_REPAIR_KEY] = repair
     request.config.stash[_BASELINE_KEY] = frozenset(_top_level_params(rospy))  # params before any test
     yield rospy
     repair.stop()
     rospy.signal_shutdown("test session over")
+
+
+@pytest.fixture
+def client_subscription_repair(request, ros_client):
+    """The test process's SubscriptionRepair (e.g. to pause it while a test breaks a subscription on purpose)."""
+    return request.config.stash[_REPAIR_KEY]
 
 
 def _reset_params(rospy, config):

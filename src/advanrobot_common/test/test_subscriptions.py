@@ -151,3 +151,16 @@ def test_the_thread_checks_with_back_off_and_stops(graph):
 def test_bad_periods_are_refused(first, most):
     with pytest.raises(ValueError, match="first_period_s"):
         SubscriptionRepair(ME, "http://x/", "http://y/", first_period_s=first, max_period_s=most)
+
+
+def test_no_check_runs_while_paused(graph):
+    repair = _repair(graph)
+    repair.check()
+    results = []
+    with repair.paused():
+        worker = threading.Thread(target=lambda: results.append(repair.check()))
+        worker.start()
+        worker.join(0.3)
+        assert worker.is_alive() and results == []  # held until the block ends
+    worker.join(5)
+    assert results == [[("/chatter", PUB_B)]]

@@ -23,6 +23,7 @@ slave URI (`rospy.get_name()`, `rospy.get_node_uri()`) and a logger.
 """
 from __future__ import annotations
 
+import contextlib
 import threading
 import xmlrpc.client
 
@@ -103,6 +104,7 @@ class SubscriptionRepair:
         self._suspects = set()  # (topic, publisher URI) missing at the previous check
         self._announced = set()  # (topic, publisher URI) announced and not seen connected since
         self._stop = threading.Event()
+        self._checking = threading.Lock()
         self._thread = None
         self.repairs = []  # (topic, publisher URI) announced so far, oldest first
         self.last_error = None  # the last check's failure (str), None after a good check
@@ -113,13 +115,21 @@ class SubscriptionRepair:
         A master or node that does not answer is not an error of the node's: the check is skipped and
         the reason kept in `last_error`.
         """
-        try:
-            announced = self._check()
-        except (OSError, xmlrpc.client.Error, ValueError) as e:
-            self.last_error = f"subscription check of {self.caller_id} skipped: {e}"
-            return []
-        self.last_error = None
-        return announced
+        with self._checking:
+            try:
+                announced = self._check()
+            except (OSError, xmlrpc.client.Error, ValueError) as e:
+                self.last_error = f"subscription check of {self.caller_id} skipped: {e}"
+                return []
+            self.last_error = None
+            return announced
+
+    @contextlib.contextmanager
+    def paused(self):
+        """No check runs inside this block (one under way is waited for): for a caller that takes its own
+        subscriptions apart on purpose, e.g. a test making the race's state."""
+        with self._checking:
+            yield self
 
     def _check(self):
         master = _proxy(self.master_uri, self._timeout_s)
