@@ -53,21 +53,26 @@ def test_action_round_trip_through_a_spawned_node(ros_client, spawn):
     import actionlib
     from geometry_msgs.msg import PoseStamped
 
-    from advanrobot_msgs.msg import DispatchWaypointsAction, DispatchWaypointsGoal
+    from advanrobot_msgs.msg import DispatchWaypointsAction, DispatchWaypointsActionFeedback, DispatchWaypointsGoal
 
     server = spawn([sys.executable, "-m", "tests.harness.echo_dispatch_server"], name="echo_server")
     client = actionlib.SimpleActionClient("goal_dispatcher", DispatchWaypointsAction)
+    # The feedback is watched on its topic: feedback and result travel on different topics, and actionlib's
+    # client drops a feedback it handles after the result (CommStateMachine.update_feedback), which a loaded
+    # machine makes happen now and then. The topic shows what the spawned node sent, in order.
+    feedback = []
+    sub = ros_client.Subscriber("goal_dispatcher/feedback", DispatchWaypointsActionFeedback, feedback.append)
     assert client.wait_for_server(ros_client.Duration(20)), f"server did not come up:\n{server.log_tail()}"
     goal = DispatchWaypointsGoal(zone="zone_a", waypoints=[PoseStamped() for _ in range(3)])
-    feedback = []
-    client.send_goal(goal, feedback_cb=feedback.append)
+    client.send_goal(goal)
     assert client.wait_for_result(ros_client.Duration(20))
     result = client.get_result()
     assert client.get_state() == actionlib.GoalStatus.SUCCEEDED
     assert (result.total, result.reached, result.message) == (3, 3, "echo: zone_a")
-    # feedback and result travel on different topics: the last feedback may land after the result
-    wait_for(lambda: len(feedback) >= 3, 10, what="three feedback messages")
-    assert [f.index for f in feedback] == [0, 1, 2]
+    wait_for(lambda: len(feedback) >= 3, 10, what=lambda: f"three feedback messages, got {len(feedback)}")
+    assert [f.feedback.index for f in feedback] == [0, 1, 2]
+    assert len({f.status.goal_id.id for f in feedback}) == 1  # all of the one goal
+    sub.unregister()
     server.stop()
     assert not server.running()
 
