@@ -3,9 +3,11 @@
 Each section names the command that made its numbers, when, and the machine's load then: the machines
 here are shared and noisy, so a number without its conditions means little.
 """
+import datetime
 import json
 import os
 import platform
+import subprocess
 import sys
 import time
 
@@ -13,12 +15,37 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 OUT = os.path.join(ROOT, "out", "bench")
 
 
+def _measured_at(path, data):
+    """When a result was measured [UTC text]: its own `when` (ISO, UTC) if it has one; else, for a result
+    committed unchanged, the time of the commit that last wrote it; else the file's modification time.
+
+    Not the modification time first: a clone or checkout sets every file's to the moment of the checkout.
+    """
+    when = data.get("when") if isinstance(data, dict) else None
+    if isinstance(when, str):
+        try:
+            return datetime.datetime.fromisoformat(when).strftime("%Y-%m-%d %H:%M UTC")
+        except ValueError:
+            pass
+    git = ["git", "-C", ROOT]
+    try:
+        changed = subprocess.run([*git, "status", "--porcelain", "--", path], capture_output=True, text=True,
+                                 timeout=30, check=True).stdout.strip()
+        stamp = subprocess.run([*git, "log", "-1", "--format=%ct", "--", path], capture_output=True, text=True,
+                               timeout=30, check=True).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        changed, stamp = "?", ""
+    seconds = int(stamp) if stamp and not changed else os.path.getmtime(path)
+    return time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(seconds))
+
+
 def _load(name):
     path = os.path.join(OUT, name)
     if not os.path.isfile(path):
         return None, None
     with open(path) as f:
-        return json.load(f), time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(os.path.getmtime(path)))
+        data = json.load(f)
+    return data, _measured_at(path, data)
 
 
 def _table(header, rows):
@@ -156,7 +183,7 @@ def main():
     makers = (demo_section, sim_rfid_section, sim_section, nav_section, location_section, qr_section,
               assessment_section, hri_section)
     sections = [s for s in (make() for make in makers) if s]
-    head = [f"# Benchmarks\n\nWritten by `make bench` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}) from "
+    head = [f"# Benchmarks\n\nWritten by `tools/run python tools/benchmarks.py` (the end of `make bench`; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}) from "
             f"out/bench/*.json on {platform.node()} ({os.cpu_count()} cores, {platform.platform()}). Each section "
             "names the command that made its numbers and when. Timings are never asserted in tests.\n"]
     body = [f"## {title}\n\n{text}\n" for title, text in sections]
