@@ -4,6 +4,7 @@ Against a fake master and a fake node served over XML-RPC on loopback (no ROS ma
 the once-per-pair rule, the lookups, and a master that does not answer.
 """
 import threading
+import time
 from xmlrpc.server import SimpleXMLRPCServer
 
 import pytest
@@ -164,3 +165,23 @@ def test_no_check_runs_while_paused(graph):
         assert worker.is_alive() and results == []  # held until the block ends
     worker.join(5)
     assert results == [[("/chatter", PUB_B)]]
+
+
+def test_a_kick_starts_the_quick_checks_again(graph):
+    """Without the kick the lost connection below would wait for the checks at 3.15 and 6.35 s (two strikes)."""
+    repair = _repair(graph, first_period_s=0.05, max_period_s=30.0).start()
+    try:
+        ticker = threading.Event()
+        while len(repair.repairs) < 1:
+            ticker.wait(0.02)
+        graph.inbound.append(("/chatter", PUB_B))  # reconnected
+        ticker.wait(1.6)  # the checks at 0.35, 0.75 and 1.55 s see it connected
+        graph.inbound.remove(("/chatter", PUB_B))  # a new subscription lost to the race
+        kicked_at = time.monotonic()
+        repair.kick()
+        while len(repair.repairs) < 2 and time.monotonic() - kicked_at < 10:
+            ticker.wait(0.02)
+        assert len(repair.repairs) == 2
+        assert time.monotonic() - kicked_at < 3.0, "the kick did not bring the next checks forward"
+    finally:
+        repair.stop()

@@ -16,7 +16,8 @@ already has, so a repair never duplicates or drops one. Two strikes, because a c
 being set up right now is missing once.
 
 The race can only strike when the node subscribes, so checks come quickly at first (after 1, 2, 4 s,
-...) and then every `max_period_s`, which still catches a subscription made later.
+...) and then every `max_period_s`, which still catches a subscription made later; a node that subscribes
+on demand (the web interface's bridge) calls `kick()` after it, and the quick checks start again.
 
 Plain Python on the ROS master/slave XML-RPC APIs: no rospy. The caller passes its node name and
 slave URI (`rospy.get_name()`, `rospy.get_node_uri()`) and a logger.
@@ -104,6 +105,7 @@ class SubscriptionRepair:
         self._suspects = set()  # (topic, publisher URI) missing at the previous check
         self._announced = set()  # (topic, publisher URI) announced and not seen connected since
         self._stop = threading.Event()
+        self._wake = threading.Event()  # set by kick() and stop()
         self._checking = threading.Lock()
         self._thread = None
         self.repairs = []  # (topic, publisher URI) announced so far, oldest first
@@ -169,13 +171,29 @@ class SubscriptionRepair:
             self._thread.start()
         return self
 
+    def kick(self):
+        """A subscription was just made: check again soon (after `first_period_s`, then doubling).
+
+        Cheap and thread-safe, for a node that subscribes on demand; without it such a subscription waits
+        for the next `max_period_s` check.
+        """
+        self._wake.set()
+
     def stop(self):
         self._stop.set()
+        self._wake.set()
         if self._thread is not None:
             self._thread.join(timeout=self._timeout_s * 3)
 
     def _run(self):
         period = self._first_period_s
-        while not self._stop.wait(period):
+        while True:
+            kicked = self._wake.wait(period)
+            if self._stop.is_set():
+                return
+            if kicked:
+                self._wake.clear()
+                period = self._first_period_s  # the first check of the new round comes after this
+                continue
             self.check()
             period = min(2.0 * period, self._max_period_s)

@@ -54,11 +54,12 @@ class RosBackend:
     # advertising ever new topic names cannot grow it without limit)
     MAX_KEPT_PUBLISHERS = 32
 
-    def __init__(self, service_workers=8):
+    def __init__(self, service_workers=8, subscription_repair=None):
         self._calls = concurrent.futures.ThreadPoolExecutor(service_workers, thread_name_prefix="hri-call")
         self._master = rosgraph.Master(rospy.get_name())
         self._kept_lock = threading.Lock()
         self._kept = {}   # topic -> a Publisher the server holds, so the topic stays registered between clients
+        self._subscription_repair = subscription_repair  # advanrobot_common SubscriptionRepair, or None
 
     def _topic_type(self, topic):
         try:
@@ -76,7 +77,10 @@ class RosBackend:
             header = getattr(msg, "_connection_header", None) or {}
             callback(msg, header.get("latching") == "1")
 
-        return rospy.Subscriber(topic, cls, on_message, queue_size=SUBSCRIBER_QUEUE, buff_size=SUBSCRIBER_BUFFER)
+        sub = rospy.Subscriber(topic, cls, on_message, queue_size=SUBSCRIBER_QUEUE, buff_size=SUBSCRIBER_BUFFER)
+        if self._subscription_repair is not None:
+            self._subscription_repair.kick()  # a page subscribes at any time: check this one soon
+        return sub
 
     def unsubscribe(self, handle):
         handle.unregister()
@@ -200,8 +204,9 @@ class RosState:
 
 
 class HriNode:
-    def __init__(self, config):
+    def __init__(self, config, subscription_repair=None):
         self.config = config
+        self._subscription_repair = subscription_repair
         self.services = None
         self._server = None
         self._socket = None
@@ -242,7 +247,8 @@ class HriNode:
         self.services = server.HriServices(
             config=cfg, users=user_store, sessions=sessions.SessionStore(cfg.session_ttl_s, time.time),
             limiter=sessions.LoginLimiter(cfg.login_max_failures, cfg.login_window_s, time.time),
-            reports=taskdb.TaskReports(cfg.db_path), settings=settings_store, backend=RosBackend(),
+            reports=taskdb.TaskReports(cfg.db_path), settings=settings_store,
+            backend=RosBackend(subscription_repair=self._subscription_repair),
             ros=RosState(cfg.nav_node), clock=time.monotonic)
         self._diagnostics = diagnostic_updater.Updater()
         self._diagnostics.setHardwareID("hri_server")
@@ -287,14 +293,14 @@ class HriNode:
 
 def main():
     rospy.init_node("hri_server", disable_signals=True)
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    repair = SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
     try:
         config = read_config()
     except ConfigError as exc:
         rospy.logfatal(f"hri_server: {exc}")
         rospy.signal_shutdown("bad parameter")
         return 1
-    node = HriNode(config)
+    node = HriNode(config, subscription_repair=repair)
     if not node.setup():
         rospy.signal_shutdown("setup failed")
         return 1
