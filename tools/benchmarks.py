@@ -183,7 +183,9 @@ def main():
     makers = (demo_section, sim_rfid_section, sim_section, nav_section, location_section, qr_section,
               assessment_section, hri_section)
     sections = [s for s in (make() for make in makers) if s]
-    head = [f"# Benchmarks\n\nWritten by `tools/run python tools/benchmarks.py` (the end of `make bench`; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}) from "
+    written = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    head = [f"# Benchmarks\n\nWritten by `tools/run python tools/benchmarks.py` (the end of `make bench`; {written}) "
+            "from "
             f"out/bench/*.json on {platform.node()} ({os.cpu_count()} cores, {platform.platform()}). Each section "
             "names the command that made its numbers and when. Timings are never asserted in tests.\n"]
     body = [f"## {title}\n\n{text}\n" for title, text in sections]
