@@ -88,8 +88,7 @@ def ros_client(request, ros_master):
 
     # The test process subscribes while the nodes it spawned register: rospy's race applies to it too, at any
     # time of the session, so it is checked every 2 s (a node checks often only after its start).
-    repair = SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=on_repair,
-                                max_period_s=2.0).start()
+    repair = SubscriptionRepair.for_node(rospy, log_warning=on_repair, max_period_s=2.0).start()
     request.config.stash[_REPAIR_KEY] = repair
     request.config.stash[_BASELINE_KEY] = frozenset(_top_level_params(rospy))  # params before any test
     yield rospy

@@ -1,4 +1,7 @@
 """The harness works: messages go through intact, actions round trip, nothing is left running."""
+import os
+import pathlib
+import subprocess
 import sys
 import threading
 
@@ -101,13 +104,17 @@ def test_previous_test_left_no_parameters(ros_client):
     assert not ros_client.has_param("/use_sim_time")
 
 
+def _inner_pytest(tmp_path):
+    """pytest with the harness plugin on the test_inner.py written into tmp_path, the workspace's packages too."""
+    root = pathlib.Path(__file__).resolve().parents[2]
+    python_path = os.pathsep.join(filter(None, (str(root), os.environ.get("PYTHONPATH"))))
+    return subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "tests.harness.plugin", "-p", "no:cacheprovider",
+                           "test_inner.py"], cwd=tmp_path, capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "PYTHONPATH": python_path})
+
+
 def test_a_failing_test_reports_the_output_of_its_processes(tmp_path):
     """The CI output of a failed test shows what its nodes printed and whether they still ran."""
-    import os
-    import pathlib
-    import subprocess
-
-    root = pathlib.Path(__file__).resolve().parents[2]
     (tmp_path / "pytest.ini").write_text("[pytest]\n")
     (tmp_path / "test_inner.py").write_text(
         "import sys\n"
@@ -116,23 +123,15 @@ def test_a_failing_test_reports_the_output_of_its_processes(tmp_path):
         "    child = spawn([sys.executable, '-c', 'print(\"child says why\"); raise SystemExit(3)'], name='child')\n"
         "    wait_for(lambda: not child.running(), 30, what='the child to exit')\n"
         "    assert False, 'inner failure'\n")
-    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "tests.harness.plugin", "-p", "no:cacheprovider",
-                          "test_inner.py"], cwd=tmp_path, capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, (
-                             str(root), os.environ.get("PYTHONPATH"))))})  # the workspace's packages too
+    run = _inner_pytest(tmp_path)
     assert run.returncode == 1 and "1 failed" in run.stdout, run.stdout + run.stderr
     assert "log of child (exited with 3)" in run.stdout and "child says why" in run.stdout, run.stdout
 
 
 def test_the_session_lists_the_subscription_repairs_its_processes_logged(tmp_path):
     """How often rospy's registration race strikes is on record: every repair a spawned node logged is listed."""
-    import os
-    import pathlib
-    import subprocess
-
     from advanrobot_common.subscriptions import RACE_MARK
 
-    root = pathlib.Path(__file__).resolve().parents[2]
     (tmp_path / "pytest.ini").write_text("[pytest]\n")
     child_code = f"print({'/n: /t had no connection (' + RACE_MARK + '); reconnecting'!r})"
     (tmp_path / "test_inner.py").write_text(
@@ -141,10 +140,7 @@ def test_the_session_lists_the_subscription_repairs_its_processes_logged(tmp_pat
         "def test_passes(spawn):\n"
         f"    child = spawn([sys.executable, '-c', {child_code!r}], name='child')\n"
         "    wait_for(lambda: not child.running(), 30, what='the child to exit')\n")
-    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "tests.harness.plugin", "-p", "no:cacheprovider",
-                          "test_inner.py"], cwd=tmp_path, capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, (
-                             str(root), os.environ.get("PYTHONPATH"))))})
+    run = _inner_pytest(tmp_path)
     assert run.returncode == 0, run.stdout + run.stderr
     assert "harness: 1 subscription(s) repaired" in run.stdout, run.stdout
     assert "test_inner.py::test_passes [child]: /n: /t had no connection" in run.stdout, run.stdout

@@ -33,7 +33,7 @@ def test_a_registered_subscription_without_its_connection_is_reconnected(ros_cli
         assert len(got) == silent_from, "rospy reconnected by itself: the test no longer makes the race's state"
 
         logs = []
-        repair = SubscriptionRepair(ros_client.get_name(), ros_client.get_node_uri(), log_warning=logs.append)
+        repair = SubscriptionRepair.for_node(ros_client, log_warning=logs.append)
         assert repair.check() == [], "a first miss may be a connection being made: no repair yet"
         announced = repair.check()
         assert [topic for topic, _uri in announced] == ["/repair_probe"], (announced, repair.last_error)

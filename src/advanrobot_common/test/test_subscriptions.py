@@ -9,7 +9,7 @@ from xmlrpc.server import SimpleXMLRPCServer
 
 import pytest
 
-from advanrobot_common.subscriptions import SubscriptionRepair, missing_publishers
+from advanrobot_common.subscriptions import SubscriptionRepair, inbound_connections, missing_publishers
 
 ME = "/listener"
 PUB_A, PUB_B = "http://localhost:1111/", "http://localhost:2222/"
@@ -77,7 +77,7 @@ def test_missing_publishers_counts_inbound_connections_per_topic():
              [["/a", [ME]], ["/b", [ME]], ["/c", ["/someone_else"]], ["/d", [ME]]], []]
     bus = [[0, "http://p1/", "i", "TCPROS", "/a", True, ""], [1, "http://p1/", "i", "TCPROS", "/b", True, ""],
            [2, "http://x/", "o", "TCPROS", "/a", True, ""]]  # an outbound connection is not an inbound one
-    assert missing_publishers(ME, state, bus) == {"/a": ["/p1", "/p2"]}
+    assert missing_publishers(ME, state, inbound_connections(bus)) == {"/a": ["/p1", "/p2"]}
 
 
 def test_a_publisher_missing_twice_is_announced_with_the_masters_full_list(graph):

@@ -457,7 +457,7 @@ def run(args):
         from advanrobot_common.subscriptions import SubscriptionRepair
 
         rospy.init_node("demo", disable_signals=True)
-        SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+        SubscriptionRepair.for_node(rospy).start()
         stack.launch("robot", "advanrobot_bringup", "robot.launch", "sim:=true", f"world:={world.name}",
                      f"rtf:={args.rtf}", f"seed:={args.seed}", "laser_rate:=10", "camera_rate:=2")
         deadline = time.monotonic() + 180

@@ -19,8 +19,8 @@ The race can only strike when the node subscribes, so checks come quickly at fir
 ...) and then every `max_period_s`, which still catches a subscription made later; a node that subscribes
 on demand (the web interface's bridge) calls `kick()` after it, and the quick checks start again.
 
-Plain Python on the ROS master/slave XML-RPC APIs: no rospy. The caller passes its node name and
-slave URI (`rospy.get_name()`, `rospy.get_node_uri()`) and a logger.
+Plain Python on the ROS master/slave XML-RPC APIs: no rospy. A node starts it with
+`SubscriptionRepair.for_node(rospy).start()` right after `rospy.init_node`.
 """
 from __future__ import annotations
 
@@ -56,19 +56,24 @@ def _value(reply, what):
     return value
 
 
-def missing_publishers(caller_id, system_state, bus_info):
+def inbound_connections(bus_info):
+    """{(topic, publisher URI)} of a node's getBusInfo value (rows [id, endpoint URI, direction, transport, topic,
+    ...]; direction "i" is a subscription's connection to a publisher)."""
+    return {(row[4], row[1]) for row in bus_info if len(row) > 4 and row[2] == "i"}
+
+
+def missing_publishers(caller_id, system_state, connected):
     """{topic: [publisher node names]} of the topics `caller_id` subscribes to that lack an inbound connection.
 
     `system_state` is the master's getSystemState value ([publishers, subscribers, services], each a list
-    of [name, [node names]]); `bus_info` the node's getBusInfo value (rows [id, endpoint URI, direction,
-    transport, topic, ...]). Only topics with fewer inbound connections than publishers are returned, with
-    all their publishers: which of them is missing needs their URIs (see `SubscriptionRepair`).
+    of [name, [node names]]); `connected` the node's `inbound_connections`. Only topics with fewer inbound
+    connections than publishers are returned, with all their publishers: which of them is missing needs their
+    URIs (see `SubscriptionRepair`).
     """
     publishers = {topic: list(nodes) for topic, nodes in system_state[0]}
     inbound = {}
-    for row in bus_info:
-        if len(row) > 4 and row[2] == "i":
-            inbound[row[4]] = inbound.get(row[4], 0) + 1
+    for topic, _uri in connected:
+        inbound[topic] = inbound.get(topic, 0) + 1
     out = {}
     for topic, nodes in system_state[1]:
         pubs = publishers.get(topic, [])
@@ -111,6 +116,13 @@ class SubscriptionRepair:
         self.repairs = []  # (topic, publisher URI) announced so far, oldest first
         self.last_error = None  # the last check's failure (str), None after a good check
 
+    @classmethod
+    def for_node(cls, rospy, **kwargs):
+        """The repair of the node `rospy` has just initialised (name, slave URI, `rospy.logwarn` unless
+        `log_warning` is given). `rospy` is passed in, so this module itself never imports it."""
+        kwargs.setdefault("log_warning", rospy.logwarn)
+        return cls(rospy.get_name(), rospy.get_node_uri(), **kwargs)
+
     def check(self):
         """One check; returns the (topic, publisher URI) pairs announced to the node by this check.
 
@@ -137,10 +149,9 @@ class SubscriptionRepair:
         master = _proxy(self.master_uri, self._timeout_s)
         state = _value(master.getSystemState(self.caller_id), "getSystemState")
         node = _proxy(self.node_uri, self._timeout_s)
-        bus = _value(node.getBusInfo(self.caller_id), "getBusInfo")
-        connected = {(row[4], row[1]) for row in bus if len(row) > 4 and row[2] == "i"}
+        connected = inbound_connections(_value(node.getBusInfo(self.caller_id), "getBusInfo"))
         suspects, announced = set(), []
-        for topic, names in sorted(missing_publishers(self.caller_id, state, bus).items()):
+        for topic, names in sorted(missing_publishers(self.caller_id, state, connected).items()):
             uris = []
             for name in names:
                 try:

@@ -293,7 +293,7 @@ class HriNode:
 
 def main():
     rospy.init_node("hri_server", disable_signals=True)
-    repair = SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    repair = SubscriptionRepair.for_node(rospy).start()
     try:
         config = read_config()
     except ConfigError as exc:

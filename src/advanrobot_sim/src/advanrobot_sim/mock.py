@@ -85,7 +85,7 @@ def main():
     from advanrobot_sim import nav_conversions as conv
 
     rospy.init_node("sim")
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     world = resolve_world(rospy.get_param("~world", "rack_room"))
     rtf = float(rospy.get_param("~rtf", 5.0))
     step_s = float(rospy.get_param("~step", 0.02))

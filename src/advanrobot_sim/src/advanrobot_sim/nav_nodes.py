@@ -293,7 +293,7 @@ class AmclNode:
 
 def amcl_main():
     rospy.init_node("amcl")
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     node = AmclNode()
     try:
         node.setup()
@@ -526,7 +526,7 @@ class MoveBaseNode:
 
 def move_base_main():
     rospy.init_node("move_base")
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     node = MoveBaseNode()
     try:
         node.setup()
@@ -660,7 +660,7 @@ class SlamGmappingNode:
 
 def slam_gmapping_main():
     rospy.init_node("slam_gmapping")
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     node = SlamGmappingNode()
     try:
         node.setup()
@@ -681,7 +681,7 @@ def map_saver_main():
     if not 0 <= args.free < args.occ <= 100:
         parser.error("thresholds must satisfy 0 <= --free < --occ <= 100")
     rospy.init_node("map_saver", anonymous=True)
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     got = threading.Event()
     holder = {}
 

@@ -162,7 +162,7 @@ class SimNode:
 
 def main(argv=None):
     rospy.init_node("simulator", argv=argv)
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     node = SimNode()
     try:
         node.setup()

@@ -199,7 +199,7 @@ class FakeMoveBase:
 
 def main(argv=None):
     rospy.init_node("fake_move_base", argv=argv if argv is not None else sys.argv)
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     values = {}
     for f in dataclasses.fields(FakeMoveBaseConfig):
         default = f.default if f.default is not dataclasses.MISSING else f.default_factory()

@@ -230,7 +230,7 @@ class GoalDispatcherNode:
 
 def main(argv=None):
     rospy.init_node("goal_dispatcher", argv=argv if argv is not None else sys.argv)
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     try:
         config = read_config()
     except ConfigError as exc:

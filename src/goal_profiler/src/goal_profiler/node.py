@@ -175,7 +175,7 @@ class GoalProfilerNode:
 
 def main(argv=None):
     rospy.init_node("goal_profiler", argv=argv if argv is not None else sys.argv)
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     try:
         config = read_config()
     except ConfigError as exc:

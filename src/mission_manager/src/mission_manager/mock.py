@@ -345,7 +345,7 @@ def main(argv=None):
     from advanrobot_common.subscriptions import SubscriptionRepair
 
     rospy.init_node(f"fake_{argv[0]}", argv=argv)
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     {"nav_stack": _FakeNavStack, "goal_profiler": _fake_goal_profiler, "camera": _fake_camera}[argv[0]]()
     rospy.spin()
 

@@ -429,7 +429,7 @@ class MissionManagerNode:
 
 def main():
     rospy.init_node("mission_manager")
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     try:
         cfg = MissionManagerConfig.from_params(lambda name, default: rospy.get_param("~" + name, default))
     except ConfigError as err:

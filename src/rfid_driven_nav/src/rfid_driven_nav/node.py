@@ -352,7 +352,7 @@ def main(argv=None):
     # the 5 ms default keeps a timer or the store commit from delaying a decision by a whole interval.
     sys.setswitchinterval(0.0005)
     rospy.init_node("rfid_driven_nav", argv=argv if argv is not None else sys.argv)
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     try:
         config = read_config()
     except ConfigError as exc:

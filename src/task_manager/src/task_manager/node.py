@@ -401,7 +401,7 @@ class TaskManagerNode:
 
 def main():
     rospy.init_node("task_manager")
-    SubscriptionRepair(rospy.get_name(), rospy.get_node_uri(), log_warning=rospy.logwarn).start()
+    SubscriptionRepair.for_node(rospy).start()
     ros_home = os.environ.get("ROS_HOME", os.path.expanduser("~/.ros"))
     try:
         cfg = TaskManagerConfig.from_params(lambda name, default: rospy.get_param("~" + name, default), ros_home)
