@@ -240,7 +240,7 @@ def main(argv=None):
 
         async def drive():
             tasks = [asyncio.create_task(run_client(c, ws_url, t, stop, args.slow_read_s, clock))
-                     for c, t in zip(clients, tokens, strict=True)]
+                     for c, t in zip(clients, tokens)]
             sim_end = clock.now_s + args.sim_minutes * 60.0
             next_sample = time.monotonic()
             while clock.now_s < sim_end:

@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import csv
 import dataclasses
-import itertools
 import json
 import math
 import os
@@ -74,7 +73,7 @@ def zone_aisles(world, polys):
     for z, racks in by_zone.items():
         racks.sort(key=lambda r: r.pose.y)
         aisles = []
-        for a, b in itertools.pairwise(racks):
+        for a, b in zip(racks, racks[1:]):
             lo, hi = a.pose.y + a.depth / 2, b.pose.y - b.depth / 2
             x0 = max(a.pose.x - a.length / 2, b.pose.x - b.length / 2)
             x1 = min(a.pose.x + a.length / 2, b.pose.x + b.length / 2)
@@ -101,7 +100,7 @@ def serpentine(aisles, corridor_y, enter, end_margin=0.5):
 def sample_path(pts, step_m):
     """Poses (x, y, yaw) every step_m along the polyline, and its length [m]."""
     poses, length = [], 0.0
-    for (ax, ay), (bx, by) in itertools.pairwise(pts):
+    for (ax, ay), (bx, by) in zip(pts, pts[1:]):
         seg = math.hypot(bx - ax, by - ay)
         if seg < 1e-9:
             continue
@@ -117,7 +116,7 @@ def sample_path(pts, step_m):
 
 def near_zone(world, zone, margin_m):
     """Items of `zone` and the items of other zones within margin_m of its bounding box."""
-    xs, ys = zip(*world.zone(zone).area, strict=True)
+    xs, ys = zip(*world.zone(zone).area)
     x0, x1, y0, y1 = min(xs) - margin_m, max(xs) + margin_m, min(ys) - margin_m, max(ys) + margin_m
     return [i for i in world.items if i.zone == zone or (x0 <= i.x <= x1 and y0 <= i.y <= y1)]
 
@@ -228,7 +227,7 @@ def main(argv=None):
     write_csv(os.path.join(data, "zones.csv"), ["zone", "sku"], sku_zone)
     layout = []
     for z in world.zones:
-        xs, ys = zip(*z.area, strict=True)
+        xs, ys = zip(*z.area)
         area = 0.5 * abs(sum(xs[i] * ys[i - 1] - xs[i - 1] * ys[i] for i in range(len(xs))))
         for k, (x0, x1, _, width) in enumerate(aisles[z.name]):
             layout.append((z.name, f"{z.name}_aisle{k + 1}", round(area, 2) if k == 0 else "", round(x1 - x0, 3),

@@ -70,7 +70,7 @@ def task_bayes(data, tags, likelihood, k_min, d_max_m, strongest, negative, phas
     train_run = run if train_round == "inventory" else read_run(os.path.join(data, "library_full_training.bag"),
                                                                  progress=False)
     t1 = time.perf_counter()
-    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference, strict=True) if r}
+    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
     model = bayes.train(train_run.reads, refs, bayes.ModelConfig(k_min=k_min, d_max_m=d_max_m), tf=train_run.tf)
     t2 = time.perf_counter()
     cands = bayes.candidate_cells(gt.position, model.grid.resolution)
@@ -107,7 +107,8 @@ def run_child(kind, data, params):
                          stdout=subprocess.PIPE, text=True)
     out = p.stdout.read()
     _, status, ru = os.wait4(p.pid, 0)
-    p.returncode = os.waitstatus_to_exitcode(status)
+    # (os.waitstatus_to_exitcode needs Python 3.9)
+    p.returncode = os.WEXITSTATUS(status) if os.WIFEXITED(status) else -os.WTERMSIG(status)
     if p.returncode:
         raise SystemExit(f"bench task {kind} failed (exit {p.returncode})")
     res = json.loads(next(line for line in out.splitlines() if line.startswith("RESULT "))[7:])

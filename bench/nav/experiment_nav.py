@@ -216,8 +216,8 @@ def plot(results, path, kind):
     for label, rows in results.items():
         xs = [r["pass"] for r in rows] if kind == "verify" else [r["mean_time_s"] for r in rows]
         means = [r["mean_acc"] for r in rows]
-        err = [[m - r["min_acc"] for m, r in zip(means, rows, strict=True)],
-               [r["max_acc"] - m for m, r in zip(means, rows, strict=True)]]
+        err = [[m - r["min_acc"] for m, r in zip(means, rows)],
+               [r["max_acc"] - m for m, r in zip(means, rows)]]
         ax.errorbar(xs, means, yerr=err, marker="o", capsize=3, label=label)
     ax.axhline(99.0, linestyle=":", color="k", linewidth=1)
     if kind != "verify":

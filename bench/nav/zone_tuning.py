@@ -199,7 +199,7 @@ def replay(args):
           f"undecided trials, history {args.history} missions\n")
     print("| day | " + " | ".join(f"{z} pair" for z in ZONES) + " | site [%] | time [s] |")
     print("|---|" + "---|" * (len(ZONES) + 2))
-    for day, t, (acc, dur) in zip(days, tuned, tuned_site, strict=True):
+    for day, t, (acc, dur) in zip(days, tuned, tuned_site):
         cells = " | ".join(f"({LADDER[t[z][0]][0]:g},{LADDER[t[z][0]][1]:g})" for z in ZONES)
         print(f"| {day} | {cells} | {acc:.2f} | {dur:.0f} |")
     windows = {"settled": [k for k, d in enumerate(days) if d >= settled], "all": list(range(len(days)))}
@@ -218,7 +218,7 @@ def replay(args):
               "aim_met": comparisons["test" if "test" in comparisons else "settled"]["aim_met"],
               "tuned": [{"day": d, "zones": {z: {"pair": LADDER[t[z][0]], "found": t[z][1], "items": items[z],
                                                   "time_s": t[z][2], "reason": t[z][3]} for z in ZONES}}
-                        for d, t in zip(days, tuned, strict=True)]}
+                        for d, t in zip(days, tuned)]}
     stem = OUT / f"zone_tuning{'_ros' if args.backend == 'ros' else ''}{args.suffix}"
     stem.with_suffix(".json").write_text(json.dumps(result, indent=1) + "\n")
     _plot(stem.with_suffix(".png"), days, tuned, tuned_site, fixed, args)

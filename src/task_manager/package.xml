@@ -21,5 +21,6 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>python3-dateutil</exec_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

@@ -44,7 +44,7 @@ def test_tag_read_array_received_intact(ros_client):
     received = got[0]
     assert received.header.stamp == sent.header.stamp
     assert len(received.reads) == len(sent.reads)
-    for a, b in zip(sent.reads, received.reads, strict=True):
+    for a, b in zip(sent.reads, received.reads):
         assert (a.stamp, a.epc, a.reader, a.antenna, a.antenna_frame, a.frequency) == \
                (b.stamp, b.epc, b.reader, b.antenna, b.antenna_frame, b.frequency)
         assert b.rssi == pytest.approx(a.rssi) and b.phase == pytest.approx(a.phase)

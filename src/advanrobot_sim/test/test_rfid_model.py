@@ -1,6 +1,5 @@
 """Properties of the RFID reader model (issue 3, "Done when"): each comes out of the model's mechanisms."""
 import math
-from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -53,9 +52,9 @@ def test_reach_falls_with_distance_and_angle():
     frac = [np.mean([f"30{i:022X}" in read for i in range(g * 30, g * 30 + 30)]) for g in range(8)]
     by_distance, by_angle = frac[:4], frac[4:]
     assert by_distance[0] > 0.9 and by_distance[-1] < 0.1
-    assert all(a >= b for a, b in pairwise(by_distance)), by_distance
+    assert all(a >= b for a, b in zip(by_distance, by_distance[1:])), by_distance
     assert by_angle[0] > 0.8 and by_angle[-1] < 0.2
-    assert all(a >= b for a, b in pairwise(by_angle)), by_angle
+    assert all(a >= b for a, b in zip(by_angle, by_angle[1:])), by_angle
     # RSSI falls with distance too (round trip)
     rssi = {g: np.mean([r.rssi_dbm for r in reads if int(r.epc, 16) % 2**88 // 30 == g]) for g in (0, 1)}
     assert rssi[0] > rssi[1] + 10

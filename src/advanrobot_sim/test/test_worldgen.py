@@ -2,7 +2,6 @@
 import collections
 import math
 import os
-from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -40,7 +39,7 @@ def test_cli_writes_a_world_and_its_site(tmp_path):
     w = load_world(str(out / "demo_store.yaml"))
     site = yaml.safe_load((tmp_path / "sites" / "demo_store" / "site.yaml").read_text())
     assert [z["name"] for z in site["zones"]] == [z.name for z in w.zones]
-    for a, b in pairwise(site["zones"]):
+    for a, b in zip(site["zones"], site["zones"][1:]):
         assert a["end"] == b["start"]  # zone ends link to the next start
 
 
@@ -56,7 +55,7 @@ def _aisle_gaps(world):
     gaps = []
     for racks in by_x.values():
         racks.sort(key=lambda r: r.pose.y)
-        for a, b in pairwise(racks):
+        for a, b in zip(racks, racks[1:]):
             gaps.append(round((b.pose.y - b.depth / 2) - (a.pose.y + a.depth / 2), 3))
     return gaps
 
@@ -75,7 +74,7 @@ def test_library_aisle_matches_table_5_2(shipped):
     w = shipped["library_aisle"]
     zone = w.zone("aisle")
     assert _zone_counts(w)["aisle"] == pytest.approx(3115, rel=0.03)
-    xs, ys = zip(*zone.area, strict=True)
+    xs, ys = zip(*zone.area)
     area = (max(xs) - min(xs)) * (max(ys) - min(ys))
     assert area == pytest.approx(12.0, rel=0.03)
     assert _zone_counts(w)["aisle"] / area == pytest.approx(260, rel=0.05)
@@ -99,7 +98,7 @@ def test_store_zones_match_table_5_8(shipped):
     counts = _zone_counts(w)
     for name, items, aisle, area, length, _ in worldgen.STORE_TABLE_5_8:
         assert counts[name] == pytest.approx(items, rel=0.03)
-        xs, ys = zip(*w.zone(name).area, strict=True)
+        xs, ys = zip(*w.zone(name).area)
         assert (max(xs) - min(xs)) * (max(ys) - min(ys)) == pytest.approx(area, rel=0.03)
         prefix = {"zone_a": "A", "zone_b": "B", "zone_c": "C"}[name]
         racks = [r for r in w.racks if r.id.startswith(prefix)]
@@ -129,7 +128,7 @@ def test_demo_store_is_small_and_linked(shipped):
     counts = _zone_counts(w)
     assert [counts[z.name] for z in w.zones] == [300, 300, 300]
     assert min(_aisle_gaps(w)) >= 0.9
-    for a, b in pairwise(w.zones):
+    for a, b in zip(w.zones, w.zones[1:]):
         assert a.end == b.start
     for z in w.zones:
         assert z.marker is not None

@@ -1,5 +1,4 @@
 """Unit tests of the waypoint recorder: sampling by distance, angle and dwell; simplification; edits."""
-import itertools
 import math
 
 import numpy as np
@@ -137,13 +136,13 @@ def serpentine():
             for a in np.linspace(-math.pi / 2, math.pi / 2, 30)[:-1]:
                 xy.append((x1 + sign * 0.75 * math.cos(a), y + 0.75 + 0.75 * math.sin(a)))
     xy.append((8.0, 3.0))
-    yaws = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in itertools.pairwise(xy)]
-    return [(x, y, yaw) for (x, y), yaw in zip(xy, [*yaws, yaws[-1]], strict=True)]
+    yaws = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(xy, xy[1:])]
+    return [(x, y, yaw) for (x, y), yaw in zip(xy, [*yaws, yaws[-1]])]
 
 
 def _distance_to_polyline(p, poly):
     best = math.inf
-    for a, b in itertools.pairwise(poly):
+    for a, b in zip(poly, poly[1:]):
         seg = b - a
         u = np.clip(np.dot(p - a, seg) / max(np.dot(seg, seg), 1e-12), 0, 1)
         best = min(best, float(np.linalg.norm(p - (a + u * seg))))

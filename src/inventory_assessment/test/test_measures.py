@@ -128,7 +128,7 @@ def test_adding_rounds_never_shrinks_a_baseline(hand, robot, extra, perpetual, f
         return len(raw), len(bf), len(eq.verified_baseline(bf, m))
 
     before, after = baselines(hand), baselines([*hand, extra])
-    assert all(a >= b for a, b in zip(after, before, strict=True))
+    assert all(a >= b for a, b in zip(after, before))
 
 
 @settings(deadline=None)  # a loaded shared machine must not fail a property on time

@@ -16,7 +16,7 @@ from mission_manager.mission import (
 from mission_manager.qr import Detection, DetectStatus
 from mission_manager.site import Site
 
-WHEN = datetime.datetime(2026, 12, 13, 20, 0, tzinfo=datetime.UTC)
+WHEN = datetime.datetime(2026, 12, 13, 20, 0, tzinfo=datetime.timezone.utc)
 
 
 class FakePorts:

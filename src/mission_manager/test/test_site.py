@@ -65,7 +65,7 @@ def test_unmapped_zone_until_both_files_exist(tmp_path):
 
 def test_state_file_round_trip_keeps_dates_and_remap_flags(site_dir):
     site = Site.load(str(site_dir))
-    when = datetime.datetime(2026, 12, 1, 10, 30, tzinfo=datetime.UTC)
+    when = datetime.datetime(2026, 12, 1, 10, 30, tzinfo=datetime.timezone.utc)
     site.zone("zone_2").state.remap_suggested = True
     site.zone("zone_2").state.remap_reason = "many skips"
     site.mark_mapped("zone_1", when)

@@ -187,7 +187,7 @@ def test_bad_settings_are_refused_naming_the_setting(kw, expected):
 
 def test_history_round_trip_keeps_order_and_the_last_files(tmp_path):
     history = TuningHistory(str(tmp_path), keep=3)
-    when = datetime.datetime(2026, 12, 1, tzinfo=datetime.UTC)
+    when = datetime.datetime(2026, 12, 1, tzinfo=datetime.timezone.utc)
     for day, pair in enumerate([(1.0, 0.0), (2.0, 1.0), (2.0, 1.0), (4.0, 2.0)]):
         history.append(pair, {f"E{day}", "X"}, when + datetime.timedelta(days=day))
     records = history.load(LADDER, 10)
@@ -215,7 +215,7 @@ def test_a_missing_history_is_empty(tmp_path):
 
 def test_two_records_at_the_same_time_are_both_kept(tmp_path):
     history = TuningHistory(str(tmp_path))
-    when = datetime.datetime(2026, 12, 1, tzinfo=datetime.UTC)
+    when = datetime.datetime(2026, 12, 1, tzinfo=datetime.timezone.utc)
     history.append((1.0, 0.0), {"A"}, when)
     history.append((2.0, 1.0), {"B"}, when)
     assert [r.rung for r in history.load(LADDER, 10)] == [0, 1]

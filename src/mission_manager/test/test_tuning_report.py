@@ -7,7 +7,7 @@ from mission_manager.site import Site
 from mission_manager.tuning import TuningHistory
 from mission_manager.tuning_report import main
 
-WHEN = datetime.datetime(2026, 12, 1, tzinfo=datetime.UTC)
+WHEN = datetime.datetime(2026, 12, 1, tzinfo=datetime.timezone.utc)
 TAGS = {f"E{i:04d}" for i in range(1000)}
 
 

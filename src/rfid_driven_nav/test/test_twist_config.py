@@ -1,5 +1,4 @@
 """The twist generator and parameter validation."""
-import itertools
 import math
 
 import pytest
@@ -21,7 +20,7 @@ def test_twist_goes_back_and_forth_within_amplitude_and_speed():
         peak = max(peak, abs(yaw))
     assert peak == pytest.approx(0.4)
     assert yaw == pytest.approx(0.0, abs=1e-9)  # no drift after whole periods
-    reversals = sum(1 for a, b in itertools.pairwise(signs) if a != b)
+    reversals = sum(1 for a, b in zip(signs, signs[1:]) if a != b)
     assert reversals == 4
 
 

@@ -80,7 +80,7 @@ def test_strongest_reads_only():
 def test_train_and_locate_synthetic(synthetic):
     bag, _gtp, gt = synthetic
     run = read_run(bag, progress=False)
-    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference, strict=True) if r}
+    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
     model = bayes.train(run.reads, refs, bayes.ModelConfig(k_min=5, d_max_m=1.2), tf=run.tf)
     assert model.count.sum() == np.isin(run.reads.epc, list(refs)).sum()
     cands = bayes.candidate_cells(gt.position, 0.3)

@@ -67,7 +67,7 @@ def test_pseudo_location_flags_the_odd_sku(synthetic):
     rows = clustering.pseudo_location(labels, epcs)
     flagged = [r[0] for r in rows if r[-1]]
     major = max(set(skus), key=skus.count)
-    assert flagged == [e for e, s in zip(epcs, skus, strict=True) if s != major]
+    assert flagged == [e for e, s in zip(epcs, skus) if s != major]
     assert len(flagged) >= 1  # item 6 belongs to the next block, another SKU
 
 

@@ -28,7 +28,7 @@ def test_pairs_need_the_same_antenna_and_channel_within_max_dt():
                    antennas=["a", "a", "a", "b", "a", "b"], freqs=[1, 2, 1, 1, 1, 1])
     p = phase.consecutive_pairs(r, max_dt_s=8.0)
     # a/ch1: reads 0 (t 0), 2 (t 4), 4 (t 20, too late); a/ch2: read 1 alone; b/ch1: reads 3 (t 5), 5 (t 6)
-    assert sorted(zip(p.first.tolist(), p.second.tolist(), strict=True)) == [(0, 2), (3, 5)]
+    assert sorted(zip(p.first.tolist(), p.second.tolist())) == [(0, 2), (3, 5)]
     assert len(phase.consecutive_pairs(r, max_dt_s=0.5)) == 0
 
 
@@ -131,7 +131,7 @@ def test_fit_recovers_concentration_and_sign():
 def test_model_keeps_its_phase_fit(tmp_path, synthetic):
     bag, _gtp, gt = synthetic
     run = read_run(bag, progress=False)
-    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference, strict=True) if r}
+    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
     model = bayes.train(run.reads, refs, bayes.ModelConfig(k_min=5, d_max_m=1.2, phase_max_dt_s=2.0))
     # the synthetic phase is 4 pi d / lambda + offset without noise: the fit finds it, capped at kappa 50
     assert model.phase_fit.sign == 1.0 and model.phase_fit.kappa == pytest.approx(50.0)

@@ -67,7 +67,7 @@ def test_reads_arrive_with_epc_antenna_rssi_frequency_and_frame(emulator, run_dr
     driver, collector = run_driver()
     wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 48, 30.0, what="48 reads")
     received, sent = collector.snapshot(), emulator.reads_snapshot()
-    for got, expected in zip(received[:48], sent[:48], strict=True):
+    for got, expected in zip(received[:48], sent[:48]):
         assert got.epc == expected["epc"]
         assert got.antenna == expected["antenna"]
         assert got.rssi_dbm == expected["rssi_dbm"] == emulated_rssi_dbm(EPCS.index(got.epc), got.antenna)
@@ -90,7 +90,7 @@ def test_antenna_frames_from_the_parameter_map(emulator, run_driver):
 def test_reader_clock_is_turned_into_local_time(emulator, run_driver):
     _, collector = run_driver()
     wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 24, 30.0, what="24 reads")
-    for got, expected in zip(collector.snapshot()[:24], emulator.reads_snapshot()[:24], strict=True):
+    for got, expected in zip(collector.snapshot()[:24], emulator.reads_snapshot()[:24]):
         true_local_s = expected["reader_time_us"] * 1e-6 - emulator.reader_clock_offset_s
         assert got.stamp_s == pytest.approx(true_local_s, abs=0.5)  # the reader runs 1000 s ahead
         assert got.stamp_s <= time.time()
@@ -99,7 +99,7 @@ def test_reader_clock_is_turned_into_local_time(emulator, run_driver):
 def test_trusted_reader_clock_keeps_reader_stamps(emulator, run_driver):
     _, collector = run_driver(trust_reader_clock=True)
     wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 12, 30.0, what="12 reads")
-    for got, expected in zip(collector.snapshot()[:12], emulator.reads_snapshot()[:12], strict=True):
+    for got, expected in zip(collector.snapshot()[:12], emulator.reads_snapshot()[:12]):
         assert got.stamp_s == pytest.approx(expected["reader_time_us"] * 1e-6, abs=1e-6)
 
 
@@ -107,7 +107,7 @@ def test_impinj_phase_and_centi_dbm(emulator, run_driver):
     emulator.phase = True
     _, collector = run_driver(impinj_phase=True)
     wait_for(lambda: min(len(collector.snapshot()), len(emulator.reads_snapshot())) >= 12, 30.0, what="12 reads")
-    for got, expected in zip(collector.snapshot()[:12], emulator.reads_snapshot()[:12], strict=True):
+    for got, expected in zip(collector.snapshot()[:12], emulator.reads_snapshot()[:12]):
         assert got.phase_rad == pytest.approx(2 * math.pi * expected["phase_units"] / 4096)
         assert got.rssi_dbm == pytest.approx(expected["rssi_dbm"])
 

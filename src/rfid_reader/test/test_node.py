@@ -63,7 +63,7 @@ def test_reads_arrive_on_rfid_reads_and_survive_a_dropped_connection(emulator, s
     assert proc.running(), proc.log_tail()
     sent = emulator.reads_snapshot()
     received = listener.snapshot()[:48]
-    for got, expected in zip(received, sent[:48], strict=True):  # one report -> one message, order kept
+    for got, expected in zip(received, sent[:48]):  # one report -> one message, order kept
         assert got.epc == expected["epc"]
         assert got.antenna == expected["antenna"]
         assert got.rssi == pytest.approx(emulated_rssi_dbm(EPCS.index(got.epc), got.antenna))

@@ -1,3 +1,4 @@
+import datetime
 import json
 import signal
 import subprocess
@@ -93,8 +94,11 @@ def test_config_defaults_and_refusals(tmp_path):
     assert not cfg.sim and not cfg.allow_power_commands and cfg.low_battery_fraction == 0.2
     with pytest.raises(ConfigError, match="~low_battery_fraction"):
         TaskManagerConfig.from_params(_params(low_battery_fraction=1.5), str(tmp_path))
-    with pytest.raises(ConfigError, match="~timezone"):
-        TaskManagerConfig.from_params(_params(timezone="Mars/Olympus"), str(tmp_path))
+    for bad in ("Mars/Olympus", "", "/etc/localtime", "../zoneinfo/UTC", 3):
+        with pytest.raises(ConfigError, match="~timezone"):
+            TaskManagerConfig.from_params(_params(timezone=bad), str(tmp_path))
+    madrid = TaskManagerConfig.from_params(_params(timezone="Europe/Madrid"), str(tmp_path)).timezone
+    assert madrid.utcoffset(datetime.datetime(2026, 7, 1, 12)) == datetime.timedelta(hours=2)  # summer time
     with pytest.raises(ConfigError, match=r"~schedule\[0\]: time"):
         TaskManagerConfig.from_params(_params(schedule=[{"weekday": 0, "time": "9", "zones": ["a"]}]), str(tmp_path))
     with pytest.raises(ConfigError, match="~sim must be true or false"):

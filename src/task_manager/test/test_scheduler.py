@@ -1,13 +1,13 @@
 """Weekly schedule: weekday and time, on any clock (sim time starts at 1970), skipping when busy or low."""
 import datetime
-import zoneinfo
 
 import pytest
+from dateutil import tz as dateutil_tz
 
 from task_manager.machine import TaskMachine
 from task_manager.scheduler import ScheduleError, WeeklyScheduler, parse_entry, skip_reason
 
-UTC = datetime.UTC
+UTC = datetime.timezone.utc
 
 
 def ts(*args, tz=UTC):
@@ -38,7 +38,7 @@ def test_sim_time_from_zero_is_a_thursday_in_1970():
 
 
 def test_time_zone_is_honoured():
-    madrid = zoneinfo.ZoneInfo("Europe/Madrid")
+    madrid = dateutil_tz.gettz("Europe/Madrid")
     sched = WeeklyScheduler(entries()[:1], madrid)
     nine_local = ts(2026, 12, 14, 9, 0, tz=madrid)
     assert nine_local == ts(2026, 12, 14, 8, 0)   # UTC+1 in winter

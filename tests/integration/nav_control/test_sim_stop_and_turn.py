@@ -19,7 +19,6 @@ swung both ways; in every JOURNEY long enough to see (RESUME_MIN_S) the base dro
 from the base, not from the controller: /odom, and /cmd_vel attributed to its publisher (connection header),
 so the twist and move_base's commands are told apart.
 """
-import itertools
 import math
 import threading
 
@@ -125,7 +124,7 @@ def _waypoints(xs, step_m=0.5):
     from goal_dispatcher.conversions import quaternion_from_yaw
 
     poses = []
-    for x_from, x_to in itertools.pairwise(xs):
+    for x_from, x_to in zip(xs, xs[1:]):
         n = int(round(abs(x_to - x_from) / step_m))
         heading = 0.0 if x_to >= x_from else math.pi
         for k in range(1, n + 1):
@@ -139,7 +138,7 @@ def _waypoints(xs, step_m=0.5):
 
 def _travel_m(rows):
     """Path length of /odom rows (t, (x, y, yaw, v)) [m]."""
-    return sum(math.hypot(b[1][0] - a[1][0], b[1][1] - a[1][1]) for a, b in itertools.pairwise(rows))
+    return sum(math.hypot(b[1][0] - a[1][0], b[1][1] - a[1][1]) for a, b in zip(rows, rows[1:]))
 
 
 def _transitions(states):
@@ -223,7 +222,7 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
             assert max(abs(v) for _t, (_x, _y, _yaw, v) in stopped) < 0.02, f"{at}: the base moved in TWIST"
             yaws = [yaw for _t, (_x, _y, yaw, _v) in stopped]
             assert max(yaws) - min(yaws) > AMPLITUDE_RAD, f"{at}: yaw swing {max(yaws) - min(yaws):.3f} rad"
-            steps = [b - a for a, b in itertools.pairwise(yaws)]
+            steps = [b - a for a, b in zip(yaws, yaws[1:])]
             assert max(steps) > 0.005 and min(steps) < -0.005, (
                 f"{at}: the twist did not turn both ways; yaw from {t_settled:.2f} s: "
                 f"{[(round(t, 2), round(yaw, 3)) for t, (_x, _y, yaw, _v) in stopped]}; /cmd_vel: "

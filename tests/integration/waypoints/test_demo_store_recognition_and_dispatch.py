@@ -146,7 +146,7 @@ def test_recognition_then_dispatch_with_blocked_waypoint_pass_and_twist(ros_clie
     assert client.wait_for_server(ros_client.Duration(60)), dispatcher.log_tail()
     wait_for(lambda: state_pub.get_num_connections() > 0, 20, what="goal_dispatcher on /rfid_nav/state")
     goal = dispatch_goal([(x, y) for x, y, _ in saved.waypoints], zone="zone_1")
-    for wp, (_x, _y, yaw) in zip(goal.waypoints, saved.waypoints, strict=True):
+    for wp, (_x, _y, yaw) in zip(goal.waypoints, saved.waypoints):
         wp.pose.orientation.z, wp.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
     feedback = []
     client.send_goal(goal, feedback_cb=feedback.append)

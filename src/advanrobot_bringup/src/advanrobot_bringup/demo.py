@@ -327,7 +327,7 @@ def ground_truth_files(world, out_dir, reference_share, seed):
     refs = {i.epc for i in world.items if i.reference}
     if not refs:
         chosen = rng.random(len(world.items)) < reference_share
-        refs = {i.epc for i, c in zip(world.items, chosen, strict=True) if c}
+        refs = {i.epc for i, c in zip(world.items, chosen) if c}
     zone_csv = out_dir / "ground_truth_zones.csv"
     loc_csv = out_dir / "ground_truth_location.csv"
     with open(zone_csv, "w") as f:

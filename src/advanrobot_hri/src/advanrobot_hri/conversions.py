@@ -41,7 +41,7 @@ def _finite(value):
 def message_to_dict(msg):
     """A genpy message as a JSON-ready dictionary (rosbridge's encoding)."""
     out = {}
-    for name, slot_type in zip(msg.__slots__, msg._slot_types, strict=False):
+    for name, slot_type in zip(msg.__slots__, msg._slot_types):
         out[name] = _value_to_json(getattr(msg, name), slot_type)
     return out
 
@@ -74,7 +74,7 @@ def dict_to_message(msg_class, data, resolve, path="msg"):
     if not isinstance(data, dict):
         raise ConversionError(f"{path}: expected an object for {msg_class._type}, got {type(data).__name__}")
     msg = msg_class()
-    slots = dict(zip(msg.__slots__, msg._slot_types, strict=False))
+    slots = dict(zip(msg.__slots__, msg._slot_types))
     unknown = sorted(set(data) - set(slots))
     if unknown:
         raise ConversionError(f"{path}: {msg_class._type} has no field(s) {unknown}; its fields are "

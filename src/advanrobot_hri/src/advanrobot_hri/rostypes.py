@@ -34,5 +34,5 @@ def args_to_request(request_class, args):
         fields = request_class.__slots__
         if len(args) > len(fields):
             raise conversions.ConversionError(f"args: {request_class._type} takes at most {len(fields)} fields")
-        args = dict(zip(fields, args, strict=False))
+        args = dict(zip(fields, args))
     return conversions.dict_to_message(request_class, args, message_class, "args")

@@ -8,6 +8,7 @@ import dataclasses
 import math
 import os
 import typing
+from typing import Dict, List, Optional
 
 import fastapi
 import pydantic
@@ -15,6 +16,7 @@ from fastapi import Depends, Request, WebSocket, WebSocketDisconnect
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse, Response
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from typing_extensions import Annotated
 
 from advanrobot_hri import bridge, guidelines, protocol, settings, taskdb
 
@@ -88,28 +90,28 @@ class LoginResponse(SessionInfo):
 class Task(pydantic.BaseModel):
     id: int
     type: str
-    start_zone: str | None = None
-    zones: list[str]
-    requested_by: str | None = None
-    start: float | None = None
-    end: float | None = None
+    start_zone: Optional[str] = None
+    zones: List[str]
+    requested_by: Optional[str] = None
+    start: Optional[float] = None
+    end: Optional[float] = None
     status: str
-    result: str | None = None
-    duration: float | None = None
-    distance: float | None = None
-    items: int | None = None
+    result: Optional[str] = None
+    duration: Optional[float] = None
+    distance: Optional[float] = None
+    items: Optional[int] = None
 
 
 class TaskDetail(Task):
-    items_by_zone: dict[str, int]
-    curve: list[list[float]]
+    items_by_zone: Dict[str, int]
+    curve: List[List[float]]
 
 
 class ScheduleIn(_Strict):
     weekday: int = pydantic.Field(ge=0, le=6, description="0 = Monday")
     time: str = pydantic.Field(pattern=r"^([01]\d|2[0-3]):([0-5]\d)$", description="HH:MM, 24 h")
-    start_zone: str | None = pydantic.Field(None, max_length=64)
-    zones: list[str] = pydantic.Field(min_length=1, max_length=100)
+    start_zone: Optional[str] = pydantic.Field(None, max_length=64)
+    zones: List[str] = pydantic.Field(min_length=1, max_length=100)
     enabled: bool = True
 
 
@@ -117,10 +119,10 @@ class Schedule(pydantic.BaseModel):
     id: int
     weekday: int
     time: str
-    start_zone: str | None = None
-    zones: list[str]
+    start_zone: Optional[str] = None
+    zones: List[str]
     enabled: bool
-    source: str | None = None
+    source: Optional[str] = None
 
 
 class OperationSettings(_Strict):
@@ -142,7 +144,7 @@ class OperationResult(pydantic.BaseModel):
 class WifiIn(_Strict):
     ssid: str = pydantic.Field(max_length=64)
     security: typing.Literal["wpa2", "open"] = "wpa2"
-    password: str | None = pydantic.Field(None, max_length=128)
+    password: Optional[str] = pydantic.Field(None, max_length=128)
 
 
 class WifiOut(pydantic.BaseModel):
@@ -160,7 +162,7 @@ class Guideline(pydantic.BaseModel):
     id: str
     title: str
     view: str
-    steps: list[Step]
+    steps: List[Step]
 
 
 class Detail(pydantic.BaseModel):
@@ -210,14 +212,14 @@ def create_app(services):
                          {"WWW-Authenticate": "Bearer"})
         return session
 
-    SessionDep = typing.Annotated[typing.Any, Depends(session_of)]
+    SessionDep = Annotated[typing.Any, Depends(session_of)]
 
     def admin_of(session: SessionDep):
         if not session.is_admin:
             raise _error(403, f"this needs the admin role; {session.username} is an {session.role}")
         return session
 
-    AdminDep = typing.Annotated[typing.Any, Depends(admin_of)]
+    AdminDep = Annotated[typing.Any, Depends(admin_of)]
 
     # ---- login
     @app.post("/api/login", response_model=LoginResponse, responses=_ERRORS, tags=["session"])
@@ -249,31 +251,31 @@ def create_app(services):
         return session.public()
 
     # ---- reports (thesis 4.4.2)
-    @app.get("/api/tasks", response_model=list[Task], responses=_ERRORS, tags=["reports"])
-    def tasks(_session: SessionDep, limit: typing.Annotated[int, fastapi.Query(ge=1, le=1000)] = 50,
-              offset: typing.Annotated[int, fastapi.Query(ge=0, le=10 ** 9)] = 0):
+    @app.get("/api/tasks", response_model=List[Task], responses=_ERRORS, tags=["reports"])
+    def tasks(_session: SessionDep, limit: Annotated[int, fastapi.Query(ge=1, le=1000)] = 50,
+              offset: Annotated[int, fastapi.Query(ge=0, le=10 ** 9)] = 0):
         return services.reports.tasks(limit, offset)
 
     @app.get("/api/tasks/{task_id}", response_model=TaskDetail, responses=_ERRORS, tags=["reports"])
-    def task(task_id: typing.Annotated[int, fastapi.Path(ge=0, le=2 ** 63 - 1)], _session: SessionDep):
+    def task(task_id: Annotated[int, fastapi.Path(ge=0, le=2 ** 63 - 1)], _session: SessionDep):
         found = services.reports.task(task_id)
         if found is None:
             raise _error(404, f"no task {task_id} in the history")
         return found
 
     @app.get("/api/site", responses=_ERRORS, tags=["reports"])
-    def site(_session: SessionDep) -> dict[str, typing.Any]:
+    def site(_session: SessionDep) -> Dict[str, typing.Any]:
         found = services.ros.site()
         if found is None:
             raise _error(404, "no site published yet on mission_manager/site; is mission_manager running?")
         return found
 
-    @app.get("/api/guidelines", response_model=list[Guideline], responses=_ERRORS, tags=["guidelines"])
+    @app.get("/api/guidelines", response_model=List[Guideline], responses=_ERRORS, tags=["guidelines"])
     def get_guidelines(_session: SessionDep):
         return guidelines.guidelines()
 
     # ---- administration (thesis 4.4.3)
-    @app.get("/api/schedules", response_model=list[Schedule], responses=_ERRORS, tags=["administration"])
+    @app.get("/api/schedules", response_model=List[Schedule], responses=_ERRORS, tags=["administration"])
     def schedules(_session: SessionDep):
         return services.reports.schedules()
 
@@ -286,7 +288,7 @@ def create_app(services):
             raise _error(422, str(exc)) from None
 
     @app.delete("/api/schedules/{schedule_id}", status_code=204, responses=_ERRORS, tags=["administration"])
-    def delete_schedule(schedule_id: typing.Annotated[int, fastapi.Path(ge=0, le=2 ** 63 - 1)], _session: AdminDep):
+    def delete_schedule(schedule_id: Annotated[int, fastapi.Path(ge=0, le=2 ** 63 - 1)], _session: AdminDep):
         try:
             deleted = services.reports.delete_schedule(schedule_id)
         except taskdb.ScheduleNotOwnedError as exc:
@@ -322,7 +324,7 @@ def create_app(services):
             raise _error(422, str(exc)) from None
 
     @app.get("/api/diagnostics", responses=_ERRORS, tags=["administration"])
-    def diagnostics(_session: AdminDep) -> dict[str, typing.Any]:
+    def diagnostics(_session: AdminDep) -> Dict[str, typing.Any]:
         return {"server": services.stats(), "status": services.ros.diagnostics()}
 
     # ---- the page's files

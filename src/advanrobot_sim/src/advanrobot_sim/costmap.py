@@ -55,7 +55,7 @@ class Costmap:
         self.static_lethal = static >= self.config.lethal_threshold
         self.unknown = static < 0
         if not self.config.unknown_is_free:
-            self.static_lethal = self.static_lethal | self.unknown
+            self.static_lethal = np.logical_or(self.static_lethal, self.unknown)
         self.obstacles = np.zeros(static.shape, dtype=bool)
         # laser hits on (or next to) an obstacle the static map already has are not marked again:
         # the hit point on a wall's surface may fall in the free cell before it and would narrow aisles
@@ -128,7 +128,7 @@ class Costmap:
 
     # ---------------------------------------------------------------- costs
     def lethal(self):
-        return self.static_lethal | self.obstacles
+        return np.logical_or(self.static_lethal, self.obstacles)
 
     def cost(self):
         """uint8 cost grid (254 lethal, 253 inscribed, decaying to 0 at inflation_radius)."""

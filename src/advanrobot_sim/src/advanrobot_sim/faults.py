@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import Dict, List, Set, Tuple
 
 from advanrobot_sim.world import Obstacle, Pose2D
 
@@ -33,7 +34,7 @@ class FaultRequest:
     fault: str
     target: str = ""
     enable: bool = True
-    values: tuple[float, ...] = ()
+    values: Tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -49,13 +50,13 @@ class FaultResult:
 class FaultBook:
     """The active faults. `obstacles` is the run-time copy of the world's obstacles, by id."""
 
-    readers: tuple[str, ...]
-    obstacles: dict[str, Obstacle]
-    disconnected_readers: set[str] = field(default_factory=set)
+    readers: Tuple[str, ...]
+    obstacles: Dict[str, Obstacle]
+    disconnected_readers: Set[str] = field(default_factory=set)
     camera_failed: bool = False
     battery_drain_factor: float = 1.0
     localization_offset: Pose2D = field(default_factory=lambda: Pose2D(0.0, 0.0, 0.0))
-    history: list[tuple[float, FaultRequest, FaultResult]] = field(default_factory=list)
+    history: List[Tuple[float, FaultRequest, FaultResult]] = field(default_factory=list)
 
     @classmethod
     def for_world(cls, world, readers):

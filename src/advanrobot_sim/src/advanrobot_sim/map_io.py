@@ -19,6 +19,7 @@ import math
 import os
 import sys
 from dataclasses import dataclass
+from typing import Tuple
 
 import cv2
 import numpy as np
@@ -54,7 +55,7 @@ class OccupancyMap:
 
     grid: np.ndarray
     resolution: float
-    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    origin: Tuple[float, float, float] = (0.0, 0.0, 0.0)
     source: str = "<memory>"
 
     @property

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Optional, Tuple
 
 import numpy as np
 
@@ -55,10 +56,10 @@ class MoveBaseConfig:
 
 @dataclass
 class StepResult:
-    cmd: tuple[float, float]           # (v [m/s], w [rad/s])
+    cmd: Tuple[float, float]           # (v [m/s], w [rad/s])
     status: str = ACTIVE
     message: str = ""
-    new_plan: list | None = None       # [(x, y), ...] when a new plan was made this step
+    new_plan: Optional[list] = None       # [(x, y), ...] when a new plan was made this step
 
 
 class MoveBaseCore:

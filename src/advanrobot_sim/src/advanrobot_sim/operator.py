@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Tuple
 
 import numpy as np
 
@@ -27,8 +28,8 @@ def _wrap(a):
 class Lane:
     """A straight drive along an aisle, from `a` to `b` (world frame, metres)."""
 
-    a: tuple[float, float]
-    b: tuple[float, float]
+    a: Tuple[float, float]
+    b: Tuple[float, float]
     offset: float  # position across the racks (projection on their normal) [m]
 
 
@@ -63,9 +64,9 @@ def zone_lanes(world, zone_name, clearance_m=LANE_CLEARANCE_M, sample_m=0.1):
         nx, ny = -uy, ux
         group.sort(key=lambda r: r.pose.x * nx + r.pose.y * ny)
         centres = [r.pose.x * nx + r.pose.y * ny for r in group]
-        spans = [(c - r.depth / 2, c + r.depth / 2) for c, r in zip(centres, group, strict=True)]
+        spans = [(c - r.depth / 2, c + r.depth / 2) for c, r in zip(centres, group)]
         candidates = []
-        for (_lo0, hi0), (lo1, _hi1), r0, r1 in zip(spans, spans[1:], group, group[1:], strict=False):
+        for (_lo0, hi0), (lo1, _hi1), r0, r1 in zip(spans, spans[1:], group, group[1:]):
             if lo1 - hi0 >= 2 * clearance_m:
                 candidates.append(((hi0 + lo1) / 2, [r0, r1]))
         aisle = 2 * clearance_m + 0.2
@@ -76,7 +77,7 @@ def zone_lanes(world, zone_name, clearance_m=LANE_CLEARANCE_M, sample_m=0.1):
             s_hi = max(r.pose.x * ux + r.pose.y * uy + r.length / 2 for r in near) + clearance_m
             ss = np.arange(s_lo, s_hi + 1e-9, sample_m)
             xs, ys = ss * ux + offset * nx, ss * uy + offset * ny
-            ok = np.array([world.is_free(x, y, clearance_m) for x, y in zip(xs, ys, strict=True)])
+            ok = np.array([world.is_free(x, y, clearance_m) for x, y in zip(xs, ys)])
             if zone.area:
                 ok &= _points_in_polygon(xs, ys, zone.area)
             best = _longest_run(ok)

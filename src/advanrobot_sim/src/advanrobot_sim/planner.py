@@ -109,7 +109,7 @@ def plan_path(costmap, start_xy, goal_xy, cost_weight=3.0, start_escape_m=0.5):
     rows = np.array([p[0] for p in cells])
     cols = np.array([p[1] for p in cells])
     xs, ys = costmap.cell_to_world(rows, cols)
-    points = list(zip(xs.tolist(), ys.tolist(), strict=True))
+    points = list(zip(xs.tolist(), ys.tolist()))
     points[0] = (float(start_xy[0]), float(start_xy[1]))
     points[-1] = (float(goal_xy[0]), float(goal_xy[1]))
     return points

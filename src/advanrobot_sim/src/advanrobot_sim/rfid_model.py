@@ -26,6 +26,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import Dict, List, Set
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -239,7 +240,7 @@ class _ReaderState:
 class RfidSimulator:
     """N readers with their antenna ports reading the tagged items of a World (see the module docstring)."""
 
-    def __init__(self, world: World, ports: list[AntennaPort], config: RfidConfig, seed: int):
+    def __init__(self, world: World, ports: List[AntennaPort], config: RfidConfig, seed: int):
         config.validate()
         if not ports:
             raise ValueError("RfidSimulator: no antenna ports given")
@@ -319,7 +320,7 @@ class RfidSimulator:
 
     # ------------------------------------------------------------------ public API
     @property
-    def readers(self) -> list[str]:
+    def readers(self) -> List[str]:
         return list(self._readers)
 
     def set_reader_connected(self, reader: str, connected: bool) -> None:
@@ -341,7 +342,7 @@ class RfidSimulator:
             "steps": self._step_count,
         }
 
-    def read_epcs(self) -> set[str]:
+    def read_epcs(self) -> Set[str]:
         """EPCs read at least once since construction (ground-truth comparisons in tests and benches)."""
         return {self.epcs[i] for i in np.flatnonzero(self._ever_read)}
 
@@ -355,7 +356,7 @@ class RfidSimulator:
         out[cand] = self.config.tx_power_dbm + one_way
         return out
 
-    def step(self, t_s: float, dt_s: float, antenna_poses: dict[str, np.ndarray]) -> list[SimRead]:
+    def step(self, t_s: float, dt_s: float, antenna_poses: Dict[str, np.ndarray]) -> List[SimRead]:
         """Reads singulated in [t_s, t_s + dt_s), sorted by stamp; poses: antenna frame -> 4x4 antenna->world."""
         if not dt_s > 0:
             return []

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
+from typing import Tuple
 
 import numpy as np
 import yaml
@@ -40,8 +41,8 @@ class FrameSpec:
 
     frame: str
     parent: str
-    xyz: tuple[float, float, float]
-    rpy: tuple[float, float, float]
+    xyz: Tuple[float, float, float]
+    rpy: Tuple[float, float, float]
 
     def matrix(self):
         """4x4 homogeneous transform that maps points of `frame` into `parent`."""

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -35,17 +36,17 @@ class SimConfig:
     rtf: float = 10.0
     seed: int = 0
     robot: str = DEFAULT_ROBOT_YAML
-    readers: tuple[str, ...] = ()          # readers of robot.yaml to simulate; empty: all
+    readers: Tuple[str, ...] = ()          # readers of robot.yaml to simulate; empty: all
     rfid: dict = field(default_factory=dict)
     step_s: float = 0.05
     cmd_vel_timeout_s: float = 0.5
-    start_pose: tuple[float, float, float] | None = None
+    start_pose: Optional[Tuple[float, float, float]] = None
     laser: LaserConfig = field(default_factory=LaserConfig)
     camera: CameraConfig = field(default_factory=CameraConfig)
     battery: BatteryConfig = field(default_factory=BatteryConfig)
     odom_noise: OdometryNoise = field(default_factory=lambda: OdometryNoise(0.005, 0.01, 0.002))
     diagnostic_period_s: float = 1.0
-    faults: tuple[FaultRequest, ...] = ()
+    faults: Tuple[FaultRequest, ...] = ()
 
     @classmethod
     def from_params(cls, params):
@@ -141,9 +142,9 @@ class StepOutput:
     truth: PlanarState                       # base_footprint in the world (map) frame
     odom: PlanarState                        # base_footprint in the odom frame
     collided: bool
-    scans: list[tuple[float, np.ndarray]]    # (stamp, ranges) of the scans due in the step
-    images: list[tuple[float, np.ndarray, str | None]]  # (stamp, bgr8 image, payload in view)
-    reads: dict[str, list]                   # reader -> SimReads of the step, connected readers only
+    scans: List[Tuple[float, np.ndarray]]    # (stamp, ranges) of the scans due in the step
+    images: List[Tuple[float, np.ndarray, Optional[str]]]  # (stamp, bgr8 image, payload in view)
+    reads: Dict[str, list]                   # reader -> SimReads of the step, connected readers only
     battery: object                          # BatteryReading
 
 

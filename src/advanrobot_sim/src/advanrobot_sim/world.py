@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
+from typing import List, Optional, Tuple
 
 import numpy as np
 import yaml
@@ -43,8 +44,8 @@ class Pose2D:
 @dataclass(frozen=True)
 class Wall:
     id: str
-    start: tuple[float, float]
-    end: tuple[float, float]
+    start: Tuple[float, float]
+    end: Tuple[float, float]
     thickness: float = 0.10
 
 
@@ -61,8 +62,8 @@ class Rack:
     length: float
     depth: float
     height: float
-    shelf_heights: tuple[float, ...]
-    faces: tuple[str, ...] = RACK_SIDES
+    shelf_heights: Tuple[float, ...]
+    faces: Tuple[str, ...] = RACK_SIDES
 
     def corners(self):
         """Footprint corners in the world frame, counter-clockwise."""
@@ -112,8 +113,8 @@ class Zone:
     qr_payload: str
     start: Pose2D
     end: Pose2D
-    area: tuple[tuple[float, float], ...] = ()  # polygon of the zone in the world frame; empty: whole world
-    marker: Pose2D | None = None  # where the QR code hangs (faces the robot at `start`); default: 1 m ahead
+    area: Tuple[Tuple[float, float], ...] = ()  # polygon of the zone in the world frame; empty: whole world
+    marker: Optional[Pose2D] = None  # where the QR code hangs (faces the robot at `start`); default: 1 m ahead
 
 
 @dataclass(frozen=True)
@@ -122,7 +123,7 @@ class Obstacle:
 
     id: str
     pose: Pose2D
-    size: tuple[float, float]
+    size: Tuple[float, float]
     height: float = 1.0
     movable: bool = False
     enabled: bool = True
@@ -137,12 +138,12 @@ class Obstacle:
 @dataclass
 class World:
     name: str
-    outline: list[tuple[float, float]]
-    walls: list[Wall] = field(default_factory=list)
-    racks: list[Rack] = field(default_factory=list)
-    items: list[Item] = field(default_factory=list)
-    zones: list[Zone] = field(default_factory=list)
-    obstacles: list[Obstacle] = field(default_factory=list)
+    outline: List[Tuple[float, float]]
+    walls: List[Wall] = field(default_factory=list)
+    racks: List[Rack] = field(default_factory=list)
+    items: List[Item] = field(default_factory=list)
+    zones: List[Zone] = field(default_factory=list)
+    obstacles: List[Obstacle] = field(default_factory=list)
     description: str = ""
     start_pose: Pose2D = field(default_factory=lambda: Pose2D(0.0, 0.0, 0.0))
     block_width: float = BLOCK_WIDTH_M
@@ -415,7 +416,7 @@ def _parse_items(r, items, rack_ids, zone_names):
         for i, row in enumerate(rows):
             if not isinstance(row, list) or len(row) != len(cols):
                 r.fail(f"items.rows[{i}]", f"a list of {len(cols)} values ({', '.join(cols)})", row)
-            items.append(dict(defaults, **dict(zip(cols, row, strict=True))))
+            items.append(dict(defaults, **dict(zip(cols, row))))
     elif not isinstance(items, list):
         r.fail("items", "a list of items or {columns, rows}", type(items).__name__)
     out = []
@@ -522,5 +523,5 @@ def _compact_items(items):
     out = {"columns": kept}
     if defaults:
         out["defaults"] = defaults
-    out["rows"] = [list(row) for row in zip(*(values[c] for c in kept), strict=True)] if items else []
+    out["rows"] = [list(row) for row in zip(*(values[c] for c in kept))] if items else []
     return out

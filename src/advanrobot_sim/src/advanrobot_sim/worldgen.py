@@ -18,6 +18,7 @@ import math
 import os
 import sys
 from dataclasses import dataclass, field
+from typing import Tuple
 
 import numpy as np
 import yaml
@@ -65,20 +66,20 @@ class SectionSpec:
     """
 
     prefix: str
-    origin: tuple[float, float]
+    origin: Tuple[float, float]
     n_racks: int
     rack_length: float
     rack_depth: float
     rack_height: float
-    shelf_heights: tuple[float, ...]
+    shelf_heights: Tuple[float, ...]
     aisle_width: float
     item_count: int
-    materials: tuple[tuple[str, float], ...] = (("books", 1.0),)
+    materials: Tuple[Tuple[str, float], ...] = (("books", 1.0),)
     zone: str = ""
     single_faced_ends: bool = False
-    face_counts: tuple[tuple[tuple[int, str], int], ...] = ()
-    face_weights: tuple[tuple[tuple[int, str], float], ...] = ()
-    face_zones: tuple[tuple[tuple[int, str], str], ...] = ()
+    face_counts: Tuple[Tuple[Tuple[int, str], int], ...] = ()
+    face_weights: Tuple[Tuple[Tuple[int, str], float], ...] = ()
+    face_zones: Tuple[Tuple[Tuple[int, str], str], ...] = ()
     build_racks: bool = True  # False: the racks are those of an earlier section with the same prefix and geometry
 
     def rack_y0(self, i):
@@ -106,9 +107,9 @@ class SectionSpec:
 @dataclass(frozen=True)
 class ZoneSpec:
     name: str
-    start: tuple[float, float, float]
-    end: tuple[float, float, float]
-    area: tuple[tuple[float, float], ...] = ()
+    start: Tuple[float, float, float]
+    end: Tuple[float, float, float]
+    area: Tuple[Tuple[float, float], ...] = ()
     marker_ahead_m: float = 1.0  # the QR code hangs this far ahead of the start pose, facing it
 
 
@@ -116,11 +117,11 @@ class ZoneSpec:
 class WorldSpec:
     name: str
     description: str
-    outline: tuple[tuple[float, float], ...]
-    sections: tuple[SectionSpec, ...]
-    start_pose: tuple[float, float, float]
-    zones: tuple[ZoneSpec, ...] = ()
-    obstacles: tuple[dict, ...] = ()
+    outline: Tuple[Tuple[float, float], ...]
+    sections: Tuple[SectionSpec, ...]
+    start_pose: Tuple[float, float, float]
+    zones: Tuple[ZoneSpec, ...] = ()
+    obstacles: Tuple[dict, ...] = ()
     reference_per_row: int = 0  # reference items per shelf height (§6.3: 4 per height, 24 in all)
     seed: int = 1
     extra: dict = field(default_factory=dict)  # target figures, kept for the tests and the docs
@@ -202,7 +203,7 @@ def _section_items(sec, rng, serials):
     w = np.array([weights.get(f, 1.0) for f in rest], dtype=float)
     counts = dict(explicit)
     if rest:
-        counts.update(zip(rest, _split(remaining, w / w.sum()), strict=True))
+        counts.update(zip(rest, _split(remaining, w / w.sum())))
     names = [m for m, _ in sec.materials]
     mw = np.array([p for _, p in sec.materials], dtype=float)
     n_cols = max(1, int(round(sec.rack_length / BLOCK_WIDTH_M)))
@@ -396,7 +397,7 @@ def store_zones_spec():
                     "aisles are narrower than the base can enter; the robot reads them from the corridors.",
         outline=_rect(0.0, -main, x0, top),
         sections=tuple(sections), start_pose=starts[0],
-        zones=tuple(ZoneSpec(n, start=s, end=e, area=a) for (n, a), s, e in zip(zones, starts, ends, strict=True)),
+        zones=tuple(ZoneSpec(n, start=s, end=e, area=a) for (n, a), s, e in zip(zones, starts, ends)),
         obstacles=({"id": "cart", "pose": (x0 / 2, -main / 2, 0.0), "size": (0.8, 0.5), "movable": True,
                     "enabled": False},),
         seed=5_8, extra=extra)

@@ -12,7 +12,6 @@ each carrying the time `now_s` of an injected clock, and answers with commands (
 `CancelGoal`, `Finished`) that the ROS wrapper carries out. It never blocks and never reads a clock.
 """
 import enum
-import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -60,11 +59,11 @@ class DispatcherConfig:
                         "duplicate_yaw_tolerance_rad", "move_base_wait_s")
         for name in positive:
             value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ConfigError(f"parameter ~{name} must be a finite number > 0, got {value!r}")
         for name in non_negative:
             value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise ConfigError(f"parameter ~{name} must be a finite number >= 0, got {value!r}")
         if self.passed_yaw_tolerance_rad > math.pi:
             raise ConfigError(f"parameter ~passed_yaw_tolerance_rad must be <= pi (any heading), "
@@ -251,7 +250,7 @@ class WaypointDispatch:
         if not route:
             return 0.0
         points = ([self._robot_xy] if self._robot_xy is not None else []) + [(w.x, w.y) for w in route]
-        length = sum(math.dist(a, b) for a, b in itertools.pairwise(points))
+        length = sum(math.dist(a, b) for a, b in zip(points, points[1:]))
         return length / self._cfg.average_speed_mps
 
     def progress(self, now_s):

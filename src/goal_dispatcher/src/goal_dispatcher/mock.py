@@ -51,7 +51,7 @@ class FakeMoveBaseConfig:
                 raise ValueError(f"parameter ~{name} must be > 0, got {getattr(self, name)!r}")
         for name in ("unreachable", "abort"):
             points = getattr(self, name)
-            if not all(isinstance(p, list | tuple) and len(p) == 2 for p in points):
+            if not all(isinstance(p, (list, tuple)) and len(p) == 2 for p in points):
                 raise ValueError(f"parameter ~{name} must be a list of [x, y] pairs, got {points!r}")
         if len(self.start_pose) != 3:
             raise ValueError(f"parameter ~start_pose must be [x, y, yaw], got {self.start_pose!r}")

@@ -39,7 +39,7 @@ def read_config():
 
 
 def _utc_now_iso():
-    return datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+    return datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
 class GoalProfilerNode:

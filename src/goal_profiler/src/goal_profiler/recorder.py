@@ -18,7 +18,6 @@ cannot cut a corner through a different aisle). Start, end, turn, dwell and oper
 never removed. Order and heading are kept.
 """
 import enum
-import itertools
 import math
 from dataclasses import dataclass
 
@@ -53,7 +52,7 @@ class ProfilerConfig:
                     "max_spacing_m", "min_motion_m", "sample_rate_hz", "tf_warn_after_s")
         for name in positive:
             value = getattr(self, name)
-            if isinstance(value, bool) or not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ConfigError(f"parameter ~{name} must be a finite number > 0, got {value!r}")
         if self.max_spacing_m < self.min_distance_m:
             raise ConfigError(f"parameter ~max_spacing_m ({self.max_spacing_m}) must be >= ~min_distance_m "
@@ -113,7 +112,7 @@ def simplify(waypoints, tolerance_m, max_spacing_m):
     xy = [(w.x, w.y) for w in waypoints]
     keep = [i == 0 or i == n - 1 or w.protected for i, w in enumerate(waypoints)]
     anchors = [i for i in range(n) if keep[i]]
-    stack = list(itertools.pairwise(anchors))
+    stack = list(zip(anchors, anchors[1:]))
     while stack:
         a, b = stack.pop()
         if b - a < 2:
@@ -128,7 +127,7 @@ def simplify(waypoints, tolerance_m, max_spacing_m):
             k = min(range(a + 1, b), key=lambda i: math.dist(xy[i], mid))
         keep[k] = True
         stack.extend([(a, k), (k, b)])
-    return [w for w, kept in zip(waypoints, keep, strict=True) if kept]
+    return [w for w, kept in zip(waypoints, keep) if kept]
 
 
 class WaypointRecorder:

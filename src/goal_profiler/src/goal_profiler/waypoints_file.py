@@ -65,7 +65,7 @@ def save(path, data):
 
 
 def _number(value, path, i, key):
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise WaypointsFileError(f"{path}: waypoint {i} field '{key}' must be a finite number, got {value!r}")
     return float(value)
 

@@ -14,6 +14,7 @@ import math
 import os
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
+from typing import Optional
 
 from inventory_assessment import measures as eq
 from inventory_assessment.epc import KIND_NOT_GS1, decode_epc
@@ -36,14 +37,14 @@ class RoundResult:
     name: str
     zone: str
     size: int                         # |I_i| (every EPC read in the round)
-    in_zone: int | None               # |I_i ⊂ Z_z| (None without a zones file)
-    duration_s: float | None
-    distance_m: float | None
+    in_zone: Optional[int]               # |I_i ⊂ Z_z| (None without a zones file)
+    duration_s: Optional[float]
+    distance_m: Optional[float]
     accuracy: dict = field(default_factory=dict)   # baseline name -> Acc(I_i) in [0, 1]
-    speed_m_s: float | None = None                 # v = d / Δt
-    effective_speed_m_s: float | None = None       # eq. 5.18 with the baseline in use
-    effective_read_speed: float | None = None      # eq. 5.19 [items/s]
-    t100_s: float | None = None                    # eq. 5.17: Δt / η(Acc)
+    speed_m_s: Optional[float] = None                 # v = d / Δt
+    effective_speed_m_s: Optional[float] = None       # eq. 5.18 with the baseline in use
+    effective_read_speed: Optional[float] = None      # eq. 5.19 [items/s]
+    t100_s: Optional[float] = None                    # eq. 5.17: Δt / η(Acc)
     curve_t_s: list = field(default_factory=list)  # Fig 5.4: accuracy over time, baseline in use
     curve_acc: list = field(default_factory=list)
     source: str = ""
@@ -56,18 +57,18 @@ class ZoneAssessment:
     sizes: dict = field(default_factory=dict)          # baseline name -> |B|
     n_robot_rounds: int = 0
     n_handheld_rounds: int = 0
-    product_types: int | None = None                    # |Z_z|
-    perpetual_items: int | None = None                  # Σ quantities of P_z
+    product_types: Optional[int] = None                    # |Z_z|
+    perpetual_items: Optional[int] = None                  # Σ quantities of P_z
     alleged_misses: dict = field(default_factory=dict)  # eq. 5.5, SKU -> count
     surplus: dict = field(default_factory=dict)         # SKU -> identified beyond P_z
     verified_misses: list = field(default_factory=list)  # eq. 5.6, item ids
     verification_excess: dict = field(default_factory=dict)
     verification_given: bool = False
-    area_m2: float | None = None
-    aisles_length_m: float | None = None                # eq. 5.9
-    intricacy: float | None = None                      # eq. 5.10
-    items_density: float | None = None                  # eq. 5.11
-    lineal_density: float | None = None                 # eq. 5.12
+    area_m2: Optional[float] = None
+    aisles_length_m: Optional[float] = None                # eq. 5.9
+    intricacy: Optional[float] = None                      # eq. 5.10
+    items_density: Optional[float] = None                  # eq. 5.11
+    lineal_density: Optional[float] = None                 # eq. 5.12
     baseline_growth: list = field(default_factory=list)  # |B_filtered| (or raw) as rounds are added
     not_gs1: int = 0                                     # EPCs of the zone's rounds that are not GS1 codes
     out_of_zone: int = 0                                 # EPCs read but not of the zone's product types
@@ -213,7 +214,7 @@ def assess(rounds, zones=None, perpetual=None, verification=None, layout=None, g
 # ------------------------------------------------------------------------------------ ground truth API
 @dataclass
 class GroundTruthAccuracy:
-    accuracy: float | None   # |I ∩ GT| / |GT| in [0, 1]; None when the ground truth is empty
+    accuracy: Optional[float]   # |I ∩ GT| / |GT| in [0, 1]; None when the ground truth is empty
     identified: int          # |I ∩ GT|
     ground_truth: int        # |GT|
     missed: list             # GT \ I, sorted EPCs

@@ -13,7 +13,8 @@ import re
 import sqlite3
 from collections import defaultdict
 from dataclasses import dataclass, field
-from datetime import UTC, datetime
+from datetime import datetime, timezone
+from typing import Optional
 
 from inventory_assessment.epc import decode_epc, normalise_epc, normalise_sku
 from inventory_assessment.issues import KEPT, LEFT_OUT, InputError, Issue
@@ -38,9 +39,9 @@ class Round:
     name: str                                     # label, e.g. "task12" or a file stem
     zone: str                                     # zone inventoried; "" when unknown
     first_seen: dict = field(default_factory=dict)  # EPC -> first read stamp [s] (None when unknown)
-    start_s: float | None = None                  # start of the round, same clock as first_seen [s]
-    duration_s: float | None = None               # Δt [s]
-    distance_m: float | None = None               # travelled distance [m]
+    start_s: Optional[float] = None                  # start of the round, same clock as first_seen [s]
+    duration_s: Optional[float] = None               # Δt [s]
+    distance_m: Optional[float] = None               # travelled distance [m]
     source: str = ""
 
     @property
@@ -69,8 +70,8 @@ class Perpetual:
 
 @dataclass
 class Layout:
-    area_m2: float | None
-    aisles_length_m: float | None  # eq. 5.9: sum of the aisles of the zone
+    area_m2: Optional[float]
+    aisles_length_m: Optional[float]  # eq. 5.9: sum of the aisles of the zone
     n_aisles: int = 0
 
 
@@ -116,7 +117,7 @@ def parse_time(text):
         pass
     dt = datetime.fromisoformat(t.replace("Z", "+00:00"))
     if dt.tzinfo is None:
-        dt = dt.replace(tzinfo=UTC)
+        dt = dt.replace(tzinfo=timezone.utc)
     return dt.timestamp()
 
 
@@ -449,7 +450,7 @@ def read_task_db(path, log, task_ids=None):
             params = tuple(task_ids)
         rounds = {}
         for rowid, row in enumerate(con.execute(query + " ORDER BY rowid", params), start=1):
-            rec = dict(zip(sel, row, strict=True))
+            rec = dict(zip(sel, row))
             epc = normalise_epc(rec["epc"] or "")
             if epc is None:
                 log.add(f"{path}#inventories", rowid, "epc", f"'{rec['epc']}' is not a hexadecimal EPC")
@@ -468,7 +469,7 @@ def read_task_db(path, log, task_ids=None):
         if "id" in tcols:
             want = [c for c in ("start", "duration", "distance") if c in tcols]
             if want:
-                info = {row[0]: dict(zip(want, row[1:], strict=True))
+                info = {row[0]: dict(zip(want, row[1:]))
                         for row in con.execute(f"SELECT id, {', '.join(want)} FROM tasks")}
                 per_task = defaultdict(list)
                 for (tid, _zone), r in rounds.items():

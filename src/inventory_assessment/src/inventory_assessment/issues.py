@@ -6,6 +6,7 @@ print the list ("what was left out").
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import Optional
 
 LEFT_OUT = "left out"
 KEPT = "kept"
@@ -14,8 +15,8 @@ KEPT = "kept"
 @dataclass(frozen=True)
 class Issue:
     file: str
-    line: int | None      # 1-based line of the file (the header is line 1); None for the whole file
-    column: str | None    # column name (or index) the problem is in; None for the whole row or file
+    line: Optional[int]      # 1-based line of the file (the header is line 1); None for the whole file
+    column: Optional[str]    # column name (or index) the problem is in; None for the whole row or file
     message: str          # what was wrong and what to do next
     action: str = LEFT_OUT  # LEFT_OUT or KEPT (kept with a note, e.g. a duplicate merged)
 

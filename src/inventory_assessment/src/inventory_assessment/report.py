@@ -110,7 +110,7 @@ def figure_5_9(a: Assessment):
     layout = (("items_density", "(a) items density [items/m²]"), ("aisles_length_m", "(b) aisles length [m]"),
               ("intricacy", "(c) intricacy [m/m²]"))
     x = list(range(len(zones)))
-    for ax, (k, title) in zip(axes[0], layout, strict=True):
+    for ax, (k, title) in zip(axes[0], layout):
         ax.bar(x, [getattr(a.zones[z], k) or 0 for z in zones], color="#7f7f7f")
         ax.set_title(title, fontsize=10)
         ax.set_xticks(x, zones)
@@ -119,7 +119,7 @@ def figure_5_9(a: Assessment):
                  ("effective_speed_m_s", "(h) effective speed [m/s]", 1),
                  ("effective_read_speed", "(i) effective read speed [items/s]", 1))
     baseline = next((a.zones[z].baseline_in_use for z in zones), "")
-    for ax, (k, title, scale) in zip(axes[1:].ravel(), per_round, strict=True):
+    for ax, (k, title, scale) in zip(axes[1:].ravel(), per_round):
         for j, dev in enumerate((ROBOT, HANDHELD)):
             means, lo, hi = [], [], []
             for z in zones:

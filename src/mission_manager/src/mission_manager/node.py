@@ -72,7 +72,7 @@ class _RosPorts:
         return rospy.get_time()
 
     def wall_time(self):
-        return datetime.datetime.now(tz=datetime.UTC)
+        return datetime.datetime.now(tz=datetime.timezone.utc)
 
     def distance(self):
         return self._node.odometer.distance

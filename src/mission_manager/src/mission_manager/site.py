@@ -10,6 +10,7 @@ import datetime
 import math
 import os
 import tempfile
+from typing import Optional
 
 import yaml
 
@@ -40,7 +41,7 @@ class Pose2D:
 class ZoneState:
     """What is known about a zone beyond site.yaml."""
 
-    mapped_at: datetime.datetime | None = None     # UTC date of the last recognition
+    mapped_at: Optional[datetime.datetime] = None     # UTC date of the last recognition
     remap_suggested: bool = False                  # "re-run recognition" flag (Reports -> Maps information, 4.4.2)
     remap_reason: str = ""
     last_mission: dict = dataclasses.field(default_factory=dict)  # waypoint counts of the last mission
@@ -54,7 +55,7 @@ class Zone:
     qr_payload: str
     start: Pose2D
     end: Pose2D
-    marker: Pose2D | None
+    marker: Optional[Pose2D]
     directory: str
     state: ZoneState = dataclasses.field(default_factory=ZoneState)
     rfid_nav: dict = dataclasses.field(default_factory=dict)   # this zone's rfid_driven_nav settings, if any
@@ -86,7 +87,7 @@ class Zone:
         if self.state.mapped_at is not None:
             return self.state.mapped_at
         mtime = max(os.path.getmtime(self.map_file), os.path.getmtime(self.waypoints_file))
-        return datetime.datetime.fromtimestamp(mtime, tz=datetime.UTC)
+        return datetime.datetime.fromtimestamp(mtime, tz=datetime.timezone.utc)
 
 
 def _pose(value, where, key, required=True):

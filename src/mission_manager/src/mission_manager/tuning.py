@@ -58,7 +58,7 @@ class TunerSettings:
     def __post_init__(self):
         if not self.ladder or any(len(p) != 2 or not p[0] > p[1] >= 0 for p in self.ladder):
             raise TuningError(f"ladder {self.ladder!r}: every rung must be a pair th_twist > th_journey >= 0")
-        if not all(a[0] < b[0] for a, b in zip(self.ladder, self.ladder[1:], strict=False)):
+        if not all(a[0] < b[0] for a, b in zip(self.ladder, self.ladder[1:])):
             raise TuningError(f"ladder {self.ladder!r}: th_twist must grow from rung to rung (thorough first)")
         if not 0 <= self.start_rung < len(self.ladder):
             raise TuningError(f"start_rung {self.start_rung}: must be in [0, {len(self.ladder) - 1}]")
@@ -285,7 +285,7 @@ class TuningHistory:
     def append(self, pair, epcs, when):
         """Write one record (`when`: an aware datetime); returns its path."""
         os.makedirs(self.directory, exist_ok=True)
-        stamp = when.astimezone(datetime.UTC).strftime("%Y%m%dT%H%M%S%fZ")
+        stamp = when.astimezone(datetime.timezone.utc).strftime("%Y%m%dT%H%M%S%fZ")
         path = os.path.join(self.directory, f"{stamp}.json")
         serial = 0
         while os.path.exists(path):   # two records in the same microsecond (a clock set back): keep both

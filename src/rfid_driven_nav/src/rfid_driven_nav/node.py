@@ -131,7 +131,7 @@ class RfidNavNode:
 
     def _open_store(self):
         directory = self._config.store_dir or default_store_dir()
-        stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%dT%H%M%S%fZ")
+        stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%S%fZ")
         path = os.path.join(directory, f"inventory-{stamp}.sqlite")
         store = InventoryStore(path, task_id=self._config.task_id, zone=self._zone,
                                flush_s=self._config.store_flush_s).open()

@@ -103,7 +103,7 @@ def cmd_cluster(args):
     pseudo = {r[0]: r for r in clustering.pseudo_location(res["labels"], res["epcs"], args.sku_prefix_digits)}
     row = gt.lookup(res["epcs"])
     rows, errs = [], []
-    for e, lab, b, rw in zip(res["epcs"], res["labels"], res["blocks"], row, strict=True):
+    for e, lab, b, rw in zip(res["epcs"], res["labels"], res["blocks"], row):
         lo, p = loc[e], pseudo[e]
         err = float(np.linalg.norm(np.array(lo[2:5]) - gt.position[rw])) if np.isfinite(lo[2]) else float("nan")
         errs.append(err)
@@ -159,7 +159,7 @@ def cmd_sweep(args):
     best = {}
     for mem in clustering.MEMBERSHIPS:
         r = sorted([x for x in rows if x[3] == mem], key=lambda x: (-x[6], -x[7]))[: args.top]
-        best[mem] = [dict(zip(header, x, strict=True)) for x in r]
+        best[mem] = [dict(zip(header, x)) for x in r]
         print(f"best for membership {mem}:")
         for x in r:
             print(f"  {x[0]:6s} bin {x[1]:5g} s  {x[2]:8s}  F1 {x[6]:.3f}  purity {x[7]:.3f}")
@@ -192,7 +192,7 @@ def _locate_config(args, likelihood=None, negative=None, use_phase=None):
 def cmd_train(args):
     run = _run(args)
     gt = load_ground_truth(args.ground_truth)
-    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference, strict=True) if r}
+    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
     if not refs:
         raise LocationError(f"no reference tags in '{args.ground_truth}': set reference=1 on the training items")
     model = bayes.train(run.reads, refs, _model_config(args), tf=run.tf, progress=not args.quiet)
@@ -248,7 +248,7 @@ def _write_estimates(out_dir, est, gt, meta, name="estimates"):
                "phase_pairs", "error_map_m", "error_mean_m"],
               [[e.epc, *np.round(e.map_xyz, 3), *np.round(e.mean_xyz, 3), round(e.spread_m, 3),
                 round(e.map_prob, 4), e.n_reads, e.phase_pairs, round(a, 3), round(b, 3)]
-               for e, a, b in zip(est, err_map, err_mean, strict=True)])
+               for e, a, b in zip(est, err_map, err_mean)])
     summary = dict(meta, tags=len(est), error_map=bayes.error_summary(err_map),
                    error_mean=bayes.error_summary(err_mean))
     write_json(summary, os.path.join(out_dir, f"{name}.json"))
@@ -267,7 +267,7 @@ def cmd_evaluate(args):
     gt = load_ground_truth(args.ground_truth)
     train_run = read_run(args.train_bag, pose_source=args.pose_source, progress=not args.quiet) \
         if args.train_bag else run
-    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference, strict=True) if r}
+    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
     base = bayes.train(train_run.reads, refs, _model_config(args), tf=train_run.tf, progress=not args.quiet)
     cands = bayes.candidate_cells(gt.position, base.grid.resolution)
     epcs = _test_epcs(run, gt, True, args.max_tags, args.seed)

@@ -116,7 +116,7 @@ def save_ground_truth(gt, path):
     with atomic_write(path) as f:
         w = csv.writer(f)
         w.writerow(GT_COLUMNS)
-        for e, p, b, r in zip(gt.epc, gt.position, gt.block, gt.reference, strict=True):
+        for e, p, b, r in zip(gt.epc, gt.position, gt.block, gt.reference):
             w.writerow([e, f"{p[0]:.4f}", f"{p[1]:.4f}", f"{p[2]:.4f}", b, int(bool(r))])
 
 

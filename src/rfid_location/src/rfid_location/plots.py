@@ -29,7 +29,7 @@ def error_histograms(panels, path, bins=30, max_error_m=None):
     rows = int(np.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
     top = max_error_m or max([np.nanmax(e) for _, e in panels if len(e)] + [1.0])
-    for ax, (title, err) in zip(axes.ravel(), panels, strict=False):
+    for ax, (title, err) in zip(axes.ravel(), panels):
         err = np.asarray(err)[np.isfinite(err)]
         ax.hist(err, bins=bins, range=(0, top), color="0.6")
         if len(err):
@@ -69,7 +69,7 @@ def streams(reads, epcs, classes, antennas, path, bin_width_s=1.0):
     cmap = plt.get_cmap("tab10")
     t0 = reads.stamp.min()
     order = np.argsort(classes, kind="stable")
-    for ax, ant in zip(axes.ravel(), antennas, strict=True):
+    for ax, ant in zip(axes.ravel(), antennas):
         for row, i in enumerate(order):
             m = (reads.epc == epcs[i]) & (reads.antenna == ant)
             ax.plot(np.floor((reads.stamp[m] - t0) / bin_width_s) * bin_width_s, np.full(m.sum(), row), "|",

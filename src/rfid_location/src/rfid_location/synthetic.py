@@ -133,7 +133,7 @@ def write_synthetic_bag(bag_path, gt_path=None, config=None, seed=0, map_to_odom
                 w.write_amcl(t, (x, y, 0.0), quat_from_yaw(yaw)[0])
         freq_khz = 866300
         lam = SPEED_OF_LIGHT / (freq_khz * 1e3)
-        for t, x, y, yaw in zip(ts, xs, ys, yaws, strict=True):
+        for t, x, y, yaw in zip(ts, xs, ys, yaws):
             batch = []
             cy, sy = np.cos(yaw), np.sin(yaw)
             for reader, port, frame, xyz, ayaw, _side in ants:

@@ -2,8 +2,10 @@
 import dataclasses
 import math
 import os
+import re
 import shlex
-import zoneinfo
+
+from dateutil import tz as dateutil_tz
 
 from task_manager.scheduler import ScheduleError, parse_entry
 
@@ -72,11 +74,10 @@ class TaskManagerConfig:
         except ScheduleError as err:
             raise ConfigError(f"parameter ~{err}") from None
         tz_name = get("timezone", "UTC")
-        try:
-            tz = zoneinfo.ZoneInfo(tz_name)
-        except (zoneinfo.ZoneInfoNotFoundError, ValueError, TypeError):
+        tz = _time_zone(tz_name)
+        if tz is None:
             raise ConfigError(f"parameter ~timezone must be an IANA time zone such as 'Europe/Madrid', "
-                              f"got {tz_name!r}") from None
+                              f"got {tz_name!r}")
         return cls(
             db_path=os.path.abspath(os.path.expanduser(db_path)),
             bag_dir=os.path.abspath(os.path.expanduser(bag_dir)),
@@ -91,3 +92,20 @@ class TaskManagerConfig:
             server_timeout_s=_number(get, "server_timeout_s", 10.0, 0.1),
             status_period_s=_number(get, "status_period_s", 1.0, 0.05),
         )
+
+
+_IANA_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_+\-]*(/[A-Za-z0-9_+\-]+)*")
+
+
+def _time_zone(name):
+    """The tzinfo of an IANA zone name, or None when there is no such zone.
+
+    dateutil rather than the standard zoneinfo: zoneinfo needs Python 3.9, and Noetic robots run 3.8; dateutil reads
+    the same system tz database. Only names: dateutil would also take a file path, and "" would mean the local zone.
+    """
+    if not isinstance(name, str) or not _IANA_NAME.fullmatch(name):
+        return None
+    try:
+        return dateutil_tz.gettz(name)
+    except (ValueError, OSError):
+        return None
