@@ -8,7 +8,7 @@ BUILD_INPUTS := tools/debian-packages.txt requirements.txt tools/setup.sh src/ad
           -o -name '*.msg' -o -name '*.srv' -o -name '*.action' -o -name '*.cfg' 2>/dev/null)
 PYTEST_ARGS ?=
 
-.PHONY: help setup test test-unit test-integration lint demo bench clean
+.PHONY: help setup test test-unit test-integration test-py38 lint demo bench clean
 
 help: ## list the targets with one line each
 	@grep -hE '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sort | \
@@ -33,6 +33,9 @@ test-unit: $(STAMP) ## unit tests only (no ROS master)
 
 test-integration: $(STAMP) ## integration tests only (private ROS master, simulator)
 	@$(RUN) bash tools/test.sh integration $(PYTEST_ARGS)
+
+test-py38: $(STAMP) ## unit tests and node imports on Python 3.8 (ROS Noetic's), with constraints-py38.txt
+	@$(RUN) bash tools/test_py38.sh $(PYTEST_ARGS)
 
 demo: $(STAMP) ## the main job: a whole simulated store inventory and location study
 	@$(RUN) bash tools/demo.sh

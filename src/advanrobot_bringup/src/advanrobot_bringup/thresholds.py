@@ -195,7 +195,7 @@ def main(argv=None):
     print(format_profile(prof, args.bag))
     if args.json:
         with open(args.json, "w") as f:
-            json.dump(dataclasses.asdict(prof) | {"suggested": prof.suggested()}, f, indent=2)
+            json.dump({**dataclasses.asdict(prof), "suggested": prof.suggested()}, f, indent=2)
     return 0
 
 
