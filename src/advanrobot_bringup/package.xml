@@ -32,6 +32,9 @@
   <exec_depend>dwa_local_planner</exec_depend>
   <exec_depend>rosbridge_server</exec_depend>
   <exec_depend>rosapi</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>tf2_msgs</test_depend>

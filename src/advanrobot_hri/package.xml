@@ -27,6 +27,11 @@
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-pil</exec_depend>
+  <exec_depend>python3-fastapi</exec_depend>
+  <exec_depend>python3-pydantic</exec_depend>
+  <exec_depend>python3-typing-extensions</exec_depend>
+  <exec_depend>python3-uvicorn</exec_depend>
+  <exec_depend>python3-websockets</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>task_manager</test_depend>
 </package>

@@ -14,7 +14,8 @@
   <exec_depend>advanrobot_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- epcpy and rosbags come from PyPI (requirements.txt): they have no rosdep keys -->
+  <!-- epcpy comes from PyPI (requirements-noetic.txt, requirements.txt): it has no rosdep key -->
+  <exec_depend>python3-rosbags-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
 </package>

@@ -3,7 +3,8 @@
   <name>rfid_reader</name>
   <version>0.1.0</version>
   <description>RFID reader drivers (LLRP through sllurp) publishing advanrobot_msgs/TagReadArray.
-    Needs the Python package sllurp==3.0.5 (pip; no rosdep key).</description>
+    Needs the Python package sllurp from PyPI (no rosdep key; requirements-noetic.txt): 3.0.5 on Python 3.10 and
+    later, 2.0.1 on Python 3.8 (constraints-py38.txt).</description>
   <maintainer email="dev@advanrobot.invalid">advanrobot developers</maintainer>
   <license>BSD-3-Clause</license>
 
