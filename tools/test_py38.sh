@@ -7,7 +7,7 @@
 #   - tests/unit/test_node_imports.py: an import of every node executable's modules.
 # Compiled ROS modules built for Debian's 3.11 cannot load on 3.8: tests/py38/stubs stands in for those (listed in
 # README.md). Without a 3.8 interpreter the layer is skipped, loudly; under CI=true that is a failure.
-# Usage: tools/test_py38.sh [pytest args]
+# Usage: tools/test_py38.sh [pytest args]. Exit 0 passed, 3 skipped (no 3.8 and not CI), else failed.
 set -uo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 cd "$top"
@@ -26,7 +26,7 @@ if [ -z "$py38" ] || ! "$py38" -c 'import sys; sys.exit(0 if sys.version_info[:2
   echo "!!!       Nothing checked that the product runs on ROS Noetic's Python. Install one (e.g. 'pyenv install 3.8')"
   echo "!!!       or set PYTHON38=/path/to/python3.8."
   if [ "${CI:-}" = true ]; then echo "!!! py38: CI=true: a skipped layer is a failure"; exit 1; fi
-  exit 0
+  exit 3  # skipped: tools/test.sh reports it as such
 fi
 say "interpreter $py38 ($("$py38" -c 'import platform; print(platform.python_version())'))"
 
