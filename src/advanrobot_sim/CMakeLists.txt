@@ -12,6 +12,7 @@ catkin_install_python(PROGRAMS
   nodes/move_base
   nodes/simulator
   nodes/slam_gmapping
+  nodes/twist_mux
   nodes/world_to_map
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 

@@ -1,0 +1,121 @@
+"""ROS wrapper of the twist_mux stand-in: the stock node's parameters, topics and diagnostics.
+
+`~topics` and `~locks` are read once and validated (twist_mux.MuxConfig); each Twist input is forwarded on
+`cmd_vel_out` (remapped to /cmd_vel by the launch files) from its own callback when it wins, as the real node
+does; a timer publishes the diagnostics every second. The selection itself is in twist_mux.TwistMux.
+"""
+from __future__ import annotations
+
+import sys
+import threading
+
+import rospy
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import Twist
+from std_msgs.msg import Bool
+
+from advanrobot_common.subscriptions import SubscriptionRepair
+from advanrobot_sim.twist_mux import MuxConfig, MuxConfigError, TwistMux
+
+DIAGNOSTICS_PERIOD_S = 1.0  # the real node's DIAGNOSTICS_PERIOD [s, ROS time]
+
+
+class TwistMuxNode:
+    """Subscribes every input of the config, forwards the winner's messages, reports on /diagnostics."""
+
+    def __init__(self, config: MuxConfig):
+        self.mux = TwistMux(config)
+        self._lock = threading.Lock()
+        self._closed = False
+        self._subscribers = []
+        self._timer = None
+        self._updater = None
+        self._pub = None
+
+    def start(self):
+        import diagnostic_updater
+
+        self._pub = rospy.Publisher("cmd_vel_out", Twist, queue_size=1)
+        self._updater = diagnostic_updater.Updater()
+        self._updater.setHardwareID("none")
+        self._updater.add("Twist mux status", self._diagnose)
+        for topic in self.mux.config.topics:
+            self._subscribers.append(rospy.Subscriber(topic.topic, Twist, self._on_twist, callback_args=topic.name,
+                                                      queue_size=1))
+            rospy.loginfo("twist_mux: topic handler '%s' subscribed to '%s': timeout = %s, priority = %d",
+                          topic.name, rospy.resolve_name(topic.topic),
+                          f"{topic.timeout_s:g}s" if topic.timeout_s else "None", topic.priority)
+            if topic.priority == 0:
+                rospy.logwarn("twist_mux: topic '%s' has priority 0 and can never win (as in the stock node)",
+                              topic.name)
+        for lock in self.mux.config.locks:
+            self._subscribers.append(rospy.Subscriber(lock.topic, Bool, self._on_lock, callback_args=lock.name,
+                                                      queue_size=1))
+            rospy.loginfo("twist_mux: lock handler '%s' subscribed to '%s': timeout = %s, priority = %d",
+                          lock.name, rospy.resolve_name(lock.topic),
+                          f"{lock.timeout_s:g}s" if lock.timeout_s else "None", lock.priority)
+        if not self.mux.config.topics:
+            rospy.logwarn("twist_mux: '~topics' is empty: nothing will ever be published on cmd_vel_out")
+        self._timer = rospy.Timer(rospy.Duration(DIAGNOSTICS_PERIOD_S), self._on_diagnostics)
+        rospy.on_shutdown(self.close)
+
+    def close(self):
+        """At shutdown: no more publishing, timer stopped (a callback may still be running: it sees _closed)."""
+        with self._lock:
+            self._closed = True
+        if self._timer is not None:
+            self._timer.shutdown()
+
+    def _on_twist(self, msg, name):
+        with self._lock:
+            if self._closed:
+                return
+            if self.mux.on_twist(name, rospy.get_time()):
+                self._publish(msg)
+
+    def _publish(self, msg):
+        try:
+            self._pub.publish(msg)
+        except rospy.ROSException:
+            if not rospy.is_shutdown():
+                raise  # only the shutdown race (a topic closed under the callback) is expected
+
+    def _on_lock(self, msg, name):
+        with self._lock:
+            self.mux.on_lock(name, msg.data, rospy.get_time())
+
+    def _on_diagnostics(self, _event):
+        with self._lock:
+            if self._closed:
+                return
+            try:
+                self._updater.force_update()
+            except rospy.ROSException:
+                if not rospy.is_shutdown():
+                    raise
+
+    def _diagnose(self, stat):
+        """The real node's report: always 'ok' (its loop time and data age are never measured, hence 0)."""
+        priority, rows = self.mux.status(rospy.get_time())
+        stat.summary(DiagnosticStatus.OK, "ok")
+        for row in rows:
+            stat.add(f"{row.kind} {row.input.name}",
+                     f" {row.state} (listening to {row.input.topic} @ {row.input.timeout_s:f}s "
+                     f"with priority #{row.input.priority})")
+        stat.add("current priority", str(priority))
+        stat.add("loop time in [sec]", "0")
+        stat.add("data age in [sec]", "0")
+        return stat
+
+
+def main():
+    rospy.init_node("twist_mux")
+    try:
+        config = MuxConfig.from_params(rospy.get_param("~topics", None), rospy.get_param("~locks", None),
+                                       where=rospy.get_name() + "/")
+    except MuxConfigError as e:
+        rospy.logfatal(f"twist_mux stand-in: {e}")
+        sys.exit(1)
+    SubscriptionRepair.for_node(rospy).start()
+    TwistMuxNode(config).start()
+    rospy.spin()
