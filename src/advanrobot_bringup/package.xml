@@ -32,6 +32,7 @@
   <exec_depend>dwa_local_planner</exec_depend>
   <exec_depend>rosbridge_server</exec_depend>
   <exec_depend>rosapi</exec_depend>
+  <exec_depend>twist_mux</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>tf2_msgs</test_depend>

@@ -33,6 +33,7 @@
       <arg name="laser_rate" value="$(arg laser_rate)"/>
       <arg name="camera_rate" value="$(arg camera_rate)"/>
       <arg name="readers" value="$(arg readers)"/>
+      <arg name="twist_mux_config" value="$(find advanrobot_bringup)/config/twist_mux.yaml"/>
     </include>
     <!-- The simulator publishes the frames of its config/robot.yaml on /tf_static itself; publishing them again
          here would give every frame two publishers. robot_state_publisher adds only what the simulator lacks
@@ -46,6 +47,12 @@
     <!-- every frame of the robot on /tf_static (all joints are fixed: no /joint_states needed) -->
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
     <include file="$(arg base_driver)"/>
+    <!-- the one arbiter of the base's /cmd_vel (config/twist_mux.yaml; in simulation sim.launch starts the
+         advanrobot_sim stand-in with the same file) -->
+    <node pkg="twist_mux" type="twist_mux" name="twist_mux" output="screen">
+      <rosparam command="load" file="$(find advanrobot_bringup)/config/twist_mux.yaml"/>
+      <remap from="cmd_vel_out" to="/cmd_vel"/>
+    </node>
     <include file="$(arg laser_driver)"/>
     <include file="$(arg camera_driver)"/>
     <include file="$(find advanrobot_bringup)/launch/field/readers.launch">

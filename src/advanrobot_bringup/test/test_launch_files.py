@@ -96,3 +96,34 @@ def test_view_launch_opens_rviz_with_the_package_config():
     rviz = next(n for n in config.nodes if n.package == "rviz")
     assert rviz.args.startswith("-d ") and rviz.args.endswith("/rviz/advanrobot.rviz")
     assert os.path.isfile(rviz.args[3:])
+
+
+def _remaps(node):
+    return dict(node.remap_args)
+
+
+def _mux_and_move_base(config):
+    mux = [n for n in config.nodes if n.type == "twist_mux"]
+    move_base = [n for n in config.nodes if n.type == "move_base"]
+    return mux, move_base
+
+
+@pytest.mark.parametrize("sim", ["true", "false"])
+def test_robot_launch_starts_one_twist_mux_with_the_bringup_config_feeding_the_base(sim):
+    config = _load("robot.launch", sim=sim, world="demo_store")
+    mux, _ = _mux_and_move_base(config)
+    assert [n.package for n in mux] == ["advanrobot_sim" if sim == "true" else "twist_mux"], mux
+    assert mux[0].name == "twist_mux" and _remaps(mux[0]) == {"cmd_vel_out": "/cmd_vel"}
+    params = _params(config)
+    assert [t["topic"] for t in params["/twist_mux/topics"]] == ["/nav/cmd_vel", "/rfid_nav/cmd_vel",
+                                                                 "/teleop/cmd_vel"]
+    assert [(lk["topic"], lk["priority"]) for lk in params["/twist_mux/locks"]] == [("/emergency_stop", 255)]
+
+
+@pytest.mark.parametrize("sim", ["true", "false"])
+@pytest.mark.parametrize("name", ["recognition.launch", "inventory.launch"])
+def test_move_base_commands_the_mux_not_the_base(sim, name):
+    config = _load(name, sim=sim, site_dir="/tmp/site", map_file="/tmp/site/zones/z/map.yaml")
+    mux, move_base = _mux_and_move_base(config)
+    assert not mux, "the stage launch files leave the mux to robot.launch (one per base)"
+    assert len(move_base) == 1 and _remaps(move_base[0]) == {"cmd_vel": "/nav/cmd_vel"}, move_base

@@ -9,5 +9,8 @@
   <rosparam command="load" file="$(arg config)"/>
 
   <node pkg="advanrobot_sim" type="slam_gmapping" name="slam_gmapping" output="$(arg output)"/>
-  <node pkg="advanrobot_sim" type="move_base" name="move_base" output="$(arg output)"/>
+  <!-- move_base's cmd_vel goes to the twist_mux (sim.launch starts it): it is the only publisher of /cmd_vel -->
+  <node pkg="advanrobot_sim" type="move_base" name="move_base" output="$(arg output)">
+    <remap from="cmd_vel" to="/nav/cmd_vel"/>
+  </node>
 </launch>

@@ -12,5 +12,8 @@
   <node pkg="advanrobot_sim" type="map_server" name="map_server" args="$(arg map_file)" output="$(arg output)"
         required="true"/>
   <node pkg="advanrobot_sim" type="amcl" name="amcl" output="$(arg output)"/>
-  <node pkg="advanrobot_sim" type="move_base" name="move_base" output="$(arg output)"/>
+  <!-- move_base's cmd_vel goes to the twist_mux (sim.launch starts it): it is the only publisher of /cmd_vel -->
+  <node pkg="advanrobot_sim" type="move_base" name="move_base" output="$(arg output)">
+    <remap from="cmd_vel" to="/nav/cmd_vel"/>
+  </node>
 </launch>

@@ -12,6 +12,8 @@
   <arg name="start_pose" default="[]" doc="[x, y, yaw] start pose in the map frame; [] uses the world's start_pose"/>
   <arg name="robot" default="$(find advanrobot_sim)/config/robot.yaml" doc="robot description"/>
   <arg name="config" default="$(find advanrobot_sim)/config/sim.yaml" doc="simulator parameters file"/>
+  <arg name="twist_mux_config" default="$(find advanrobot_bringup)/config/twist_mux.yaml"
+       doc="topics and locks of the twist_mux stand-in (the robot's own file, shared with the stock twist_mux)"/>
   <arg name="output" default="log" doc="screen or log"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -26,6 +28,13 @@
     <param name="laser_rate" value="$(arg laser_rate)" type="double"/>
     <param name="camera_rate" value="$(arg camera_rate)" type="double"/>
     <rosparam param="start_pose" subst_value="true">$(arg start_pose)</rosparam>
+  </node>
+
+  <!-- The one arbiter of the base's /cmd_vel: navigation (/nav/cmd_vel), the RFID twist (/rfid_nav/cmd_vel),
+       teleop (/teleop/cmd_vel) and the /emergency_stop lock (docs/navigation.md, twist_mux stand-in). -->
+  <node pkg="advanrobot_sim" type="twist_mux" name="twist_mux" output="$(arg output)" required="true">
+    <rosparam command="load" file="$(arg twist_mux_config)"/>
+    <remap from="cmd_vel_out" to="/cmd_vel"/>
   </node>
 
   <include if="$(eval nav == 'amcl')" file="$(find advanrobot_sim)/launch/navigation.launch">

@@ -52,10 +52,10 @@ def frames_until_close(ws):
 
 
 OPS = [{"op": "subscribe", "topic": "/task_manager/summary", "type": "std_msgs/String"},
-       {"op": "advertise", "topic": "/cmd_vel", "type": "geometry_msgs/Twist"},
-       {"op": "publish", "topic": "/cmd_vel", "msg": {"linear": {"x": 1.0}}},
+       {"op": "advertise", "topic": "/teleop/cmd_vel", "type": "geometry_msgs/Twist"},
+       {"op": "publish", "topic": "/teleop/cmd_vel", "msg": {"linear": {"x": 1.0}}},
        {"op": "call_service", "service": "/detect_zone"},
-       {"op": "unsubscribe", "topic": "/task_manager/summary"}, {"op": "unadvertise", "topic": "/cmd_vel"},
+       {"op": "unsubscribe", "topic": "/task_manager/summary"}, {"op": "unadvertise", "topic": "/teleop/cmd_vel"},
        {"op": "auth", "mac": "forged"}]
 
 

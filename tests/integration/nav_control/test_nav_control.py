@@ -1,5 +1,5 @@
-"""rfid_driven_nav through ROS: TWIST above th_twist, JOURNEY below th_journey, the twist on /cmd_vel,
-the live store, ~enable, ~reset, reconfigure and refusal of bad parameters."""
+"""rfid_driven_nav through ROS: TWIST above th_twist, JOURNEY below th_journey, the twist on /rfid_nav/cmd_vel
+(the twist_mux's input), the live store, ~enable, ~reset, reconfigure and refusal of bad parameters."""
 import itertools
 
 import pytest
@@ -32,7 +32,7 @@ def nav(ros_client, spawn, tmp_path):
     rospy = ros_client
     states, cmds, store = Recorder(), Recorder(), Recorder()
     subs = [rospy.Subscriber("/rfid_nav/state", NavControlState, states),
-            rospy.Subscriber("/cmd_vel", Twist, cmds),
+            rospy.Subscriber("/rfid_nav/cmd_vel", Twist, cmds),
             rospy.Subscriber("/rfid_driven_nav/store_path", String, store)]
     pub = rospy.Publisher("/rfid/reads", TagReadArray, queue_size=100)
     proc = spawn([*NODE, "_th_twist:=5.0", "_th_journey:=2.0", "_window_s:=1.0", "_start_in_twist:=false",
@@ -78,10 +78,10 @@ def test_twist_journey_cycle_store_enable_reset(nav):
                   "TWIST with R = 10 items/s > th_twist = 5")
     twist = states.last
     assert twist.new_read_rate >= 5.0 and "th_twist=5" in twist.reason
-    # while twisting, /cmd_vel turns in place both ways (period 0.8 s)
+    # while twisting, /rfid_nav/cmd_vel (the twist_mux input) turns in place both ways (period 0.8 s)
     start = len(cmds.items)
     publish_until(rospy, pub, new_epcs, lambda: {(c.angular.z > 0) - (c.angular.z < 0) for c in cmds.items[start:]}
-                  >= {1, -1}, 10, "the twist to turn both ways on /cmd_vel")
+                  >= {1, -1}, 10, "the twist to turn both ways on /rfid_nav/cmd_vel")
     assert all(c.linear.x == 0.0 and abs(c.angular.z) <= 1.0 + 1e-6 for c in cmds.items[start:])
     # duplicates only: R falls to 0 <= th_journey -> JOURNEY, and the last command is a stop
     publish_until(rospy, pub, lambda: ["E" + "0" * 23], lambda: states.last.state == NavControlState.JOURNEY, 20,
@@ -120,7 +120,8 @@ def test_idle_until_activated_and_configuration_a_survives_a_mission(ros_client,
 
     rospy = ros_client
     states, cmds = Recorder(), Recorder()
-    subs = [rospy.Subscriber("/rfid_nav/state", NavControlState, states), rospy.Subscriber("/cmd_vel", Twist, cmds)]
+    subs = [rospy.Subscriber("/rfid_nav/state", NavControlState, states),
+            rospy.Subscriber("/rfid_nav/cmd_vel", Twist, cmds)]
     pub = rospy.Publisher("/rfid/reads", TagReadArray, queue_size=100)
     proc = spawn(["rosrun", "rfid_driven_nav", "rfid_driven_nav", "_th_twist:=5.0", "_th_journey:=2.0",
                   "_control_rate_hz:=20.0", f"_store_dir:={tmp_path}"], name="rfid_driven_nav_idle")

@@ -2,8 +2,9 @@
 resumes when R falls to th_journey (thesis §4.3.2, Algorithm 2 lines 9-14).
 
 The full chain runs under sim time (rtf 10): the simulator's readers publish /rfid/reads, rfid_driven_nav
-decides, the goal dispatcher cancels and re-sends the move_base goal, the move_base stand-in and the twist
-both command /cmd_vel, and the simulated base integrates it into /odom.
+decides, the goal dispatcher cancels and re-sends the move_base goal, the move_base stand-in (/nav/cmd_vel) and
+the twist (/rfid_nav/cmd_vel) both command the twist_mux, which alone commands /cmd_vel, and the simulated base
+integrates it into /odom.
 
 The world is `library_aisle` with only two 0.6 m stretches of its books kept (CLUSTERS_X_M), and one
 DispatchWaypoints goal leads from the zone start (−0.8, 0) through the aisle to the zone end past the racks.
@@ -15,9 +16,10 @@ long by construction (the 0.9 m between the stretches is not: the readers reach 
 Every episode is checked, not one chosen: each TWIST was caused by R >= th_twist and each JOURNEY by
 R <= th_journey; in every TWIST move_base fell silent within STOP_LATENCY_MAX_S; in every TWIST the base
 stood in long enough to see (STOPPED_MIN_S after move_base's last command) it did not travel and its heading
-swung both ways; in every JOURNEY long enough to see (RESUME_MIN_S) the base drove on. The evidence is taken
-from the base, not from the controller: /odom, and /cmd_vel attributed to its publisher (connection header),
-so the twist and move_base's commands are told apart.
+swung both ways, and every command that reached the base (/cmd_vel) was the twist's; in every JOURNEY long
+enough to see (RESUME_MIN_S) the base drove on. The evidence is taken from the base, not from the controller:
+/odom, and the commands of each source on its own topic (its publisher checked by connection header) next to
+what the mux let through to /cmd_vel (forwarded unchanged, so told apart by value).
 """
 import itertools
 import math
@@ -36,6 +38,9 @@ CLUSTERS_X_M = ((0.3, 0.9), (1.8, 2.4))  # the stretches of aisle whose books ar
 STOPPED_MIN_S = 2.0                      # a TWIST shows the stop when the base stands this long (a twist period) [s]
 RESUME_MIN_S = 4.0                       # a JOURNEY this long shows the base driving on (0.1 m takes < 1 s) [s]
 ROUTE_END_X_M = 5.8                      # the zone end, past the racks: 3.4 m without books after the last stretch
+NAV_CMD, TWIST_CMD, BASE_CMD = "/nav/cmd_vel", "/rfid_nav/cmd_vel", "/cmd_vel"  # move_base, the twist, the mux
+CMD_TOPICS = (NAV_CMD, TWIST_CMD, BASE_CMD)
+PUBLISHER = {NAV_CMD: "/move_base", TWIST_CMD: "/rfid_driven_nav", BASE_CMD: "/twist_mux"}
 
 
 class Log:
@@ -88,8 +93,9 @@ def aisle_stack(ros_client, spawn, tmp_path):
     clock_s = [0.0]
     states, odom, cmds = Log(), Log(), Log()
 
-    def on_cmd(msg):  # Twist has no stamp: time it by the latest /clock; keep who sent it
-        cmds.add(clock_s[0], (msg._connection_header.get("callerid", ""), msg.linear.x, msg.angular.z))
+    def on_cmd(topic):  # Twist has no stamp: time it by the latest /clock; keep the topic and who sent it
+        return lambda msg: cmds.add(clock_s[0], (topic, msg._connection_header.get("callerid", ""),
+                                                 msg.linear.x, msg.angular.z))
 
     subs = [rospy.Subscriber("/clock", Clock, lambda m: clock_s.__setitem__(0, m.clock.to_sec()), queue_size=10),
             rospy.Subscriber("/rfid_nav/state", NavControlState, lambda m: states.add(m.header.stamp.to_sec(), m),
@@ -98,7 +104,7 @@ def aisle_stack(ros_client, spawn, tmp_path):
                 m.pose.pose.position.x, m.pose.pose.position.y, yaw_from_quaternion(m.pose.pose.orientation),
                 m.twist.twist.linear.x)),
                 queue_size=200),
-            rospy.Subscriber("/cmd_vel", Twist, on_cmd, queue_size=200)]
+            *(rospy.Subscriber(topic, Twist, on_cmd(topic), queue_size=200) for topic in CMD_TOPICS)]
     world_file = _clustered_world(tmp_path)
     sim = spawn(["roslaunch", "advanrobot_sim", "sim.launch", f"world:={world_file}", f"map_file:={_map_file()}",
                  "nav:=amcl", "rtf:=10", "seed:=2", "camera_rate:=0"], name="sim")
@@ -193,9 +199,15 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
     episodes = _episodes(_transitions(states), t_done)
     assert len(episodes) >= len(CLUSTERS_X_M), f"fewer stops than stretches of books:\n{seen()}"
 
+    strangers = [(t, row) for t, row in cmds.rows() if row[1] != PUBLISHER[row[0]]]
+    assert not strangers, f"a command topic with another publisher than expected: {strangers[:5]}"
+
+    def on(topic, t0, t1):
+        """(t, lin, ang) of the commands on `topic` between t0 and t1."""
+        return [(t, lin, ang) for t, (name, _who, lin, ang) in cmds.rows(t0, t1) if name == topic]
+
     def drove_by_move_base(t0, t1):
-        return [(t, lin, ang) for t, (who, lin, ang) in cmds.rows(t0, t1)
-                if not who.endswith("rfid_driven_nav") and (abs(lin) > 0.01 or abs(ang) > 0.01)]
+        return [(t, lin, ang) for t, lin, ang in on(NAV_CMD, t0, t1) if abs(lin) > 0.01 or abs(ang) > 0.01]
 
     stops, resumes = 0, 0
     for t_twist, twist, t_journey, journey, t_next in episodes:
@@ -226,19 +238,24 @@ def test_base_stops_and_turns_above_th_twist_and_resumes_below_th_journey(aisle_
             steps = [b - a for a, b in itertools.pairwise(yaws)]
             assert max(steps) > 0.005 and min(steps) < -0.005, (
                 f"{at}: the twist did not turn both ways; yaw from {t_settled:.2f} s: "
-                f"{[(round(t, 2), round(yaw, 3)) for t, (_x, _y, yaw, _v) in stopped]}; /cmd_vel: "
-                f"{[(round(t, 2), who, round(ang, 3)) for t, (who, _lin, ang) in cmds.rows(t_twist, t_journey)]}")
+                f"{[(round(t, 2), round(yaw, 3)) for t, (_x, _y, yaw, _v) in stopped]}; commands: "
+                f"{[(round(t, 2), name, round(ang, 3)) for t, (name, _who, _l, ang) in cmds.rows(t_twist, t_journey)]}")
             # (the twist's commands are looked at over the whole TWIST: /cmd_vel has no stamp, and on a loaded
             # machine this test's /clock, which times them, lags the simulator's)
-            mine = [(lin, ang) for _t, (who, lin, ang) in cmds.rows(t_twist, t_journey)
-                    if who.endswith("rfid_driven_nav")]
+            mine = [(lin, ang) for _t, lin, ang in on(TWIST_CMD, t_twist, t_journey)]
             assert mine and all(lin == 0.0 and abs(ang) <= OMEGA_RAD_S + 1e-6 for lin, ang in mine), at
             assert max(ang for _lin, ang in mine) > 0.1 and min(ang for _lin, ang in mine) < -0.1, at
+            # what reached the base while it stood: the twist's commands only (or a stop), never move_base's
+            base = on(BASE_CMD, t_settled, t_journey)
+            assert base, f"{at}: nothing reached /cmd_vel while twisting"
+            foreign = [(round(t, 2), lin, ang) for t, lin, ang in base if (lin, ang) not in set(mine) | {(0.0, 0.0)}]
+            assert not foreign, f"{at}: commands other than the twist's reached the base: {foreign}"
 
         # After JOURNEY the base drives on: move_base commands forward motion and /odom advances.
         if t_next - t_journey >= RESUME_MIN_S:
             resumes += 1
             assert _travel_m(odom.rows(t_journey, t_next)) > 0.1, f"{at}: the base did not move on after JOURNEY"
             assert any(lin > 0.05 for _t, lin, _ang in drove_by_move_base(t_journey, t_next)), at
+            assert any(lin > 0.05 for _t, lin, _ang in on(BASE_CMD, t_journey, t_next)), f"{at}: the mux held move_base"
     assert stops >= 1 and resumes >= 1, f"{stops} stop(s) and {resumes} journey(s) long enough to see:\n{seen()}"
     assert nav.running()

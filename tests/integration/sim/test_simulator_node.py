@@ -78,16 +78,16 @@ def test_cmd_vel_moves_the_ground_truth(ros_client, sim_launch):
     start = truth.last.pose.pose.position
     assert truth.last.header.frame_id == "map"
     assert (start.x, start.y) == pytest.approx((0.6, 1.1))     # the world's start_pose
-    pub = ros_client.Publisher("/cmd_vel", Twist, queue_size=1)
+    pub = ros_client.Publisher("/teleop/cmd_vel", Twist, queue_size=1)  # the operator's input of sim.launch's mux
     cmd = Twist()
     cmd.linear.x = 0.4
 
     def moved():
-        pub.publish(cmd)                                           # keep the command alive (timeout 0.5 s sim)
+        pub.publish(cmd)                                   # keep the command alive (timeouts of 0.5 s sim)
         p = truth.last.pose.pose.position
         return math.hypot(p.x - start.x, p.y - start.y) > 1.0
 
-    wait_for(moved, 30, period_s=0.02, what="the base driving 1 m along /cmd_vel")
+    wait_for(moved, 30, period_s=0.02, what="the base driving 1 m along /teleop/cmd_vel through the twist_mux")
     p = truth.last.pose.pose.position
     assert p.x > start.x + 0.9 and abs(p.y - start.y) < 0.05      # straight ahead along +x
     assert truth.last.twist.twist.linear.x <= 0.5 + 1e-6         # never above the speed limit

@@ -1,4 +1,5 @@
-"""A scripted operator for recognition runs: drives /cmd_vel along a route, reading the pose from tf.
+"""A scripted operator for recognition runs: drives /teleop/cmd_vel (the twist_mux's teleop input) along a
+route, reading the pose from tf.
 
 Plays the person who steers the robot with the control interface during recognition (thesis §4.3.1).
 Run as a node on the simulator's clock:
@@ -26,7 +27,7 @@ def main():
     step_timeout_s = float(rospy.get_param("~step_timeout_s", 120.0))
     buffer = tf2_ros.Buffer()
     tf2_ros.TransformListener(buffer)
-    pub = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
+    pub = rospy.Publisher("/teleop/cmd_vel", Twist, queue_size=1)
     rate = rospy.Rate(10.0)
 
     def pose():

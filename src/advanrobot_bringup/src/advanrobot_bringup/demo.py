@@ -112,7 +112,8 @@ class Stack:
 
 # ------------------------------------------------------------------------------------------- operator
 class Operator:
-    """The scripted person with the control pad: drives /cmd_vel along routes, watching tf."""
+    """The scripted person with the control pad: drives /teleop/cmd_vel (the twist_mux's teleop input) along
+    routes, watching tf."""
 
     def __init__(self, rospy, world):
         import tf2_ros
@@ -122,7 +123,7 @@ class Operator:
         self.tf2_ros = tf2_ros
         self.buffer = tf2_ros.Buffer()
         self.listener = tf2_ros.TransformListener(self.buffer)
-        self.pub = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
+        self.pub = rospy.Publisher("/teleop/cmd_vel", Twist, queue_size=1)
 
     def pose(self):
         t = self.buffer.lookup_transform("map", "base_footprint", self.rospy.Time(0), self.rospy.Duration(0.5))

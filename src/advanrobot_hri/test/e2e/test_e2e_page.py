@@ -124,10 +124,10 @@ def test_operator_is_refused_administration_and_admin_tasks(ui, hri_stack, ros_c
     assert "must be below the twist threshold" in page.inner_text(".field-error")
     ui.shot("09-admin-operation-validation")
 
-    # teleoperation: the live camera on a canvas, the pad driving /cmd_vel, stopped by the operator
+    # teleoperation: the live camera on a canvas, the pad driving /teleop/cmd_vel, stopped by the operator
     from geometry_msgs.msg import Twist
 
-    cmd_vel = Recorder(ros_client, "/cmd_vel", Twist)
+    cmd_vel = Recorder(ros_client, "/teleop/cmd_vel", Twist)  # the pad's input of the twist_mux
     try:
         ui.go("admin/teleop")
         page.click("text=Start teleoperation")
@@ -136,7 +136,7 @@ def test_operator_is_refused_administration_and_admin_tasks(ui, hri_stack, ros_c
         page.wait_for_function(f"(sel) => ({WHITE_PIXELS})(sel) > 1000", arg="canvas.camera")
         forward = page.locator(".pad-btn[data-dir=forward]")
         wait_for(lambda: forward.dispatch_event("pointerdown") or any(m.linear.x > 0.05 for m in cmd_vel.msgs), 30,
-                 period_s=0.5, what="the pad's forward command on /cmd_vel")
+                 period_s=0.5, what="the pad's forward command on /teleop/cmd_vel")
         forward.dispatch_event("pointerup")
         ui.shot("09b-admin-teleoperation")
         page.click("text=Stop teleoperation")

@@ -83,13 +83,14 @@ export class EstopCheck {
 }
 
 /**
- * A control pad publishing geometry_msgs/Twist on /cmd_vel while a direction is held (pointer or arrow keys),
+ * A control pad publishing geometry_msgs/Twist on /teleop/cmd_vel (the twist_mux's teleop input, above the RFID
+ * twist and navigation) while a direction is held (pointer or arrow keys),
  * at 5 Hz; releasing sends a zero twist. Speeds in m/s and rad/s (REP 103).
  */
 export class ControlPad {
   constructor(app, {maxLinearMps = 0.3, maxAngularRps = 0.8} = {}) {
     this.app = app;
-    this.pub = app.ros.advertise('/cmd_vel', 'geometry_msgs/Twist');
+    this.pub = app.ros.advertise('/teleop/cmd_vel', 'geometry_msgs/Twist');
     this.max = {linear: maxLinearMps, angular: maxAngularRps};
     this.command = null;
     this.timer = null;

@@ -48,7 +48,7 @@ INACTIVE_REASON = "idle: no inventory in progress (~activate false); the base is
 
 
 class RfidNavNode:
-    """rfid_driven_nav: /rfid/reads in; /rfid_nav/state, /cmd_vel (twist), /diagnostics, the store out."""
+    """rfid_driven_nav: /rfid/reads in; /rfid_nav/state, /rfid_nav/cmd_vel (twist), /diagnostics, the store out."""
 
     def __init__(self, config):
         self._config = config
@@ -101,7 +101,7 @@ class RfidNavNode:
         with warnings.catch_warnings():  # rospy warns about queue_size=None, which is meant here
             warnings.simplefilter("ignore", SyntaxWarning)
             self._state_pub = rospy.Publisher("/rfid_nav/state", NavControlState, queue_size=None, tcp_nodelay=True)
-        self._cmd_pub = rospy.Publisher("/cmd_vel", Twist, queue_size=10)
+        self._cmd_pub = rospy.Publisher("/rfid_nav/cmd_vel", Twist, queue_size=10)  # to the twist_mux
         self._store_pub = rospy.Publisher("~store_path", String, queue_size=1, latch=True)
         self._store_pub.publish(String(self._store.path))
         self._tf_buffer = tf2_ros.Buffer()
