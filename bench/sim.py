@@ -4,8 +4,8 @@ Bulk: the rospy-free core (advanrobot_sim.simulator) of each shipped world with 
 simple wall-avoiding policy at cruise speed, stepped as fast as it goes; the factor it reaches is
 the ceiling of the ROS node (which adds message publication). The time per part (base, laser,
 camera, RFID model) is measured by wrapping them. Then one short ROS run: `roslaunch advanrobot_sim
-sim.launch world:=library_aisle rtf:=10` on a private master, driven with /cmd_vel, with the factor
-the node reports on /diagnostics and the CPU share of its process. Prints a table and writes
+sim.launch world:=library_aisle rtf:=10` on a private master, driven with /teleop/cmd_vel (through the
+twist_mux), with the factor the node reports on /diagnostics and the CPU share of its process. Prints a table and writes
 out/bench/sim.json. A benchmark, never a test: nothing here fails on a timing.
 """
 from __future__ import annotations
@@ -115,7 +115,7 @@ def bench_ros(world_name, rtf, wall_s):
                     node = p
         if node is None:
             return {"error": f"the simulator did not start:\n{launch.log_tail(20)}"}
-        drive = master.spawn(["rostopic", "pub", "-r", "40", "/cmd_vel", "geometry_msgs/Twist",
+        drive = master.spawn(["rostopic", "pub", "-r", "40", "/teleop/cmd_vel", "geometry_msgs/Twist",
                               "{linear: {x: 0.3}}"], name="bench_cmd_vel")
         procs.append(drive)
         time.sleep(3.0)

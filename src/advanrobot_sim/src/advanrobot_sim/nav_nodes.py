@@ -304,7 +304,7 @@ def amcl_main():
 
 # ====================================================================== move_base
 class MoveBaseNode:
-    """move_base stand-in: MoveBaseAction server `move_base`, move_base_simple/goal, /cmd_vel."""
+    """move_base stand-in: MoveBaseAction server `move_base`, move_base_simple/goal, cmd_vel (to the twist_mux)."""
 
     def __init__(self):
         self._lock = threading.Lock()
