@@ -11,6 +11,7 @@
   <buildtool_depend>python3-setuptools</buildtool_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>roslaunch</exec_depend>
+  <exec_depend>advanrobot_common</exec_depend>
   <exec_depend>advanrobot_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>diagnostic_updater</exec_depend>

@@ -24,6 +24,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from std_msgs.msg import String
 from std_srvs.srv import SetBool
 
+from advanrobot_common.shutdown import ShutdownGuard, StopRequest, wake_registration_at_shutdown
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_hri import bridge, conversions, rostypes, server, sessions, settings, taskdb, users
 from advanrobot_hri.config import ConfigError, HriConfig
@@ -253,7 +254,7 @@ class HriNode:
         self._diagnostics = diagnostic_updater.Updater()
         self._diagnostics.setHardwareID("hri_server")
         self._diagnostics.add("HRI server", self._diagnose)
-        rospy.Timer(rospy.Duration(1.0), lambda _event: self._diagnostics.update())
+        rospy.Timer(rospy.Duration(1.0), ShutdownGuard.for_node(rospy)(lambda _event: self._diagnostics.update()))
         app = server.create_app(self.services)
         self._server = uvicorn.Server(uvicorn.Config(
             app, log_level="warning", ws_max_size=cfg.max_incoming_bytes, lifespan="off", access_log=False))
@@ -282,10 +283,17 @@ class HriNode:
             self._server.should_exit = True
 
     def spin(self):
-        """Serves until SIGINT/SIGTERM (uvicorn's handlers) or a ROS shutdown."""
+        """Serves until SIGINT/SIGTERM (uvicorn's handlers) or a ROS shutdown.
+
+        uvicorn re-raises the signal it handled once it has stopped, to the handler that was there before it:
+        with Python's default, asyncio turns that into a KeyboardInterrupt traceback and the process dies of
+        SIGINT. The StopRequest's handlers take it instead, so Ctrl-C ends the server with exit status 0.
+        """
+        stop = StopRequest().install()
         try:
             self._server.run(sockets=[self._socket])
         finally:
+            stop.restore()
             rospy.signal_shutdown("hri_server stopped")
             self.services.executor.shutdown(wait=False, cancel_futures=True)
             self.services.op_executor.shutdown(wait=False, cancel_futures=True)
@@ -293,6 +301,7 @@ class HriNode:
 
 def main():
     rospy.init_node("hri_server", disable_signals=True)
+    wake_registration_at_shutdown(rospy)
     repair = SubscriptionRepair.for_node(rospy).start()
     try:
         config = read_config()

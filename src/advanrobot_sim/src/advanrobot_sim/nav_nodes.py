@@ -26,6 +26,7 @@ from nav_msgs.srv import GetMap, GetMapResponse, GetPlan, GetPlanResponse, LoadM
 from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
 
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_sim import nav_conversions as conv
 from advanrobot_sim.costmap import CostmapConfig
@@ -111,6 +112,7 @@ class MapServerNode:
         self._grid_msg = None
 
     def setup(self):
+        self._guard = ShutdownGuard.for_node(rospy)  # callbacks racing the shutdown stay quiet
         self.frame_id = rospy.get_param("~frame_id", "map")
         if not isinstance(self.frame_id, str) or not self.frame_id:
             raise ValueError("parameter '~frame_id' must be a non-empty frame name")
@@ -118,8 +120,8 @@ class MapServerNode:
         self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
         self.meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)
         self._publish(occ)
-        rospy.Service("static_map", GetMap, self._on_static_map)
-        rospy.Service("change_map", LoadMap, self._on_change_map)
+        rospy.Service("static_map", GetMap, self._guard(self._on_static_map))
+        rospy.Service("change_map", LoadMap, self._guard(self._on_change_map))
         rospy.loginfo("map_server stand-in: serving %s (%d x %d cells of %.3f m)", self.map_yaml, occ.width,
                       occ.height, occ.resolution)
 
@@ -158,13 +160,14 @@ def map_server_main():
     if len(argv) != 1:
         print("usage: map_server <map.yaml>  (advanrobot_sim stand-in of map_server)", file=sys.stderr)
         sys.exit(2)
-    rospy.init_node("map_server")
+    rospy.init_node("map_server", disable_signals=True)
+    install_signal_shutdown(rospy)
     node = MapServerNode(argv[0])
     try:
         node.setup()
     except (MapError, ValueError) as e:
         _fail(f"map_server stand-in: {e}")
-    rospy.spin()
+    spin(rospy)
 
 
 # ====================================================================== amcl
@@ -180,6 +183,7 @@ class AmclNode:
         self._pending_initial = None
 
     def setup(self):
+        self._guard = ShutdownGuard.for_node(rospy)  # callbacks racing the shutdown stay quiet
         p = rospy.get_param
         self.global_frame = p("~global_frame_id", "map")
         self.odom_frame = p("~odom_frame_id", "odom")
@@ -199,16 +203,16 @@ class AmclNode:
             self._pending_initial = ((float(p("~initial_pose_x", 0.0)), float(p("~initial_pose_y", 0.0)),
                                       float(p("~initial_pose_a", 0.0))), False)
         self.diag = _Diagnostics("amcl_standin", "amcl stand-in: localization", self.truth_topic, 1.0)
-        rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
+        rospy.Timer(rospy.Duration(1.0), self._guard(lambda _e: self.diag.update()))
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tf_pub = tf2_ros.TransformBroadcaster()
         self.pose_pub = rospy.Publisher("amcl_pose", PoseWithCovarianceStamped, queue_size=2, latch=True)
         self.cloud_pub = rospy.Publisher("particlecloud", PoseArray, queue_size=2)
-        rospy.Subscriber(self.truth_topic, Odometry, self._on_truth, queue_size=5)
-        rospy.Subscriber("initialpose", PoseWithCovarianceStamped, self._on_initial_pose, queue_size=2)
-        rospy.Subscriber("/sim/localization_offset", Pose2D, self._on_fault_offset, queue_size=5)
-        rospy.Service("global_localization", Empty, self._on_global_localization)
+        rospy.Subscriber(self.truth_topic, Odometry, self._guard(self._on_truth), queue_size=5)
+        rospy.Subscriber("initialpose", PoseWithCovarianceStamped, self._guard(self._on_initial_pose), queue_size=2)
+        rospy.Subscriber("/sim/localization_offset", Pose2D, self._guard(self._on_fault_offset), queue_size=5)
+        rospy.Service("global_localization", Empty, self._guard(self._on_global_localization))
         rospy.Service("request_nomotion_update", Empty, lambda _req: EmptyResponse())
 
     def _on_truth(self, msg):
@@ -292,14 +296,15 @@ class AmclNode:
 
 
 def amcl_main():
-    rospy.init_node("amcl")
+    rospy.init_node("amcl", disable_signals=True)
+    install_signal_shutdown(rospy)
     SubscriptionRepair.for_node(rospy).start()
     node = AmclNode()
     try:
         node.setup()
     except ValueError as e:
         _fail(f"amcl stand-in: {e}")
-    rospy.spin()
+    spin(rospy)
 
 
 # ====================================================================== move_base
@@ -314,6 +319,7 @@ class MoveBaseNode:
         self._velocity = None  # (v, w) from /odom
 
     def setup(self):
+        self._guard = ShutdownGuard.for_node(rospy)  # callbacks racing the shutdown stay quiet
         p = rospy.get_param
         self.global_frame = p("~global_frame", "map")
         self.base_frame = p("~robot_base_frame", "base_footprint")
@@ -322,7 +328,7 @@ class MoveBaseNode:
         self.core = MoveBaseCore(_config_from_params(MoveBaseConfig), _config_from_params(CostmapConfig),
                                  _config_from_params(FollowerConfig))
         self.diag = _Diagnostics("move_base_standin", "move_base stand-in: navigation", "/scan", 1.0)
-        rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
+        rospy.Timer(rospy.Duration(1.0), self._guard(lambda _e: self.diag.update()))
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=2)
@@ -330,15 +336,15 @@ class MoveBaseNode:
                           rospy.Publisher("~NavfnROS/plan", Path, queue_size=1, latch=True)]
         self.goal_pub = rospy.Publisher("~current_goal", PoseStamped, queue_size=1, latch=True)
         self.action_goal_pub = rospy.Publisher("move_base/goal", MoveBaseActionGoal, queue_size=1)
-        self.server = actionlib.SimpleActionServer("move_base", MoveBaseAction, execute_cb=self._execute,
+        self.server = actionlib.SimpleActionServer("move_base", MoveBaseAction, execute_cb=self._guard(self._execute),
                                                    auto_start=False)
         self._server_started = False
-        rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=1)
-        rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=1)
-        rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=1)
-        rospy.Subscriber("move_base_simple/goal", PoseStamped, self._on_simple_goal, queue_size=1)
-        rospy.Service("~make_plan", GetPlan, self._on_make_plan)
-        rospy.Service("~clear_costmaps", Empty, self._on_clear)
+        rospy.Subscriber("map", OccupancyGrid, self._guard(self._on_map), queue_size=1)
+        rospy.Subscriber("scan", LaserScan, self._guard(self._on_scan), queue_size=1)
+        rospy.Subscriber("odom", Odometry, self._guard(self._on_odom), queue_size=1)
+        rospy.Subscriber("move_base_simple/goal", PoseStamped, self._guard(self._on_simple_goal), queue_size=1)
+        rospy.Service("~make_plan", GetPlan, self._guard(self._on_make_plan))
+        rospy.Service("~clear_costmaps", Empty, self._guard(self._on_clear))
         rospy.loginfo("move_base stand-in: waiting for the map on /map before accepting goals")
 
     def _start_server_once(self):
@@ -525,14 +531,15 @@ class MoveBaseNode:
 
 
 def move_base_main():
-    rospy.init_node("move_base")
+    rospy.init_node("move_base", disable_signals=True)
+    install_signal_shutdown(rospy)
     SubscriptionRepair.for_node(rospy).start()
     node = MoveBaseNode()
     try:
         node.setup()
     except ValueError as e:
         _fail(f"move_base stand-in: {e}")
-    rospy.spin()
+    spin(rospy)
 
 
 # ====================================================================== slam_gmapping
@@ -552,6 +559,7 @@ class SlamGmappingNode:
         self._history = PoseHistory()
 
     def setup(self):
+        self._guard = ShutdownGuard.for_node(rospy)  # callbacks racing the shutdown stay quiet
         p = rospy.get_param
         self.map_frame = p("~map_frame", "map")
         self.odom_frame = p("~odom_frame", "odom")
@@ -563,19 +571,19 @@ class SlamGmappingNode:
             raise ValueError("parameter '~map_update_interval' must be positive [s]")
         self.mapper = OccupancyMapper(_config_from_params(MapperConfig, names=dict(self.PARAM_NAMES)))
         self.diag = _Diagnostics("slam_gmapping_standin", "slam_gmapping stand-in: mapping", "/scan", 1.0)
-        rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
+        rospy.Timer(rospy.Duration(1.0), self._guard(lambda _e: self.diag.update()))
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tf_pub = tf2_ros.TransformBroadcaster()
         self._last_tf_stamp = None
         self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
         self.meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)
-        rospy.Subscriber(self.truth_topic, Odometry, self._on_truth, queue_size=5)
-        rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=1, buff_size=2 ** 20)
-        rospy.Service("dynamic_map", GetMap, self._on_dynamic_map)
-        rospy.Timer(rospy.Duration(interval), self._publish_map)
+        rospy.Subscriber(self.truth_topic, Odometry, self._guard(self._on_truth), queue_size=5)
+        rospy.Subscriber("scan", LaserScan, self._guard(self._on_scan), queue_size=1, buff_size=2 ** 20)
+        rospy.Service("dynamic_map", GetMap, self._guard(self._on_dynamic_map))
+        rospy.Timer(rospy.Duration(interval), self._guard(self._publish_map))
         if tf_period > 0:
-            rospy.Timer(rospy.Duration(tf_period), self._publish_tf)
+            rospy.Timer(rospy.Duration(tf_period), self._guard(self._publish_tf))
 
     def _on_truth(self, msg):
         with self._lock:
@@ -659,14 +667,15 @@ class SlamGmappingNode:
 
 
 def slam_gmapping_main():
-    rospy.init_node("slam_gmapping")
+    rospy.init_node("slam_gmapping", disable_signals=True)
+    install_signal_shutdown(rospy)
     SubscriptionRepair.for_node(rospy).start()
     node = SlamGmappingNode()
     try:
         node.setup()
     except ValueError as e:
         _fail(f"slam_gmapping stand-in: {e}")
-    rospy.spin()
+    spin(rospy)
 
 
 # ====================================================================== map_saver
@@ -680,7 +689,8 @@ def map_saver_main():
     args = parser.parse_args(rospy.myargv()[1:])
     if not 0 <= args.free < args.occ <= 100:
         parser.error("thresholds must satisfy 0 <= --free < --occ <= 100")
-    rospy.init_node("map_saver", anonymous=True)
+    rospy.init_node("map_saver", anonymous=True, disable_signals=True)
+    install_signal_shutdown(rospy)
     SubscriptionRepair.for_node(rospy).start()
     got = threading.Event()
     holder = {}
@@ -690,7 +700,14 @@ def map_saver_main():
         got.set()
 
     sub = rospy.Subscriber("map", OccupancyGrid, on_map, queue_size=1)
-    if not got.wait(args.timeout):
+    deadline = time.monotonic() + args.timeout
+    # short waits, not one: a Ctrl-C (rospy's shutdown) must end the wait at once, as it ends map_saver's
+    while not got.wait(0.05) and not rospy.is_shutdown() and time.monotonic() < deadline:
+        pass
+    if rospy.is_shutdown() and not got.is_set():
+        rospy.loginfo("map_saver stand-in: interrupted before a map arrived; nothing written")
+        sys.exit(0)
+    if not got.is_set():
         rospy.logfatal(f"map_saver stand-in: no map on {sub.resolved_name} within {args.timeout} s "
                        "(is map_server or slam_gmapping running?)")
         sys.exit(1)

@@ -6,7 +6,6 @@ Simulator.step (simulator.py); this module only converts and publishes.
 """
 from __future__ import annotations
 
-import contextlib
 import sys
 import threading
 
@@ -19,6 +18,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, CameraInfo, Image, LaserScan
 
+from advanrobot_common.shutdown import ShutdownGuard, StopRequest, wake_registration_at_shutdown
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import TagReadArray
 from advanrobot_msgs.srv import InjectFault, InjectFaultResponse
@@ -121,12 +121,24 @@ class SimNode:
         return run
 
     # ------------------------------------------------------------------ loop
-    def spin(self):
+    def spin(self, stop):
+        """The paced loop, until `stop` (a StopRequest) is requested or rospy shuts down (`rosnode kill`).
+
+        A shutdown from another thread closes the topics under this loop: the publish that meets it ends the loop.
+        """
+        guard = ShutdownGuard.for_node(rospy)
+        try:
+            self._loop(stop)
+        except rospy.ROSException:
+            if not guard.shutting_down():
+                raise
+
+    def _loop(self, stop):
         core, cfg = self.core, self.core.config
         next_diag_s = 0.0
         next_battery_s = 0.0
         collisions_logged = 0
-        while not rospy.is_shutdown():
+        while not (stop.requested or rospy.is_shutdown()):
             want_images = self._pubs["image"].get_num_connections() > 0
             with self._lock:
                 out = core.step(want_images=want_images)
@@ -161,7 +173,12 @@ class SimNode:
 
 
 def main(argv=None):
-    rospy.init_node("simulator", argv=argv)
+    # The loop publishes from this thread: rospy's own handlers would close the connections inside the signal
+    # handler, possibly while this thread holds a connection's lock (a deadlock until SIGKILL). These only note
+    # the signal; the loop ends at its next step and rospy is shut down below, outside any publish.
+    stop = StopRequest().install()
+    rospy.init_node("simulator", argv=argv, disable_signals=True)
+    wake_registration_at_shutdown(rospy)
     SubscriptionRepair.for_node(rospy).start()
     node = SimNode()
     try:
@@ -169,7 +186,7 @@ def main(argv=None):
     except (ValueError, OSError) as e:
         rospy.logfatal("simulator: cannot start: %s", e)
         sys.exit(1)
-    with contextlib.suppress(rospy.ROSInterruptException):
-        node.spin()
+    node.spin(stop)
     level = max((h[1] for h in node._health), default=DiagnosticStatus.OK)
     rospy.loginfo("simulator: stopped at t=%.2f s (last health level %d)", node.core.t_s, level)
+    rospy.signal_shutdown(stop.reason or "simulator stopped")

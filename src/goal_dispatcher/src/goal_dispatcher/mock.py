@@ -25,6 +25,7 @@ from geometry_msgs.msg import TransformStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseResult
 from std_msgs.msg import String
 
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
 from advanrobot_common.subscriptions import SubscriptionRepair
 from goal_dispatcher.conversions import quaternion_from_yaw, yaw_from_quaternion
 
@@ -102,7 +103,7 @@ class FakeMoveBase:
                                                     execute_cb=self._execute, auto_start=False)
         self._cancel_sub = rospy.Subscriber(self._cfg.action_name + "/cancel", GoalID, self._on_cancel, queue_size=10)
         self._server.start()
-        self._timer = rospy.Timer(rospy.Duration(1.0 / self._cfg.rate_hz), self._step)
+        self._timer = rospy.Timer(rospy.Duration(1.0 / self._cfg.rate_hz), ShutdownGuard.for_node(rospy)(self._step))
         self._publish_log()
         return self
 
@@ -198,7 +199,8 @@ class FakeMoveBase:
 
 
 def main(argv=None):
-    rospy.init_node("fake_move_base", argv=argv if argv is not None else sys.argv)
+    rospy.init_node("fake_move_base", argv=argv if argv is not None else sys.argv, disable_signals=True)
+    install_signal_shutdown(rospy)
     SubscriptionRepair.for_node(rospy).start()
     values = {}
     for f in dataclasses.fields(FakeMoveBaseConfig):
@@ -211,6 +213,6 @@ def main(argv=None):
         return 2
     fake = FakeMoveBase(config).start()
     rospy.loginfo("fake_move_base: serving '%s' (test stand-in, not a navigation stack)", config.action_name)
-    rospy.spin()
+    spin(rospy)
     fake.stop()
     return 0

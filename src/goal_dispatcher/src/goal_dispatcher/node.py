@@ -16,6 +16,7 @@ import tf2_geometry_msgs  # noqa: F401 - registers PoseStamped with tf2's transf
 import tf2_ros
 from move_base_msgs.msg import MoveBaseAction
 
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import DispatchWaypointsAction, DispatchWaypointsResult, NavControlState
 from goal_dispatcher import conversions
@@ -68,7 +69,8 @@ class GoalDispatcherNode:
             rospy.logwarn("goal_dispatcher: move_base action server '%s' not up after %.0f s; goals will wait "
                           "%.0f s for it", self._cfg.move_base_action, timeout_s, self._cfg.move_base_wait_s)
         self._server.start()
-        self._diag_timer = rospy.Timer(rospy.Duration(1.0), lambda _e: self._diagnostics.update())
+        quiet = ShutdownGuard.for_node(rospy)  # a tick racing the shutdown (topics closed) stays quiet
+        self._diag_timer = rospy.Timer(rospy.Duration(1.0), quiet(lambda _e: self._diagnostics.update()))
         rospy.loginfo("goal_dispatcher: serving; move_base action '%s'", self._cfg.move_base_action)
         return True
 
@@ -229,7 +231,8 @@ class GoalDispatcherNode:
 
 
 def main(argv=None):
-    rospy.init_node("goal_dispatcher", argv=argv if argv is not None else sys.argv)
+    rospy.init_node("goal_dispatcher", argv=argv if argv is not None else sys.argv, disable_signals=True)
+    install_signal_shutdown(rospy)
     SubscriptionRepair.for_node(rospy).start()
     try:
         config = read_config()
@@ -239,6 +242,6 @@ def main(argv=None):
     node = GoalDispatcherNode(config)
     if not node.setup(timeout_s=2.0):
         return 1
-    rospy.spin()
+    spin(rospy)
     return 0
 

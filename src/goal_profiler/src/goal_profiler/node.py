@@ -12,6 +12,7 @@ import tf2_ros
 from nav_msgs.msg import Path
 from visualization_msgs.msg import MarkerArray
 
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.srv import (
     EditWaypoint,
@@ -68,7 +69,8 @@ class GoalProfilerNode:
             rospy.Service("goal_profiler/recording", SetRecording, self._on_recording),
             rospy.Service("goal_profiler/edit", EditWaypoint, self._on_edit),
         ]
-        self._timer = rospy.Timer(rospy.Duration(1.0 / self._cfg.sample_rate_hz), self._on_timer)
+        quiet = ShutdownGuard.for_node(rospy)  # a tick racing the shutdown (topics closed) stays quiet
+        self._timer = rospy.Timer(rospy.Duration(1.0 / self._cfg.sample_rate_hz), quiet(self._on_timer))
         self._publish([])
         rospy.loginfo("goal_profiler: ready; sampling tf %s→%s at %.1f Hz while recording", self._cfg.map_frame,
                       self._cfg.robot_frame, self._cfg.sample_rate_hz)
@@ -174,7 +176,8 @@ class GoalProfilerNode:
 
 
 def main(argv=None):
-    rospy.init_node("goal_profiler", argv=argv if argv is not None else sys.argv)
+    rospy.init_node("goal_profiler", argv=argv if argv is not None else sys.argv, disable_signals=True)
+    install_signal_shutdown(rospy)
     SubscriptionRepair.for_node(rospy).start()
     try:
         config = read_config()
@@ -184,5 +187,5 @@ def main(argv=None):
     node = GoalProfilerNode(config)
     if not node.setup(timeout_s=10.0):
         return 1
-    rospy.spin()
+    spin(rospy)
     return 0

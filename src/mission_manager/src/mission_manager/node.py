@@ -25,6 +25,7 @@ from sensor_msgs.msg import Image, LaserScan
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, SetBoolRequest, Trigger, TriggerRequest
 
+from advanrobot_common.shutdown import install_signal_shutdown, spin
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import (
     DispatchWaypointsAction,
@@ -428,7 +429,8 @@ class MissionManagerNode:
 
 
 def main():
-    rospy.init_node("mission_manager")
+    rospy.init_node("mission_manager", disable_signals=True)
+    install_signal_shutdown(rospy)
     SubscriptionRepair.for_node(rospy).start()
     try:
         cfg = MissionManagerConfig.from_params(lambda name, default: rospy.get_param("~" + name, default))
@@ -438,4 +440,4 @@ def main():
     node = MissionManagerNode(cfg)
     if not node.setup(timeout_s=cfg.server_timeout_s):
         sys.exit(1)
-    rospy.spin()
+    spin(rospy)

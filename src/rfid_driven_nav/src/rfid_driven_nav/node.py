@@ -20,6 +20,7 @@ from geometry_msgs.msg import Twist
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, SetBoolResponse, Trigger, TriggerResponse
 
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import NavControlState, TagReadArray
 from rfid_driven_nav import conversions
@@ -114,14 +115,15 @@ class RfidNavNode:
         rospy.Service("~reset", Trigger, self._on_reset)
         self._reconfigure = ReconfigureServer(config_type(self._config), self._on_reconfigure)
         cfg = self._config
+        guard = ShutdownGuard.for_node(rospy)  # callbacks racing the shutdown (topics closed) stay quiet
         self._timers = [
-            rospy.Timer(rospy.Duration(1.0 / cfg.control_rate_hz), self._on_control_tick),
-            rospy.Timer(rospy.Duration(1.0 / cfg.state_rate_hz), self._on_state_tick),
-            rospy.Timer(rospy.Duration(1.0 / cfg.pose_rate_hz), self._on_pose_tick),
-            rospy.Timer(rospy.Duration(1.0), lambda _event: self._diagnostics.update()),
+            rospy.Timer(rospy.Duration(1.0 / cfg.control_rate_hz), guard(self._on_control_tick)),
+            rospy.Timer(rospy.Duration(1.0 / cfg.state_rate_hz), guard(self._on_state_tick)),
+            rospy.Timer(rospy.Duration(1.0 / cfg.pose_rate_hz), guard(self._on_pose_tick)),
+            rospy.Timer(rospy.Duration(1.0), guard(lambda _event: self._diagnostics.update())),
         ]
         # Unbounded queue: dropping a batch would lose inventory data; lag shows on /diagnostics instead.
-        rospy.Subscriber("/rfid/reads", TagReadArray, self._on_reads, queue_size=None, buff_size=2 ** 22,
+        rospy.Subscriber("/rfid/reads", TagReadArray, guard(self._on_reads), queue_size=None, buff_size=2 ** 22,
                          tcp_nodelay=True)
         self._publish_state(now_s)
         rospy.loginfo("rfid_driven_nav: %s, th_twist=%g th_journey=%g items/s, T=%g s, twisting %s; store %s",
@@ -351,7 +353,8 @@ def main(argv=None):
     # rospy runs each subscriber, timer and service in its own thread; a shorter GIL switch interval than
     # the 5 ms default keeps a timer or the store commit from delaying a decision by a whole interval.
     sys.setswitchinterval(0.0005)
-    rospy.init_node("rfid_driven_nav", argv=argv if argv is not None else sys.argv)
+    rospy.init_node("rfid_driven_nav", argv=argv if argv is not None else sys.argv, disable_signals=True)
+    install_signal_shutdown(rospy)
     SubscriptionRepair.for_node(rospy).start()
     try:
         config = read_config()
@@ -362,5 +365,5 @@ def main(argv=None):
     if not node.setup():
         return 1
     rospy.on_shutdown(node.shutdown)
-    rospy.spin()
+    spin(rospy)
     return 0

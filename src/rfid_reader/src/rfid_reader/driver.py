@@ -13,6 +13,7 @@ ADD_ROSPEC -> ENABLE_ROSPEC -> RO_ACCESS_REPORTs). This class adds what a robot 
 import collections
 import logging
 import threading
+import time
 from dataclasses import dataclass
 
 from sllurp.llrp import LLRPReaderClient, LLRPReaderConfig, LLRPReaderState
@@ -119,7 +120,12 @@ class LlrpDriver:
         if self._thread is None:
             self._thread = threading.Thread(target=self._supervise, name=f"llrp-{self.config.name}", daemon=True)
             self._thread.start()
-        return self._inventorying.wait(timeout_s)
+        deadline = time.monotonic() + timeout_s
+        # short waits: shutdown() (the node's Ctrl-C) must end the wait at once, not after the connect timeout
+        while not self._inventorying.wait(0.05):
+            if self._stop.is_set() or time.monotonic() >= deadline:
+                return self._inventorying.is_set()
+        return True
 
     def shutdown(self, timeout_s=2.0):
         """Stop the ROSpec politely (DELETE_ACCESSSPEC, DELETE_ROSPEC), close the connection, stop the loop."""

@@ -6,6 +6,7 @@ import diagnostic_msgs.msg
 import diagnostic_updater
 import rospy
 
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
 from advanrobot_msgs.msg import TagRead, TagReadArray
 from rfid_reader.config import ConfigError, config_from_params
 from rfid_reader.driver import LlrpDriver
@@ -36,7 +37,8 @@ class ReaderNode:
     def __init__(self, config):
         self.config = config
         self.publisher = rospy.Publisher("/rfid/reads", TagReadArray, queue_size=100)
-        self.driver = LlrpDriver(config, self._publish, now_s=lambda: rospy.get_time())
+        self._guard = ShutdownGuard.for_node(rospy)  # reads and diagnostics racing the shutdown stay quiet
+        self.driver = LlrpDriver(config, self._guard(self._publish), now_s=lambda: rospy.get_time())
         self.updater = diagnostic_updater.Updater()
         self.updater.setHardwareID(f"llrp://{config.host}:{config.port}")
         self.updater.add(f"rfid_reader {config.name}", self._diagnose)
@@ -45,12 +47,14 @@ class ReaderNode:
     def setup(self, timeout_s):
         """Connect and start inventory; False (and a logged hint) if the reader does not inventory in time."""
         if not self.driver.setup(timeout_s):
+            if self._guard.shutting_down():
+                return False  # interrupted while connecting: shutdown() stops the driver
             rospy.logerr(f"reader {self.config.name}: no inventory from {self.config.host}:{self.config.port} within "
                          f"{timeout_s:.0f} s ({self.driver.stats()['last_error'] or 'no answer'}); check the "
                          "address, the network and that the reader speaks LLRP on that port")
             self.driver.shutdown()
             return False
-        self._timer = rospy.Timer(rospy.Duration(1.0), lambda _event: self.updater.update())
+        self._timer = rospy.Timer(rospy.Duration(1.0), self._guard(lambda _event: self.updater.update()))
         return True
 
     def shutdown(self):
@@ -93,15 +97,17 @@ class ReaderNode:
 
 def main(argv=None):
     """Entry point of nodes/llrp_reader; returns the exit code (2: bad parameter, 1: reader unreachable)."""
-    rospy.init_node("llrp_reader", argv=argv if argv is not None else sys.argv)
+    rospy.init_node("llrp_reader", argv=argv if argv is not None else sys.argv, disable_signals=True)
+    install_signal_shutdown(rospy)
     try:
         config = config_from_params(read_params())
     except ConfigError as exc:
         rospy.logfatal(f"llrp_reader {rospy.get_name()}: {exc}; fix it in the readers YAML or on the command line")
         return 2
     node = ReaderNode(config)
+    rospy.on_shutdown(node.shutdown)  # before setup: a Ctrl-C while connecting ends the wait for the reader
     if not node.setup(config.connect_timeout_s):
-        return 1
-    rospy.on_shutdown(node.shutdown)
-    rospy.spin()
+        return 0 if rospy.is_shutdown() else 1
+    rospy.loginfo(f"reader {config.name}: inventorying {config.host}:{config.port}")
+    spin(rospy)
     return 0

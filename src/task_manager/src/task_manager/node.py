@@ -25,6 +25,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Bool, String
 
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import (
     MissionAction,
@@ -97,7 +98,7 @@ class TaskManagerNode:
                                              auto_start=False)
         self.server.start()
         self._last_schedule_check = None   # set at the first tick: under sim time the clock may not run yet
-        rospy.Timer(rospy.Duration(self.cfg.status_period_s), self._on_status_timer)
+        rospy.Timer(rospy.Duration(self.cfg.status_period_s), ShutdownGuard.for_node(rospy)(self._on_status_timer))
         rospy.loginfo(f"task_manager: database {self.cfg.db_path}, bags in {self.cfg.bag_dir}, "
                       f"{len(self.scheduler.entries)} schedule entries")
         return True
@@ -400,7 +401,8 @@ class TaskManagerNode:
 
 
 def main():
-    rospy.init_node("task_manager")
+    rospy.init_node("task_manager", disable_signals=True)
+    install_signal_shutdown(rospy)
     SubscriptionRepair.for_node(rospy).start()
     ros_home = os.environ.get("ROS_HOME", os.path.expanduser("~/.ros"))
     try:
@@ -411,4 +413,4 @@ def main():
     node = TaskManagerNode(cfg)
     if not node.setup(timeout_s=cfg.server_timeout_s):
         sys.exit(1)
-    rospy.spin()
+    spin(rospy)
