@@ -267,3 +267,38 @@ def test_node_exits_cleanly_on_sigint_with_its_clock_stopped(node, needs, spawn)
     assert proc.running(), f"{node.exe} exited when its /clock stopped:\n{proc.log_tail()}"
     code, took, after = _interrupt(node, proc)
     _check(node, proc, code, took, after)
+
+
+# ---------------------------------------------------------------------------------------------- roslaunch
+LAUNCH_BOUND_S = 10.0  # roslaunch sends SIGTERM to a node still running 15 s after its SIGINT: below that, none was
+ESCALATION = re.compile(r"escalating to SIGTERM|required SIGKILL|Traceback")
+LAUNCHES = (
+    # (package, launch file, arguments, names the master lists once everything is up)
+    ("advanrobot_sim", "sim.launch", ("nav:=amcl", "world:=demo_store", "rtf:=10", "camera_rate:=0", "laser_rate:=10",
+                                      "output:=screen"),
+     ("/sim/inject_fault", "/global_localization", "/static_map", "/move_base/result")),
+    ("advanrobot_bringup", "managers.launch", ("sim:=true", "site_dir:={site}", "db_path:={tmp}/tasks.sqlite",
+                                               "bag_dir:={tmp}/bags"),
+     ("/detect_zone", "/mission/result", "/task_manager/result")),
+)
+
+
+@pytest.mark.parametrize("launch", LAUNCHES, ids=lambda launch: f"{launch[0]}:{launch[1]}")
+def test_roslaunch_stops_on_sigint_without_escalation(launch, needs, spawn):
+    pkg, name, args, ready = launch
+    needs.start(("site",))
+    proc = spawn(["roslaunch", pkg, name, *(a.format(**needs.values) for a in args)], name=name)
+    wait_for(lambda: not proc.running() or _registered(ready, _pids(proc)), UP_TIMEOUT_S, period_s=0.2,
+             what=lambda: f"{name} up\n{proc.log_tail(60)}")
+    assert proc.running(), f"{name} exited before it was up:\n{proc.log_tail(60)}"
+    before = len(proc.log_lines())
+    sent = time.monotonic()
+    os.kill(proc.pid, signal.SIGINT)
+    wait_for(lambda: not proc.running(), LAUNCH_BOUND_S + 20.0, period_s=0.01, what=f"roslaunch {name} to exit")
+    took = time.monotonic() - sent
+    after = proc.log_lines()[before:]
+    bad = [line.rstrip() for line in after if ESCALATION.search(line)]
+    assert proc.returncode() == 0 and took <= LAUNCH_BOUND_S and not bad, (
+        f"roslaunch {pkg} {name}: exit status {proc.returncode()} {took:.3f} s after SIGINT (bound {LAUNCH_BOUND_S} s);"
+        f" {bad[:5]}\noutput after the signal:\n{''.join(after[-60:])}")
+    print(f"roslaunch {pkg} {name}: exit 0 in {took:.3f} s")
