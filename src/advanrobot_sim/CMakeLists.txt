@@ -17,3 +17,8 @@ catkin_install_python(PROGRAMS
 
 install(DIRECTORY config launch maps sites worlds
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  add_rostest(test/sim_reads.test)
+endif()
