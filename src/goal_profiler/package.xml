@@ -21,4 +21,5 @@
   <exec_depend>tf2_geometry_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rostest</test_depend>
 </package>

@@ -14,3 +14,8 @@ catkin_install_python(PROGRAMS nodes/${PROJECT_NAME}
 
 install(DIRECTORY cfg config launch
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  add_rostest(test/control.test)
+endif()

@@ -20,4 +20,5 @@
   <exec_depend>tf2_ros</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
+  <test_depend>rostest</test_depend>
 </package>
