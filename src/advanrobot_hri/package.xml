@@ -29,4 +29,5 @@
   <exec_depend>python3-pil</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>task_manager</test_depend>
+  <test_depend>rostest</test_depend>
 </package>

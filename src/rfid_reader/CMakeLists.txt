@@ -8,3 +8,8 @@ catkin_package()
 catkin_install_python(PROGRAMS nodes/llrp_reader nodes/readers_launcher
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  add_rostest(test/llrp_reader.test)
+endif()

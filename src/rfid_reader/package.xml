@@ -16,4 +16,5 @@
   <exec_depend>diagnostic_updater</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rostest</test_depend>
 </package>

@@ -203,11 +203,11 @@ class LlrpEmulator:
         self._thread = None
         self._msg_id = 1000
 
-    def start(self):
-        """Listen on a free port of 127.0.0.1; returns the port."""
+    def start(self, port=0):
+        """Listen on `port` of 127.0.0.1 (0: a free one; a rostest names a fixed one in its .test); returns the port."""
         self._server = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         self._server.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        self._server.bind(("127.0.0.1", 0))
+        self._server.bind(("127.0.0.1", port))
         self._server.listen(4)
         self._server.settimeout(0.1)
         self.port = self._server.getsockname()[1]
