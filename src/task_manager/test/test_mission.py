@@ -16,6 +16,7 @@ import actionlib
 import rosbag
 import rospy
 import rostest
+import tf2_ros
 
 from advanrobot_common.testing import wait_for
 from advanrobot_msgs.msg import TaskAction, TaskGoal
@@ -41,7 +42,13 @@ class MissionTest(unittest.TestCase):
         # the stack is up when the managers' interfaces are (under load the last node starts seconds later)
         for service in ("/detect_zone", "/rfid_driven_nav/activate", "/change_map"):
             rospy.wait_for_service(service, timeout=60)
-        wait_for(lambda: rospy.get_rostime().to_sec() > 0, 30, what="/clock")
+        # the robot is localised before its task starts, as an operator would see to (the task manager stores a
+        # read's row without a pose while tf has no map frame)
+        buffer = tf2_ros.Buffer()
+        listener = tf2_ros.TransformListener(buffer)
+        wait_for(lambda: buffer.can_transform("map", "base_footprint", rospy.Time(0)), 60,
+                 what="tf map -> base_footprint from the localization stand-in")
+        listener.unregister()
         feedback = []
         client.send_goal(TaskGoal(type=TaskGoal.INVENTORY, start_zone="zone_1", zones=["zone_1"],
                                   requested_by="rostest"), feedback_cb=feedback.append)
@@ -56,8 +63,11 @@ class MissionTest(unittest.TestCase):
         self.assertEqual((row["type"], row["status"], row["items"]), ("INVENTORY", "SUCCEEDED", result.items))
         inventory = self.query("SELECT * FROM inventories WHERE task_id = ?", result.task_id)
         self.assertEqual(len(inventory), result.items)
-        self.assertTrue(all(r["x"] is not None and r["antenna"].startswith("antenna_1_") for r in inventory),
-                        inventory[:3])
+        self.assertEqual({r["antenna"][:len("antenna_1_")] for r in inventory}, {"antenna_1_"}, "reader_1 only")
+        self.assertEqual({r["zone"] for r in inventory}, {"zone_1"})
+        unposed = [r for r in inventory if r["x"] is None]
+        self.assertFalse(unposed, "each item has the robot's pose of its first sighting")
+        self.assertTrue(all(0.0 < r["x"] < 8.6 and 0.5 < r["y"] < 3.3 for r in inventory), "in zone 1's aisle")
         self.assertTrue(any(f.items > 0 for f in feedback), "feedback counted items during the task")
         wait_for(lambda: os.path.isfile(result.bag_file), 30, what=f"the task's bag {result.bag_file}")
         with rosbag.Bag(result.bag_file) as bag:
