@@ -34,4 +34,5 @@
   <exec_depend>python3-websockets</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>task_manager</test_depend>
+  <test_depend>rostest</test_depend>
 </package>

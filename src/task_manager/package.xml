@@ -23,4 +23,5 @@
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>python3-dateutil</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rostest</test_depend>
 </package>
