@@ -195,6 +195,7 @@ class LlrpEmulator:
         self.connections = 0
         self.rospecs = []  # parse_rospec() of every ADD_ROSPEC received
         self.received_types = []  # message types received, in order, all connections
+        self.idle_accepts = 0  # accept() timeouts while no client was connected (the listener outlives them)
         self.reads_sent = []  # dicts: epc, antenna, rssi_dbm, reader_time_us, channel_index, phase_units, connection
         self._lock = threading.Lock()
         self._stop = threading.Event()
@@ -241,7 +242,9 @@ class LlrpEmulator:
         while not self._stop.is_set():
             try:
                 conn, _ = self._server.accept()
-            except TimeoutError:
+            except socket.timeout:  # not TimeoutError: on Python < 3.10 socket.timeout is a distinct OSError
+                with self._lock:
+                    self.idle_accepts += 1
                 continue
             except OSError:
                 return
@@ -269,7 +272,7 @@ class LlrpEmulator:
                 if not chunk:
                     return
                 buffer += chunk
-            except TimeoutError:
+            except socket.timeout:  # (see _serve) else on Python 3.8 every idle 10 ms would end the session
                 pass
             while len(buffer) >= 10:
                 type_word, length, msg_id = struct.unpack_from("!HII", buffer, 0)
