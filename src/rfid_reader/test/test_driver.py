@@ -9,8 +9,10 @@ import pytest
 from rfid_reader.config import config_from_params
 from rfid_reader.driver import LlrpDriver
 from rfid_reader.mock import (
+    ADD_ROSPEC,
     DELETE_ACCESSSPEC,
     DELETE_ROSPEC,
+    ENABLE_ROSPEC,
     ETSI_FREQUENCIES_KHZ,
     KEEPALIVE_ACK,
     emulated_rssi_dbm,
@@ -140,6 +142,36 @@ def test_shutdown_deletes_the_rospec(emulator, run_driver):
     driver.shutdown()
     after = emulator.received_types[before:]
     assert DELETE_ACCESSSPEC in after and DELETE_ROSPEC in after
+
+
+def _handshake_driver(emulator):
+    """A driver whose handshake is left in flight: it waits for the ADD_ROSPEC_RESPONSE when this returns."""
+    driver = LlrpDriver(config_from_params({"host": "127.0.0.1", "port": emulator.port, "connect_timeout_s": 2.0}),
+                        lambda reads: None, now_s=time.time)
+    assert not driver.setup(0.0)
+    wait_for(lambda: ADD_ROSPEC in emulator.received_types, 30.0, what="the ADD_ROSPEC")
+    return driver
+
+
+def test_shutdown_during_the_handshake_still_deletes_the_rospec(emulator):
+    emulator.reply_delays_s = {ADD_ROSPEC: 0.5}  # a slow reader: the stop is asked for while ADD_ROSPEC is pending
+    driver = _handshake_driver(emulator)
+    driver.shutdown(timeout_s=4.0)
+    after_add = emulator.received_types[emulator.received_types.index(ADD_ROSPEC) + 1:]
+    # the handshake ran to its end before the stop: no request of the stop was interleaved with it
+    assert after_add[:3] == [ENABLE_ROSPEC, DELETE_ACCESSSPEC, DELETE_ROSPEC]
+    wait_for(lambda: emulator.disconnections == 1, 5.0, what="the connection closed")
+
+
+def test_shutdown_of_a_stalled_handshake_closes_the_connection_in_time(emulator):
+    emulator.unanswered = {ADD_ROSPEC}  # the reader never answers: no inventory, no polite stop possible
+    driver = _handshake_driver(emulator)
+    start = time.monotonic()
+    driver.shutdown(timeout_s=1.0)
+    assert time.monotonic() - start < 1.5
+    wait_for(lambda: emulator.disconnections == 1, 5.0, what="the connection closed")
+    after_add = emulator.received_types[emulator.received_types.index(ADD_ROSPEC) + 1:]
+    assert DELETE_ACCESSSPEC not in after_add  # nothing sent into the pending handshake
 
 
 def test_unreachable_reader_fails_setup_and_says_why():

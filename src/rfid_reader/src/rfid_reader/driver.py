@@ -13,6 +13,7 @@ ADD_ROSPEC -> ENABLE_ROSPEC -> RO_ACCESS_REPORTs). This class adds what a robot 
 import collections
 import logging
 import threading
+import time
 from dataclasses import dataclass
 
 from sllurp.llrp import LLRPReaderClient, LLRPReaderConfig, LLRPReaderState
@@ -27,6 +28,7 @@ from rfid_reader.conversions import (
 )
 
 RATE_WINDOW_S = 5.0
+CLOSE_MARGIN_S = 0.5  # shutdown() waits this much longer than its timeout for the loop to finish closing
 
 
 @dataclass(frozen=True)
@@ -101,7 +103,7 @@ class LlrpDriver:
         self._inventorying = threading.Event()
         self._stop_lock = threading.Lock()
         self._thread = None
-        self._client = None
+        self._shutdown_timeout_s = 2.0
         self._connected = False
         self._sessions = 0
         self._session_inventoried = False  # whether the current connection reached inventory (resets backoff)
@@ -122,23 +124,16 @@ class LlrpDriver:
         return self._inventorying.wait(timeout_s)
 
     def shutdown(self, timeout_s=2.0):
-        """Stop the ROSpec politely (DELETE_ACCESSSPEC, DELETE_ROSPEC), close the connection, stop the loop."""
+        """Stop the loop; its client deletes the ROSpec politely (DELETE_ACCESSSPEC, DELETE_ROSPEC) and closes.
+
+        The connection loop's thread does the disconnect (see _close), so a client whose connect() returns after
+        this call is closed too: sllurp's socket thread is not a daemon and would keep the process alive.
+        Returns within about `timeout_s`.
+        """
+        self._shutdown_timeout_s = float(timeout_s)
         self._stop.set()
-        client = self._client
-        if client is not None and client.is_alive():
-            try:
-                # sllurp sends DELETE_ACCESSSPEC before it registers the handler of the response, from this
-                # thread while its socket thread handles replies: hold the response back until it is registered
-                with self._stop_lock:
-                    client.disconnect(timeout=0)
-                client.join(timeout_s)
-            except (OSError, LLRPError, ReaderConfigurationError) as err:
-                self._log.warning("reader %s: polite disconnect failed (%s); closing the socket", self.config.name,
-                                  err)
-            if client.is_alive():
-                client.hard_disconnect()
         if self._thread is not None:
-            self._thread.join(timeout_s)
+            self._thread.join(timeout_s + CLOSE_MARGIN_S)
 
     # -- state for /diagnostics -------------------------------------------------------------------------
     def stats(self):
@@ -183,15 +178,17 @@ class LlrpDriver:
                 self._error(f"cannot connect: {err}; retrying in {delay_s:.1f} s (check the reader's address "
                             "and that no other client holds its LLRP connection)")
             else:
-                self._client = client
                 with self._lock:
                     self._connected = True
                 while client.is_alive() and not self._stop.is_set():
                     client.join(0.1)
+                if self._stop.is_set():
+                    self._close(client)
+                    with self._lock:
+                        self._connected = False
+                    return
                 with self._lock:
                     self._connected = False
-                if self._stop.is_set():
-                    return
                 self._inventorying.clear()
                 self._clock.reset()  # the reader may have rebooted: re-estimate its clock
                 if self._session_inventoried:
@@ -200,6 +197,33 @@ class LlrpDriver:
             if self._stop.wait(delay_s):
                 return
             delay_s = min(2.0 * delay_s, self.config.reconnect_max_s)
+
+    def _close(self, client):
+        """Polite stop once sllurp's handshake is settled, else (or if that stalls) close the socket.
+
+        sllurp's stop (DELETE_ACCESSSPEC, then DELETE_ROSPEC) runs its own chain of request/response states; sent
+        while the connection handshake is still in flight, the two chains interleave and a reply arrives in a
+        state that refuses it (sllurp 2.0.1 and 3.0.5 alike: "unexpected response DELETE_ACCESSSPEC_RESPONSE when
+        adding ROSpec"), leaving the ROSpec on the reader. So wait, for half the budget, for inventory first; a
+        reader that never gets there has its socket closed (the next connection's reset deletes its ROSpecs).
+        """
+        deadline = time.monotonic() + self._shutdown_timeout_s
+        if client.is_alive() and self._inventorying.wait(self._shutdown_timeout_s / 2.0):
+            try:
+                # sllurp sends DELETE_ACCESSSPEC before it registers the handler of the response, from this
+                # thread while its socket thread handles replies: hold the response back until it is registered
+                with self._stop_lock:
+                    client.disconnect(timeout=0)
+                client.join(max(0.0, deadline - time.monotonic()))
+            except (OSError, LLRPError, ReaderConfigurationError) as err:
+                self._log.warning("reader %s: polite disconnect failed (%s); closing the socket", self.config.name,
+                                  err)
+        elif client.is_alive():
+            self._log.warning("reader %s: shut down before inventory started; closing the socket without "
+                              "deleting the ROSpec", self.config.name)
+        if client.is_alive():
+            client.hard_disconnect()
+            client.join(max(0.0, deadline - time.monotonic()))
 
     def _new_client(self):
         client = self._client_factory(self.config.host, self.config.port, sllurp_config(self.config),

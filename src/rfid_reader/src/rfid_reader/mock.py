@@ -191,8 +191,11 @@ class LlrpEmulator:
         self.power_table_centi_dbm = tuple(power_table_centi_dbm)
         self.modes = tuple(modes)
         self.keepalive_period_s = keepalive_period_s  # None: no KEEPALIVE messages
+        self.unanswered = set()  # message types received but never answered (a reader stalled mid-handshake)
+        self.reply_delays_s = {}  # message type -> time the reader takes to answer it [s] (a slow reader)
         self.port = None
         self.connections = 0
+        self.disconnections = 0  # connections ended (by either side)
         self.rospecs = []  # parse_rospec() of every ADD_ROSPEC received
         self.received_types = []  # message types received, in order, all connections
         self.idle_accepts = 0  # accept() timeouts while no client was connected (the listener outlives them)
@@ -257,6 +260,8 @@ class LlrpEmulator:
                 pass
             finally:
                 conn.close()
+                with self._lock:
+                    self.disconnections += 1
 
     def _session(self, conn):
         conn.settimeout(0.01)
@@ -293,7 +298,9 @@ class LlrpEmulator:
                     inventorying = True  # the ROSpec's start trigger is Immediate
                 if msg_type in (DELETE_ROSPEC, DISABLE_ROSPEC, STOP_ROSPEC):
                     inventorying = False
-                reply = self._reply(msg_type, msg_id, body)
+                reply = b"" if msg_type in self.unanswered else self._reply(msg_type, msg_id, body)
+                if reply and msg_type in self.reply_delays_s:
+                    time.sleep(self.reply_delays_s[msg_type])  # a reader busy on it; later requests wait, in order
                 if reply:
                     conn.sendall(reply)
                 if msg_type == CLOSE_CONNECTION:
