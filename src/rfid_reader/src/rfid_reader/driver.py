@@ -9,6 +9,7 @@ ADD_ROSPEC -> ENABLE_ROSPEC -> RO_ACCESS_REPORTs). This class adds what a robot 
   TagSeenCount (sllurp's defaults report per tag with the last-seen stamp only);
 - its own reconnect loop with exponential backoff (sllurp's waits a fixed 60 s), a fresh client per attempt;
 - the reader clock turned into local time (conversions.ReaderClockSync), and counters for /diagnostics.
+Runs on sllurp 2.0.1 (Python 3.8) and 3.0.5 alike; sllurp is imported through sllurp_compat, which says why.
 """
 import collections
 import logging
@@ -16,15 +17,21 @@ import threading
 import time
 from dataclasses import dataclass
 
-from sllurp.llrp import LLRPReaderClient, LLRPReaderConfig, LLRPReaderState
-from sllurp.llrp_errors import LLRPError, ReaderConfigurationError
-
 from rfid_reader.conversions import (
     ReaderClockSync,
     antenna_frame,
     frequency_khz,
     frequency_table_from_capabilities,
     raw_reads_from_reports,
+)
+from rfid_reader.sllurp_compat import (
+    SLLURP_VERSION,
+    LLRPError,
+    LLRPReaderClient,
+    LLRPReaderState,
+    ReaderConfigurationError,
+    reader_config,
+    untested_version_note,
 )
 
 RATE_WINDOW_S = 5.0
@@ -46,8 +53,9 @@ class StampedRead:
     seen_count: int
 
 
-def sllurp_config(config):
-    """ReaderConfig -> sllurp LLRPReaderConfig (all ports, per-singulation reports, our own reconnects)."""
+def sllurp_settings(config):
+    """ReaderConfig -> the settings dict of sllurp's LLRPReaderConfig (all ports, per-singulation reports, our own
+    reconnects)."""
     antennas = list(config.antennas)
     settings = {
         "antennas": antennas,
@@ -72,7 +80,12 @@ def sllurp_config(config):
     if config.impinj_phase:
         settings["impinj_tag_content_selector"] = {
             "EnableRFPhaseAngle": True, "EnablePeakRSSI": True, "EnableRFDopplerFrequency": False}
-    return LLRPReaderConfig(settings)
+    return settings
+
+
+def sllurp_config(config):
+    """ReaderConfig -> sllurp LLRPReaderConfig; SllurpVersionError if the installed sllurp would drop a setting."""
+    return reader_config(sllurp_settings(config))
 
 
 def per_singulation_rospec(llrp_client):
@@ -87,6 +100,7 @@ class LlrpDriver:
     """One reader. `on_reads(list of StampedRead)` is called from sllurp's socket thread, once per report.
 
     `now_s()` gives the local (ROS) time [s] the reads are stamped against. The constructor does not block;
+    it raises sllurp_compat.SllurpVersionError if the installed sllurp cannot carry out `config`.
     `setup(timeout_s)` starts the connection loop and waits for the first inventory.
     """
 
@@ -95,6 +109,10 @@ class LlrpDriver:
         self._on_reads = on_reads
         self._now_s = now_s
         self._log = logger or logging.getLogger(__name__)
+        sllurp_config(config)  # an unfit sllurp is refused here, not later in the connection thread
+        note = untested_version_note()
+        if note:
+            self._log.warning("reader %s: %s", config.name, note)
         self._client_factory = client_factory
         self._clock = ReaderClockSync(config.trust_reader_clock, config.clock_smoothing)
         self._frequencies_khz = tuple(config.frequency_table_khz)
@@ -255,7 +273,8 @@ class LlrpDriver:
         with self._lock:
             self._sessions += 1
         self._inventorying.set()
-        self._log.info("reader %s: inventory started on ports %s", self.config.name, list(self.config.antennas))
+        self._log.info("reader %s: inventory started on ports %s (sllurp %s)", self.config.name,
+                       list(self.config.antennas), SLLURP_VERSION)
 
     def _tag_report(self, _client, reports):
         receive_s = self._now_s()

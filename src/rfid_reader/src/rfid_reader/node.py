@@ -9,6 +9,7 @@ import rospy
 from advanrobot_msgs.msg import TagRead, TagReadArray
 from rfid_reader.config import ConfigError, config_from_params
 from rfid_reader.driver import LlrpDriver
+from rfid_reader.sllurp_compat import SllurpVersionError
 
 PARAM_NAMES = (
     "host", "name", "port", "reader_index", "antennas", "tx_power_dbm", "session", "mode_identifier",
@@ -92,14 +93,19 @@ class ReaderNode:
 
 
 def main(argv=None):
-    """Entry point of nodes/llrp_reader; returns the exit code (2: bad parameter, 1: reader unreachable)."""
+    """Entry point of nodes/llrp_reader; returns the exit code (2: bad parameter, 1: reader unreachable,
+    3: the installed sllurp cannot carry out the configuration)."""
     rospy.init_node("llrp_reader", argv=argv if argv is not None else sys.argv)
     try:
         config = config_from_params(read_params())
     except ConfigError as exc:
         rospy.logfatal(f"llrp_reader {rospy.get_name()}: {exc}; fix it in the readers YAML or on the command line")
         return 2
-    node = ReaderNode(config)
+    try:
+        node = ReaderNode(config)
+    except SllurpVersionError as exc:
+        rospy.logfatal(f"llrp_reader {rospy.get_name()}: {exc}")
+        return 3
     if not node.setup(config.connect_timeout_s):
         return 1
     rospy.on_shutdown(node.shutdown)
