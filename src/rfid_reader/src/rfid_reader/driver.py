@@ -9,15 +9,13 @@ ADD_ROSPEC -> ENABLE_ROSPEC -> RO_ACCESS_REPORTs). This class adds what a robot 
   TagSeenCount (sllurp's defaults report per tag with the last-seen stamp only);
 - its own reconnect loop with exponential backoff (sllurp's waits a fixed 60 s), a fresh client per attempt;
 - the reader clock turned into local time (conversions.ReaderClockSync), and counters for /diagnostics.
+Runs on sllurp 2.0.1 (Python 3.8) and 3.0.5 alike; sllurp is imported through sllurp_compat, which says why.
 """
 import collections
 import logging
 import threading
 import time
 from dataclasses import dataclass
-
-from sllurp.llrp import LLRPReaderClient, LLRPReaderConfig, LLRPReaderState
-from sllurp.llrp_errors import LLRPError, ReaderConfigurationError
 
 from rfid_reader.conversions import (
     ReaderClockSync,
@@ -26,8 +24,18 @@ from rfid_reader.conversions import (
     frequency_table_from_capabilities,
     raw_reads_from_reports,
 )
+from rfid_reader.sllurp_compat import (
+    SLLURP_VERSION,
+    LLRPError,
+    LLRPReaderClient,
+    LLRPReaderState,
+    ReaderConfigurationError,
+    reader_config,
+    untested_version_note,
+)
 
 RATE_WINDOW_S = 5.0
+CLOSE_MARGIN_S = 0.5  # shutdown() waits this much longer than its timeout for the loop to finish closing
 
 
 @dataclass(frozen=True)
@@ -45,8 +53,9 @@ class StampedRead:
     seen_count: int
 
 
-def sllurp_config(config):
-    """ReaderConfig -> sllurp LLRPReaderConfig (all ports, per-singulation reports, our own reconnects)."""
+def sllurp_settings(config):
+    """ReaderConfig -> the settings dict of sllurp's LLRPReaderConfig (all ports, per-singulation reports, our own
+    reconnects)."""
     antennas = list(config.antennas)
     settings = {
         "antennas": antennas,
@@ -71,7 +80,12 @@ def sllurp_config(config):
     if config.impinj_phase:
         settings["impinj_tag_content_selector"] = {
             "EnableRFPhaseAngle": True, "EnablePeakRSSI": True, "EnableRFDopplerFrequency": False}
-    return LLRPReaderConfig(settings)
+    return settings
+
+
+def sllurp_config(config):
+    """ReaderConfig -> sllurp LLRPReaderConfig; SllurpVersionError if the installed sllurp would drop a setting."""
+    return reader_config(sllurp_settings(config))
 
 
 def per_singulation_rospec(llrp_client):
@@ -86,6 +100,7 @@ class LlrpDriver:
     """One reader. `on_reads(list of StampedRead)` is called from sllurp's socket thread, once per report.
 
     `now_s()` gives the local (ROS) time [s] the reads are stamped against. The constructor does not block;
+    it raises sllurp_compat.SllurpVersionError if the installed sllurp cannot carry out `config`.
     `setup(timeout_s)` starts the connection loop and waits for the first inventory.
     """
 
@@ -94,6 +109,10 @@ class LlrpDriver:
         self._on_reads = on_reads
         self._now_s = now_s
         self._log = logger or logging.getLogger(__name__)
+        sllurp_config(config)  # an unfit sllurp is refused here, not later in the connection thread
+        note = untested_version_note()
+        if note:
+            self._log.warning("reader %s: %s", config.name, note)
         self._client_factory = client_factory
         self._clock = ReaderClockSync(config.trust_reader_clock, config.clock_smoothing)
         self._frequencies_khz = tuple(config.frequency_table_khz)
@@ -102,7 +121,7 @@ class LlrpDriver:
         self._inventorying = threading.Event()
         self._stop_lock = threading.Lock()
         self._thread = None
-        self._client = None
+        self._shutdown_timeout_s = 2.0
         self._connected = False
         self._sessions = 0
         self._session_inventoried = False  # whether the current connection reached inventory (resets backoff)
@@ -128,23 +147,16 @@ class LlrpDriver:
         return True
 
     def shutdown(self, timeout_s=2.0):
-        """Stop the ROSpec politely (DELETE_ACCESSSPEC, DELETE_ROSPEC), close the connection, stop the loop."""
+        """Stop the loop; its client deletes the ROSpec politely (DELETE_ACCESSSPEC, DELETE_ROSPEC) and closes.
+
+        The connection loop's thread does the disconnect (see _close), so a client whose connect() returns after
+        this call is closed too: sllurp's socket thread is not a daemon and would keep the process alive.
+        Returns within about `timeout_s`.
+        """
+        self._shutdown_timeout_s = float(timeout_s)
         self._stop.set()
-        client = self._client
-        if client is not None and client.is_alive():
-            try:
-                # sllurp sends DELETE_ACCESSSPEC before it registers the handler of the response, from this
-                # thread while its socket thread handles replies: hold the response back until it is registered
-                with self._stop_lock:
-                    client.disconnect(timeout=0)
-                client.join(timeout_s)
-            except (OSError, LLRPError, ReaderConfigurationError) as err:
-                self._log.warning("reader %s: polite disconnect failed (%s); closing the socket", self.config.name,
-                                  err)
-            if client.is_alive():
-                client.hard_disconnect()
         if self._thread is not None:
-            self._thread.join(timeout_s)
+            self._thread.join(timeout_s + CLOSE_MARGIN_S)
 
     # -- state for /diagnostics -------------------------------------------------------------------------
     def stats(self):
@@ -189,15 +201,17 @@ class LlrpDriver:
                 self._error(f"cannot connect: {err}; retrying in {delay_s:.1f} s (check the reader's address "
                             "and that no other client holds its LLRP connection)")
             else:
-                self._client = client
                 with self._lock:
                     self._connected = True
                 while client.is_alive() and not self._stop.is_set():
                     client.join(0.1)
+                if self._stop.is_set():
+                    self._close(client)
+                    with self._lock:
+                        self._connected = False
+                    return
                 with self._lock:
                     self._connected = False
-                if self._stop.is_set():
-                    return
                 self._inventorying.clear()
                 self._clock.reset()  # the reader may have rebooted: re-estimate its clock
                 if self._session_inventoried:
@@ -206,6 +220,33 @@ class LlrpDriver:
             if self._stop.wait(delay_s):
                 return
             delay_s = min(2.0 * delay_s, self.config.reconnect_max_s)
+
+    def _close(self, client):
+        """Polite stop once sllurp's handshake is settled, else (or if that stalls) close the socket.
+
+        sllurp's stop (DELETE_ACCESSSPEC, then DELETE_ROSPEC) runs its own chain of request/response states; sent
+        while the connection handshake is still in flight, the two chains interleave and a reply arrives in a
+        state that refuses it (sllurp 2.0.1 and 3.0.5 alike: "unexpected response DELETE_ACCESSSPEC_RESPONSE when
+        adding ROSpec"), leaving the ROSpec on the reader. So wait, for half the budget, for inventory first; a
+        reader that never gets there has its socket closed (the next connection's reset deletes its ROSpecs).
+        """
+        deadline = time.monotonic() + self._shutdown_timeout_s
+        if client.is_alive() and self._inventorying.wait(self._shutdown_timeout_s / 2.0):
+            try:
+                # sllurp sends DELETE_ACCESSSPEC before it registers the handler of the response, from this
+                # thread while its socket thread handles replies: hold the response back until it is registered
+                with self._stop_lock:
+                    client.disconnect(timeout=0)
+                client.join(max(0.0, deadline - time.monotonic()))
+            except (OSError, LLRPError, ReaderConfigurationError) as err:
+                self._log.warning("reader %s: polite disconnect failed (%s); closing the socket", self.config.name,
+                                  err)
+        elif client.is_alive():
+            self._log.warning("reader %s: shut down before inventory started; closing the socket without "
+                              "deleting the ROSpec", self.config.name)
+        if client.is_alive():
+            client.hard_disconnect()
+            client.join(max(0.0, deadline - time.monotonic()))
 
     def _new_client(self):
         client = self._client_factory(self.config.host, self.config.port, sllurp_config(self.config),
@@ -237,7 +278,8 @@ class LlrpDriver:
         with self._lock:
             self._sessions += 1
         self._inventorying.set()
-        self._log.info("reader %s: inventory started on ports %s", self.config.name, list(self.config.antennas))
+        self._log.info("reader %s: inventory started on ports %s (sllurp %s)", self.config.name,
+                       list(self.config.antennas), SLLURP_VERSION)
 
     def _tag_report(self, _client, reports):
         receive_s = self._now_s()

@@ -10,6 +10,7 @@ from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, s
 from advanrobot_msgs.msg import TagRead, TagReadArray
 from rfid_reader.config import ConfigError, config_from_params
 from rfid_reader.driver import LlrpDriver
+from rfid_reader.sllurp_compat import SllurpVersionError
 
 PARAM_NAMES = (
     "host", "name", "port", "reader_index", "antennas", "tx_power_dbm", "session", "mode_identifier",
@@ -96,7 +97,8 @@ class ReaderNode:
 
 
 def main(argv=None):
-    """Entry point of nodes/llrp_reader; returns the exit code (2: bad parameter, 1: reader unreachable)."""
+    """Entry point of nodes/llrp_reader; returns the exit code (2: bad parameter, 1: reader unreachable,
+    3: the installed sllurp cannot carry out the configuration)."""
     rospy.init_node("llrp_reader", argv=argv if argv is not None else sys.argv, disable_signals=True)
     install_signal_shutdown(rospy)
     try:
@@ -104,7 +106,11 @@ def main(argv=None):
     except ConfigError as exc:
         rospy.logfatal(f"llrp_reader {rospy.get_name()}: {exc}; fix it in the readers YAML or on the command line")
         return 2
-    node = ReaderNode(config)
+    try:
+        node = ReaderNode(config)
+    except SllurpVersionError as exc:
+        rospy.logfatal(f"llrp_reader {rospy.get_name()}: {exc}")
+        return 3
     rospy.on_shutdown(node.shutdown)  # before setup: a Ctrl-C while connecting ends the wait for the reader
     if not node.setup(config.connect_timeout_s):
         return 0 if rospy.is_shutdown() else 1
