@@ -7,5 +7,5 @@ catkin_package()
 
 catkin_install_python(PROGRAMS nodes/hri_server
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY launch web
+install(DIRECTORY config launch web
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

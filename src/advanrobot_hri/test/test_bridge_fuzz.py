@@ -4,9 +4,12 @@ import json
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from advanrobot_hri import bridge, mock, protocol, sessions, users
+from advanrobot_hri import access, bridge, config, mock, protocol, sessions, users
 
-TOPICS = st.sampled_from(["/cmd_vel", "/task_manager/goal", "/map", "map", "/x", "", "bad name", 3, None])
+POLICY = access.AccessPolicy.load(config.package_access_file())
+
+TOPICS = st.sampled_from(["/cmd_vel", "/teleop/cmd_vel", "/task_manager/goal", "/map", "map", "/x", "", "bad name",
+                          3, None])
 TYPES = st.sampled_from(["geometry_msgs/Twist", "advanrobot_msgs/TaskActionGoal", "nav_msgs/OccupancyGrid",
                          "std_msgs/String", "no/Such", "Twist", 5, None])
 JSON = st.recursive(st.none() | st.booleans() | st.integers(-2 ** 70, 2 ** 70) | st.floats() | st.text(max_size=5),
@@ -28,7 +31,8 @@ def make_client(role):
     session = store.create(users.User("u", role, "scrypt$"))
     backend = mock.FakeBackend(types={"/x": "std_msgs/String"})
     queue = protocol.OutgoingQueue(1000, 10 ** 7)
-    client = bridge.ClientBridge(session, store, backend, bridge.TopicHub(backend, clock), queue, clock, 1.0)
+    client = bridge.ClientBridge(session, store, backend, bridge.TopicHub(backend, clock), queue, clock, 1.0,
+                                 access.AccessGate(POLICY, log=lambda _text: None, clock=clock))
     return client, backend, queue
 
 
@@ -48,9 +52,14 @@ def test_any_sequence_of_ops_is_answered_never_raised(ops, role):
         job = client.handle(op)
         if job is not None:
             job()
-    for _topic, msg in backend.published:
-        if _topic == bridge.TASK_GOAL_TOPIC and role == "operator":
-            assert msg.goal.type not in bridge.ADMIN_TASK_TYPES
+    for topic, msg in backend.published:   # only what the role's rules allow reached the backend
+        grant = POLICY.grant(role, "publish", topic)
+        assert grant is not None, topic
+        if topic == bridge.TASK_GOAL_TOPIC:
+            assert msg.goal.type in (0, 1) or role == "admin" and msg.goal.type <= 5
+            assert msg.goal.requested_by == "u"
+        if topic == "/teleop/cmd_vel":
+            assert abs(msg.linear.x) <= 0.3 and msg.linear.y == 0 and abs(msg.angular.z) <= 1.0
     while (frame := queue.pop()) is not None:
         assert json.loads(frame)["op"] in ("status", "service_response", "publish", "png")
     client.close()

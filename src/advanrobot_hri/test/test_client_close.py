@@ -5,7 +5,7 @@ import threading
 
 import pytest
 
-from advanrobot_hri import bridge, mock, protocol, sessions, users
+from advanrobot_hri import access, bridge, config, mock, protocol, sessions, users
 
 
 class SlowBackend(mock.FakeBackend):
@@ -26,8 +26,9 @@ def _client(backend):
     clock = lambda: 100.0  # noqa: E731 - a frozen clock
     store = sessions.SessionStore(3600.0, clock)
     session = store.create(users.User("u", "operator", "scrypt$"))
+    gate = access.AccessGate(access.AccessPolicy.load(config.package_access_file()))   # operators get /map
     return bridge.ClientBridge(session, store, backend, bridge.TopicHub(backend, clock),
-                               protocol.OutgoingQueue(100, 10 ** 6), clock, 1.0)
+                               protocol.OutgoingQueue(100, 10 ** 6), clock, 1.0, gate)
 
 
 def _subscribe_op():

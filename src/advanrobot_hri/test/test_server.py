@@ -7,8 +7,24 @@ from starlette.websockets import WebSocketDisconnect
 from std_msgs.msg import String
 from std_srvs.srv import SetBoolResponse
 
-from advanrobot_hri import mock, protocol, server
+from advanrobot_hri import access, config, mock, protocol, server
 from tests.harness.plugin import wait_for
+
+# the shipped allow-list plus what these tests of the bridge's mechanics use (a topic both published and
+# subscribed, a service of the fake backend, one that is missing): the access rules have their own tests
+MECHANICS_RULES = [
+    {"op": "publish", "name": "/task_manager/summary", "type": "std_msgs/String", "roles": ["operator", "admin"]},
+    {"op": "call_service", "name": "/rfid_driven_nav/enable", "type": "std_srvs/SetBool", "roles": ["operator"]},
+    {"op": "call_service", "name": "/missing", "type": "std_srvs/Trigger", "roles": ["operator", "admin"]}]
+
+
+def mechanics_gate():
+    import yaml
+
+    with open(config.package_access_file(), encoding="utf-8") as stream:
+        data = yaml.safe_load(stream)
+    data["rules"] += MECHANICS_RULES
+    return access.AccessGate(access.AccessPolicy.from_mapping(data, "test policy"))
 
 
 class Clock:
@@ -31,7 +47,7 @@ def world(tmp_path):
     clock = Clock()
     services = mock.make_services(str(tmp_path), backend=backend,
                                   ros=mock.FakeRosState(site={"name": "demo", "zones": []}), clock=clock,
-                                  login_max_failures=3)
+                                  login_max_failures=3, access_gate=mechanics_gate())
     client = TestClient(server.create_app(services))
     return client, services, backend, clock
 

@@ -13,11 +13,8 @@ clients; each client gets the same text in its own bounded queue.
 """
 import threading
 
-from advanrobot_hri import conversions, protocol
+from advanrobot_hri import access, conversions, protocol
 
-# task types (advanrobot_msgs/TaskGoal) that only an admin may request (thesis 4.4.3: Administration)
-MANUAL_INVENTORY, TELEOP, HALT, REBOOT = 2, 3, 4, 5
-ADMIN_TASK_TYPES = {MANUAL_INVENTORY: "MANUAL_INVENTORY", TELEOP: "TELEOP", HALT: "HALT", REBOOT: "REBOOT"}
 TASK_GOAL_TOPIC = "/task_manager/goal"
 
 
@@ -152,10 +149,18 @@ class Subscription:
 
 class ClientBridge:
     """The ops of one authenticated websocket client. `handle(op)` does the quick ops at once and returns a
-    callable for call_service (the server runs it in a worker thread; it puts the reply in the queue)."""
+    callable for call_service (the server runs it in a worker thread; it puts the reply in the queue).
 
-    def __init__(self, session, sessions, backend, hub, queue, clock, service_timeout_s):
+    Every op that touches ROS is checked against the session's role first (`access_gate`, an access.AccessGate; none
+    = nothing allowed): a refused op gets a status error with its id and never reaches the backend."""
+
+    # ops that reach ROS, each checked by its handler through the gate; the harmless ones only undo or repeat
+    CHECKED_OPS = ("subscribe", "advertise", "publish", "call_service")
+    HARMLESS_OPS = ("auth", "unsubscribe", "unadvertise")
+
+    def __init__(self, session, sessions, backend, hub, queue, clock, service_timeout_s, access_gate=None):
         self.session = session
+        self._access = access_gate if access_gate is not None else access.deny_all()
         self._sessions = sessions
         self._backend = backend
         self._hub = hub
@@ -184,17 +189,33 @@ class ClientBridge:
         with self._ops_lock:
             self.check_session()
             try:
+                if op["op"] not in self.CHECKED_OPS + self.HARMLESS_OPS:   # deny by default, also for new ops
+                    raise access.AccessDeniedError(f"{op['op']} is not allowed through this bridge")
                 handler = getattr(self, "_op_" + op["op"])
                 return handler(op)
+            except access.AccessDeniedError as exc:
+                self._refused(op, exc)
+                return None
             except (BackendError, conversions.ConversionError, protocol.ProtocolError) as exc:
                 self.reply_error(f"{op['op']}: {exc}", op.get("id"), op["op"])
                 return None
+
+    def _refused(self, op, exc):
+        """A status error (id echoed), and for a service call also a failed service_response, so that a client
+        waiting for its reply (roslibjs, roslibpy) fails at once instead of timing out; logged with the user."""
+        name = op.get("topic") or op.get("service") or ""
+        self.reply_error(f"{op['op']}: refused: {exc}", op.get("id"), op["op"])
+        if op["op"] == "call_service":
+            self.queue.put(protocol.CONTROL, protocol.service_response_frame(
+                name, op.get("id"), False, f"refused: {exc}"))
+        self._access.note_refusal(self.session, op["op"], name, str(exc), self.peer)
 
     def _op_auth(self, op):
         del op   # already authenticated: a repeated auth op is harmless
 
     def _op_subscribe(self, op):
         topic = op["topic"]
+        op = {**op, "type": self._access.subscribe(self.session, topic, op["type"])}
         specs = self._subscriptions.setdefault(topic, {})
         had = bool(specs)
         specs[op["id"]] = (op["throttle_rate"], op["queue_length"], op["compression"], op["type"])
@@ -241,6 +262,7 @@ class ClientBridge:
 
     def _op_advertise(self, op):
         topic = op["topic"]
+        self._access.advertise(self.session, topic, op["type"])
         current = self._advertised.get(topic)
         if current is not None:
             if current[0] != op["type"]:
@@ -259,27 +281,16 @@ class ClientBridge:
         current = self._advertised.get(topic)
         if current is None:
             raise BackendError(f"{topic} is not advertised by this client; send advertise first")
-        msg = op["msg"]
-        if topic == TASK_GOAL_TOPIC:
-            msg = self._authorize_task_goal(msg)
+        # checked again at each publish: the bounds of what it carries, and a role changed since the advertise
+        msg = self._access.publish(self.session, topic, op["msg"])
         self._backend.publish(current[1], msg)
 
-    def _authorize_task_goal(self, msg):
-        """Administration tasks need an admin (thesis 4.4.3); the history records who asked (the session's user,
-        whatever the page wrote in requested_by)."""
-        goal = msg.get("goal") if isinstance(msg.get("goal"), dict) else {}
-        task_type = goal.get("type")
-        if task_type in ADMIN_TASK_TYPES and not self.session.is_admin:
-            raise BackendError(f"task {ADMIN_TASK_TYPES[task_type]} needs the admin role; "
-                               f"{self.session.username} is an {self.session.role}")
-        if isinstance(msg.get("goal"), dict):
-            msg = {**msg, "goal": {**goal, "requested_by": self.session.username}}
-        return msg
-
     def _op_call_service(self, op):
+        type_name = self._access.call_service(self.session, op["service"], op["type"])
+
         def run():
             try:
-                values = self._backend.call_service(op["service"], op["type"], op["args"], self._service_timeout_s)
+                values = self._backend.call_service(op["service"], type_name, op["args"], self._service_timeout_s)
                 frame = protocol.service_response_frame(op["service"], op["id"], True, values)
             except (BackendError, conversions.ConversionError) as exc:
                 frame = protocol.service_response_frame(op["service"], op["id"], False, f"{exc}")

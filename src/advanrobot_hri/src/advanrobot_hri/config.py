@@ -14,6 +14,12 @@ def default_data_dir():
     return os.path.join(os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")), "advanrobot")
 
 
+def package_access_file():
+    """src/advanrobot_hri/config/access.yaml, the reviewed per-role allow-list of the websocket's ROS operations."""
+    return os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config",
+                                         "access.yaml"))
+
+
 def package_web_dir():
     """src/advanrobot_hri/web (the page, owned by the web engineer), found from this file's location."""
     return os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "web"))
@@ -32,6 +38,8 @@ class HriConfig:
     db_path: str = ""                     # task_manager's SQLite database; "" = <data dir>/tasks.sqlite
     settings_file: str = ""               # operation + Wi-Fi settings (YAML, mode 0600); "" = <data dir>/...
     web_dir: str = ""                     # the page's files; "" = the package's web/ folder
+    access_file: str = ""                 # per-role allow-list of websocket ROS operations; "" = the package's
+    #                                       config/access.yaml
     session_ttl_s: float = 3600.0         # a session expires this long after login [s]
     login_max_failures: int = 5           # failed logins per client address within login_window_s ...
     login_window_s: float = 60.0          # ... before logins from it are refused (429) [s]
@@ -66,6 +74,7 @@ class HriConfig:
             "db_path": _path(merged, "db_path", os.path.join(data_dir, "tasks.sqlite")),
             "settings_file": _path(merged, "settings_file", os.path.join(data_dir, "hri_settings.yaml")),
             "web_dir": _path(merged, "web_dir", package_web_dir()),
+            "access_file": _path(merged, "access_file", package_access_file()),
             "session_ttl_s": _float(merged, "session_ttl_s", 1.0, 7 * 86400.0),
             "login_max_failures": _int(merged, "login_max_failures", 1, 1000),
             "login_window_s": _float(merged, "login_window_s", 1.0, 86400.0),

@@ -103,13 +103,14 @@ class FakeRosState:
         return False, "stored; no ROS in this stand-in"
 
 
-def make_services(work_dir, backend=None, ros=None, clock=None, **config):
+def make_services(work_dir, backend=None, ros=None, clock=None, access_gate=None, **config):
     """HriServices over files in `work_dir` (demo users, an empty settings file, task DB `tasks.sqlite`) and the
-    fakes above; `config` overrides HriConfig fields."""
+    fakes above; `config` overrides HriConfig fields. The websocket's access list is `access_gate`, else the
+    file of `access_file` (the package's by default)."""
     import os
     import time
 
-    from advanrobot_hri import server, sessions, settings, taskdb, users
+    from advanrobot_hri import access, server, sessions, settings, taskdb, users
     from advanrobot_hri.config import HriConfig
 
     values = {"users_file": os.path.join(work_dir, "users.yaml"), "db_path": os.path.join(work_dir, "tasks.sqlite"),
@@ -119,8 +120,10 @@ def make_services(work_dir, backend=None, ros=None, clock=None, **config):
     if not os.path.exists(cfg.users_file):
         users.write_demo_users(cfg.users_file)
     wall = clock or time.time
+    if access_gate is None:
+        access_gate = access.AccessGate(access.AccessPolicy.load(cfg.access_file), clock=wall)
     return server.HriServices(
         config=cfg, users=users.UserStore.load(cfg.users_file), sessions=sessions.SessionStore(cfg.session_ttl_s, wall),
         limiter=sessions.LoginLimiter(cfg.login_max_failures, cfg.login_window_s, wall),
         reports=taskdb.TaskReports(cfg.db_path), settings=settings.SettingsStore(cfg.settings_file),
-        backend=backend or FakeBackend(), ros=ros or FakeRosState(), clock=time.monotonic)
+        backend=backend or FakeBackend(), ros=ros or FakeRosState(), clock=time.monotonic, access=access_gate)

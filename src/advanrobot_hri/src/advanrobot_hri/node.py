@@ -25,7 +25,7 @@ from std_msgs.msg import String
 from std_srvs.srv import SetBool
 
 from advanrobot_common.subscriptions import SubscriptionRepair
-from advanrobot_hri import bridge, conversions, rostypes, server, sessions, settings, taskdb, users
+from advanrobot_hri import access, bridge, conversions, rostypes, server, sessions, settings, taskdb, users
 from advanrobot_hri.config import ConfigError, HriConfig
 
 SUBSCRIBER_QUEUE = 10
@@ -226,6 +226,12 @@ class HriNode:
         except (users.UsersError, settings.SettingsError) as exc:
             rospy.logfatal(f"hri_server: {exc}")
             return False
+        try:   # the websocket's allow-list: a bad file stops the node (the message names the rule)
+            policy = access.AccessPolicy.load(cfg.access_file)
+            policy.check_types(rostypes.message_class, rostypes.service_class)
+        except access.AccessError as exc:
+            rospy.logfatal(f"hri_server: ~access_file: {exc}")
+            return False
         if not len(user_store):
             rospy.logfatal(f"hri_server: {cfg.users_file} has no users; add one with "
                            f"'python -m advanrobot_hri.users add NAME --role admin --file {cfg.users_file}'")
@@ -249,7 +255,8 @@ class HriNode:
             limiter=sessions.LoginLimiter(cfg.login_max_failures, cfg.login_window_s, time.time),
             reports=taskdb.TaskReports(cfg.db_path), settings=settings_store,
             backend=RosBackend(subscription_repair=self._subscription_repair),
-            ros=RosState(cfg.nav_node), clock=time.monotonic)
+            ros=RosState(cfg.nav_node), clock=time.monotonic,
+            access=access.AccessGate(policy, log=rospy.logwarn, clock=time.monotonic))
         self._diagnostics = diagnostic_updater.Updater()
         self._diagnostics.setHardwareID("hri_server")
         self._diagnostics.add("HRI server", self._diagnose)
@@ -259,7 +266,7 @@ class HriNode:
             app, log_level="warning", ws_max_size=cfg.max_incoming_bytes, lifespan="off", access_log=False))
         rospy.on_shutdown(self._stop)
         rospy.loginfo(f"hri_server: http://{cfg.bind_address}:{cfg.port}/ (websocket /rosbridge), "
-                      f"{len(user_store)} users, task DB {cfg.db_path}")
+                      f"{len(user_store)} users, task DB {cfg.db_path}, access list {cfg.access_file}")
         return True
 
     def _diagnose(self, stat):

@@ -50,6 +50,7 @@ class HriServices:
     hub: typing.Any = None
     executor: typing.Any = None      # call_service jobs (they may wait service_timeout_s)
     op_executor: typing.Any = None   # the other ops (quick, but they may talk to the master)
+    access: typing.Any = None        # access.AccessGate: the websocket's per-role allow-list (None refuses all)
 
     def __post_init__(self):
         self.hub = self.hub or bridge.TopicHub(self.backend, self.clock)
@@ -399,7 +400,7 @@ async def serve_rosbridge(ws, services):
     cfg = services.config
     queue = protocol.OutgoingQueue(cfg.client_queue_messages, cfg.client_queue_bytes, notify)
     client = bridge.ClientBridge(session, services.sessions, services.backend, services.hub, queue, services.clock,
-                                 cfg.service_timeout_s)
+                                 cfg.service_timeout_s, services.access)
     client.peer = f"{ws.client.host}:{ws.client.port}" if ws.client else "unknown"
     services.clients.add(client)
     sender = asyncio.create_task(_send_loop(ws, client, wake))
