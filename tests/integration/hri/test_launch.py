@@ -38,3 +38,20 @@ def test_missing_users_file_exits_with_a_hint(spawn, tmp_path):
     assert proc.returncode() != 0
     assert "python -m advanrobot_hri.users add" in proc.log_tail()
 
+
+
+def test_bad_access_file_exits_naming_the_rule(spawn, tmp_path):
+    """The websocket's allow-list is checked at start: a rule naming an unknown field stops the node."""
+    users_file = tmp_path / "users.yaml"
+    from advanrobot_hri.users import write_demo_users
+
+    write_demo_users(str(users_file))
+    bad = tmp_path / "access.yaml"
+    bad.write_text("rules:\n  - {op: subscribe, name: /map, type: nav_msgs/OccupancyGrid, roles: [operator]}\n"
+                   "  - {op: publish, name: /teleop/cmd_vel, type: geometry_msgs/Twist, roles: [operator],\n"
+                   "     fields: {linear.w: {min: 0, max: 1}}}\n")
+    proc = spawn(["rosrun", "advanrobot_hri", "hri_server", "__name:=hri_bad_access", f"_port:={free_port()}",
+                  f"_users_file:={users_file}", f"_access_file:={bad}"], name="hri_bad_access")
+    wait_for(lambda: not proc.running(), 180, what="hri_server exiting on a bad access file")
+    assert proc.returncode() != 0
+    assert f"{bad}: rules[1] (publish /teleop/cmd_vel): geometry_msgs/Twist has no field linear.w" in proc.log_tail()
