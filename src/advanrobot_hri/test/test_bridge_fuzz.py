@@ -55,7 +55,7 @@ def test_any_sequence_of_ops_is_answered_never_raised(ops, role):
     for topic, msg in backend.published:   # only what the role's rules allow reached the backend
         grant = POLICY.grant(role, "publish", topic)
         assert grant is not None, topic
-        if topic == bridge.TASK_GOAL_TOPIC:
+        if topic == "/task_manager/goal":
             assert msg.goal.type in (0, 1) or role == "admin" and msg.goal.type <= 5
             assert msg.goal.requested_by == "u"
         if topic == "/teleop/cmd_vel":

@@ -15,8 +15,6 @@ import threading
 
 from advanrobot_hri import access, conversions, protocol
 
-TASK_GOAL_TOPIC = "/task_manager/goal"
-
 
 class BackendError(RuntimeError):
     """ROS refused or failed an operation (unknown type, service unavailable, timeout); the text says which."""
