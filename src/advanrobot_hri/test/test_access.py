@@ -100,6 +100,7 @@ def test_the_shipped_file_loads_and_names_real_types_and_fields():
 
 
 _PAGE_CALL = re.compile(r"\.(subscribe|advertise|callService|actionClient)\('(/[^']+)',\s*'([^']+)'")
+_ANY_CALL = re.compile(r"\.(subscribe|advertise|callService|actionClient)\(")
 _KIND = {"subscribe": "subscribe", "advertise": "publish", "callService": "call_service"}
 
 
@@ -111,7 +112,10 @@ def page_operations():
         with open(path, encoding="utf-8") as stream:
             text = stream.read()
         roles = ["admin"] if path.endswith(os.path.join("views", "admin.js")) else users.ROLES
-        for call, name, type_name in _PAGE_CALL.findall(text):
+        calls = _PAGE_CALL.findall(text)
+        if os.path.basename(path) != "ros.js":   # RosLink itself calls roslibjs with its registry's names
+            assert len(calls) == len(_ANY_CALL.findall(text)), f"{path}: a ROS call with a name that is not a literal"
+        for call, name, type_name in calls:
             if call == "actionClient":   # roslibjs' ActionClient: goal and cancel out, status/feedback/result in
                 base = type_name[:-len("Action")]
                 found = {("publish", name + "/goal", base + "ActionGoal"),
