@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.0.2)
 project(advanrobot_sim)
+# sim.launch loads advanrobot_bringup's config/twist_mux.yaml by default (one file for the stand-in and the stock
+# twist_mux); an exec_depend on advanrobot_bringup would be a cycle (bringup runs the simulator)
+#catkin_lint: ignore launch_depend
 
 find_package(catkin REQUIRED)
 catkin_python_setup()
