@@ -46,6 +46,7 @@ for file in "${files[@]}"; do
   fi
   [ -n "$killed" ] && echo "    teardown: $killed"
 done
-echo "rostest: $passed passed, $failed failed in $((SECONDS - start_all)) s; JUnit XML in ${results#"$top"/}/"
+echo "rostest files run in $((SECONDS - start_all)) s; JUnit XML in ${results#"$top"/}/"
+echo "rostest: $passed passed, $failed failed"
 [ $failed -eq 0 ] || { echo "rostest: failed: ${failed_names[*]}"; exit 1; }
 [ $passed -gt 0 ] || { echo "rostest: no .test file matched '${filter}'"; exit 1; }

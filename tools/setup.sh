@@ -76,7 +76,8 @@ fi
 [ -r "$web/node_modules/roslib/build/roslib.min.js" ] || die "roslib.min.js is missing after npm ci in $web"
 
 step 6 "building the catkin workspace (catkin_make; python relays run .venv/bin/python)"
-catkin_make -C "$top" -DPYTHON_EXECUTABLE="$top/.venv/bin/python" -DCATKIN_ENABLE_TESTING=OFF > build.log 2>&1 \
+# testing on: each package's add_rostest() makes its run_tests target (`catkin_make run_tests`, README "Tests")
+catkin_make -C "$top" -DPYTHON_EXECUTABLE="$top/.venv/bin/python" -DCATKIN_ENABLE_TESTING=ON > build.log 2>&1 \
   || { tail -40 build.log; die "catkin_make failed; the full log is in build.log"; }
 echo "built; log in build.log"
 echo

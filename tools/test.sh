@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The test suite. Usage: tools/test.sh all|unit|integration [pytest args].
-# Runs lint (for 'all'), then pytest over every package's test/ and the top-level tests/.
+# Runs lint (for 'all'), then pytest over every package's test/ and the top-level tests/, then (for 'all' and
+# 'integration') every shipped rostest through tools/rostests.sh.
 # pytest's exit code 5 (nothing collected) is reported as such, never as a pass of tests that did not run.
 set -uo pipefail
 what=${1:-all}; shift || true
@@ -22,6 +23,18 @@ py_rc=$?
 if [ $py_rc -eq 5 ]; then
   echo "pytest: no tests were collected for '$what' (exit 5); nothing was tested"
 fi
+# the shipped .test files, through rostest itself (tools/rostests.sh), for 'all' and 'integration';
+# ROSTEST_FILTER=<pkg/name part> runs only the matching ones
+rostest_rc=0; rostest_line="not run"
+if [ "$what" = all ] || [ "$what" = integration ]; then
+  echo
+  echo "==> rostest (every src/*/test/*.test)"
+  bash tools/rostests.sh "${ROSTEST_FILTER:-}" | tee out/test-results/rostest-summary.txt
+  rostest_rc=${PIPESTATUS[0]}
+  rostest_line=$(grep -E '^rostest: [0-9]+ passed' out/test-results/rostest-summary.txt)
+  rostest_line=${rostest_line#rostest: }
+  [ $rostest_rc -eq 0 ] || rostest_line="FAILED (${rostest_line:-exit $rostest_rc})"
+fi
 echo
-echo "==> summary: lint $([ $lint_rc = 0 ] && echo ok || echo FAILED), pytest exit $py_rc"
-[ $lint_rc -eq 0 ] && { [ $py_rc -eq 0 ] || [ $py_rc -eq 5 ]; }
+echo "==> summary: lint $([ $lint_rc = 0 ] && echo ok || echo FAILED), pytest exit $py_rc, rostest ${rostest_line}"
+[ $lint_rc -eq 0 ] && { [ $py_rc -eq 0 ] || [ $py_rc -eq 5 ]; } && [ $rostest_rc -eq 0 ]
