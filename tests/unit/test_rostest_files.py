@@ -1,6 +1,7 @@
 """The shipped rostests: each .test is registered with add_rostest, its test node is an executable under test/, the
 package test-depends on rostest, every package with nodes has one, and the advanrobot_sim README's example is
 the shipped sim_reads.test (so the example is run by make test)."""
+import fnmatch
 import pathlib
 import re
 import xml.etree.ElementTree as ET
@@ -37,6 +38,7 @@ def test_rostest_is_registered_and_its_node_ships(test_file):
         assert t.get("test-name") not in nodes, "rostest names the test node after test-name"
         script = SRC / t.get("pkg") / "test" / t.get("type")
         assert script.is_file() and script.stat().st_mode & 0o111, f"{script} missing or not executable"
+        assert not fnmatch.fnmatch(script.name, "test_*.py"), f"{script.name}: pytest would collect it (pytest.ini)"
 
 
 def test_the_readme_example_is_the_shipped_sim_reads_test():
