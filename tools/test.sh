@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # The test suite. Usage: tools/test.sh all|unit|integration [pytest args].
-# Runs lint (for 'all'), then pytest over every package's test/ and the top-level tests/, then (for 'all' and
+# Runs lint and the Python 3.8 layer (for 'all'), then pytest over every package's test/ and the top-level tests/, then (for 'all' and
 # 'integration') every shipped rostest through tools/rostests.sh.
 # pytest's exit code 5 (nothing collected) is reported as such, never as a pass of tests that did not run.
 set -uo pipefail
 what=${1:-all}; shift || true
 mkdir -p out/test-results
 lint_rc=0
+py38_rc=0
 if [ "$what" = all ]; then bash tools/lint.sh; lint_rc=$?; fi
+# the Python 3.8 layer (ROS Noetic's Python): unit tests and node imports on .venv38; a loud skip without a 3.8
+if [ "$what" = all ]; then bash tools/test_py38.sh; py38_rc=$?; fi
 # Tests marked `quarantine` are known to be flaky (a bug each, named in its marker's reason): they are listed,
 # not run; run them with `python -m pytest -m quarantine`.
 case "$what" in
@@ -36,5 +39,7 @@ if [ "$what" = all ] || [ "$what" = integration ]; then
   [ $rostest_rc -eq 0 ] || rostest_line="FAILED (${rostest_line:-exit $rostest_rc})"
 fi
 echo
-echo "==> summary: lint $([ $lint_rc = 0 ] && echo ok || echo FAILED), pytest exit $py_rc, rostest ${rostest_line}"
-[ $lint_rc -eq 0 ] && { [ $py_rc -eq 0 ] || [ $py_rc -eq 5 ]; } && [ $rostest_rc -eq 0 ]
+py38_line=$(case $py38_rc in 0) echo ok ;; 3) echo SKIPPED ;; *) echo FAILED ;; esac)
+[ "$what" = all ] || py38_line="not run"
+echo "==> summary: lint $([ $lint_rc = 0 ] && echo ok || echo FAILED), python 3.8 layer ${py38_line}, pytest exit $py_rc, rostest ${rostest_line}"
+[ $lint_rc -eq 0 ] && { [ $py38_rc -eq 0 ] || [ $py38_rc -eq 3 ]; } && { [ $py_rc -eq 0 ] || [ $py_rc -eq 5 ]; } && [ $rostest_rc -eq 0 ]

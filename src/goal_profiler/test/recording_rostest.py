@@ -24,7 +24,7 @@ class RecordingNodeTest(unittest.TestCase):
         self.tmp = tempfile.mkdtemp(prefix="goal_profiler_rostest_")
         self.truth = Recorder(rospy, "/sim/ground_truth", Odometry, keep=10)
         self.path = Recorder(rospy, "/goal_profiler/waypoints", Path, keep=10)
-        self.cmd = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
+        self.cmd = rospy.Publisher("/teleop/cmd_vel", Twist, queue_size=1)  # the twist_mux teleop input
 
     def tearDown(self):
         self.cmd.publish(Twist())

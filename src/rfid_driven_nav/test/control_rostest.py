@@ -22,7 +22,7 @@ class ControlNodeTest(unittest.TestCase):
     def setUp(self):
         self.work = rospy.get_param("~work")
         self.state = Recorder(rospy, "/rfid_nav/state", NavControlState)
-        self.cmd = Recorder(rospy, "/cmd_vel", Twist)
+        self.cmd = Recorder(rospy, "/rfid_nav/cmd_vel", Twist)
         self.store = Recorder(rospy, "/rfid_driven_nav/store_path", String)
 
     def tearDown(self):
@@ -43,7 +43,7 @@ class ControlNodeTest(unittest.TestCase):
 
         wait_for(lambda: NavControlState.TWIST in self.states(), 30, what=lambda: f"TWIST, saw {self.states()}")
         wait_for(lambda: any(abs(m.angular.z) > 0.0 and m.linear.x == 0.0 for m in self.cmd.messages()), 30,
-                 what="a twist in place on /cmd_vel")
+                 what="a twist in place on /rfid_nav/cmd_vel")
         # standing still (default session S2): new identifications dry up, R falls to th_journey (0) -> JOURNEY
         wait_for(lambda: self.states()[-1:] == [NavControlState.JOURNEY] and NavControlState.TWIST in self.states(),
                  60, what=lambda: f"JOURNEY after TWIST, saw {self.states()[-5:]}")
