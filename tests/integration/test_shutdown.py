@@ -12,6 +12,7 @@ stack (where the node hung) in the log tail of the assertion message.
 Executables of src/*/nodes/ that are not ROS nodes (command-line tools that never call rospy.init_node) are listed
 in `NOT_NODES` with the reason; `test_every_executable_is_covered` fails for an executable in neither table.
 """
+import contextlib
 import dataclasses
 import os
 import pathlib
@@ -43,6 +44,8 @@ class Node:
         "sim" (the parameter and advanrobot_sim.mock: /clock, tf odom→base, /odom, /scan, /sim/ground_truth),
         "map" (map_server stand-in on a small map), "llrp" (an emulated LLRP reader), "site" (a site folder).
     ready_log: a line the node prints once it is up, for a node the master cannot show as ready.
+    subscribe: topics the test subscribes to (and waits for a message on) before the signal, so that the node's
+        publishers really write to connections when the signal comes (rospy skips a publish with none).
     """
 
     exe: str
@@ -50,6 +53,7 @@ class Node:
     args: tuple = ()
     needs: tuple = ()
     ready_log: str = ""
+    subscribe: tuple = ()
 
     @property
     def id(self):
@@ -76,7 +80,8 @@ NODES = (
                                                                           "map.yaml",), needs=("clock",)),
     Node("advanrobot_sim/move_base", ready=("/move_base/make_plan", "/move_base/result"), needs=("sim", "map")),
     Node("advanrobot_sim/simulator", ready=("/sim/inject_fault", "/clock"),
-         args=("_world:=demo_store", "_rtf:=10", "_camera_rate:=0", "_laser_rate:=40"), needs=("use_sim_time",)),
+         args=("_world:=demo_store", "_rtf:=20", "_camera_rate:=0", "_laser_rate:=40"), needs=("use_sim_time",),
+         subscribe=("/clock", "/odom", "/sim/ground_truth", "/scan", "/tf", "/rfid/reads")),
     Node("advanrobot_sim/slam_gmapping", ready=("/dynamic_map", "/map"), needs=("sim",)),
     Node("goal_dispatcher/fake_move_base", ready=("/move_base/result",), needs=("clock",)),
     Node("goal_dispatcher/goal_dispatcher", ready=("/goal_dispatcher/result",), needs=("clock",)),
@@ -88,7 +93,7 @@ NODES = (
     Node("rfid_reader/llrp_reader", ready=("/rfid/reads",), args=("__name:=reader_1", "__ns:=rfid", *LLRP_ARGS),
          needs=("llrp",), ready_log="inventorying"),
     Node("rfid_reader/readers_launcher", ready=("/rfid/reads",), args=("{tmp}/readers.yaml", "rfid"),
-         needs=("llrp",)),
+         needs=("llrp",), ready_log="inventorying"),  # a roslaunch parent: its reader node's output is on screen
     Node("task_manager/task_manager", ready=("/task_manager/result",),
          args=("_db_path:={tmp}/tasks.sqlite", "_bag_dir:={tmp}/bags", "_sim:=true"), needs=("clock",)),
 )
@@ -156,6 +161,7 @@ class Needs:
         self._clock = None
         self._sim = None
         self._emulator = None
+        self._subscribers = []
 
     def start(self, needs):
         if needs:
@@ -203,7 +209,21 @@ class Needs:
             self._sim.stop()
             wait_for(lambda: not _registered(["/clock"]) or not self._sim.running(), 10, what="the fake simulator gone")
 
+    def listen(self, topics):
+        """Subscribe to `topics` (any type); returns {topic: messages received so far} (a live dict)."""
+        counts = dict.fromkeys(topics, 0)
+
+        def count(topic):
+            def on_message(_msg):
+                counts[topic] += 1
+            return on_message
+
+        self._subscribers.extend(self.rospy.Subscriber(t, self.rospy.AnyMsg, count(t), queue_size=10) for t in topics)
+        return counts
+
     def close(self):
+        for sub in self._subscribers:
+            sub.unregister()
         if self._clock is not None:
             self._clock.stop()
         if self._emulator is not None:
@@ -221,10 +241,12 @@ def _start(node, needs, spawn):
     needs.start(node.needs)
     pkg, exe = node.exe.split("/")
     argv = [sys.executable, str(ROOT / "src" / pkg / "nodes" / exe), *(a.format(**needs.values) for a in node.args)]
+    received = needs.listen(node.subscribe)
     proc = spawn(argv, name=exe, env_extra={"PYTHONFAULTHANDLER": "1"})
-    wait_for(lambda: not proc.running() or (_registered(node.ready, _pids(proc)) and
+    wait_for(lambda: not proc.running() or (_registered(node.ready, _pids(proc)) and all(received.values()) and
                                             (not node.ready_log or node.ready_log in "".join(proc.log_lines()))),
-             UP_TIMEOUT_S, period_s=0.1, what=lambda: f"{node.exe} up\n{proc.log_tail()}")
+             UP_TIMEOUT_S, period_s=0.1, what=lambda: f"{node.exe} up (messages received: {received})\n"
+                                                      f"{proc.log_tail()}")
     assert proc.running(), f"{node.exe} exited before it was up:\n{proc.log_tail()}"
     return proc
 
@@ -232,6 +254,7 @@ def _start(node, needs, spawn):
 def _interrupt(node, proc):
     """SIGINT to the node's process; returns (exit code or None, seconds to exit, output after the signal)."""
     before = len(proc.log_lines())
+    children = _pids(proc) - {proc.pid}
     sent = time.monotonic()
     os.kill(proc.pid, signal.SIGINT)
     deadline = sent + EXIT_BOUND_S + DIAGNOSIS_S
@@ -239,8 +262,10 @@ def _interrupt(node, proc):
         time.sleep(0.005)
     took = time.monotonic() - sent
     code = proc.returncode()
-    if code is None:  # hung: the faulthandler prints every thread's stack into the log
-        os.kill(proc.pid, signal.SIGABRT)
+    if code is None:  # hung: the faulthandler prints every thread's stack into the log (children's first)
+        for pid in [*sorted(children), proc.pid]:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGABRT)
         wait_for(lambda: not proc.running(), 10, what=f"{node.exe} to abort")
     return code, took, proc.log_lines()[before:]
 
@@ -302,3 +327,18 @@ def test_roslaunch_stops_on_sigint_without_escalation(launch, needs, spawn):
         f"roslaunch {pkg} {name}: exit status {proc.returncode()} {took:.3f} s after SIGINT (bound {LAUNCH_BOUND_S} s);"
         f" {bad[:5]}\noutput after the signal:\n{''.join(after[-60:])}")
     print(f"roslaunch {pkg} {name}: exit 0 in {took:.3f} s")
+
+
+# The previous simulator (rospy's handler) hung in 3 of 20 stops of a stress run with these subscriptions, and in
+# none of 6 rounds of this test once: a few more stops at varying points of the step, not a proof.
+SIMULATOR_ROUNDS = 4
+
+
+@pytest.mark.parametrize("round_", range(SIMULATOR_ROUNDS))
+def test_simulator_stops_on_sigint_while_publishing(round_, needs, spawn):
+    """The simulator's main thread publishes to connections when the signal comes, at a varying point of its step
+    (rospy's own handler, running the shutdown on that thread, deadlocked on a connection's lock: SIGKILL)."""
+    node = next(n for n in NODES if n.exe == "advanrobot_sim/simulator")
+    proc = _start(node, needs, spawn)
+    code, took, after = _interrupt(node, proc)
+    _check(node, proc, code, took, after)
