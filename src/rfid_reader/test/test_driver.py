@@ -154,3 +154,21 @@ def test_unreachable_reader_fails_setup_and_says_why():
         assert driver.stats()["connection_attempts"] >= 2  # it keeps trying with backoff
     finally:
         driver.shutdown()
+
+
+def test_shutdown_ends_a_setup_still_waiting_for_the_reader():
+    """Ctrl-C while connecting (the node's shutdown hook calls shutdown()) must not wait out connect_timeout_s."""
+    with socket.socket() as probe:  # a port nobody listens on
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    driver = LlrpDriver(config_from_params({"host": "127.0.0.1", "port": port, "reconnect_initial_s": 0.05}),
+                        lambda reads: None, now_s=time.time)
+    outcome = []
+    waiter = threading.Thread(target=lambda: outcome.append(driver.setup(60.0)), daemon=True)
+    waiter.start()
+    wait_for(lambda: driver.stats()["connection_attempts"] >= 1, 10.0, what="a connection attempt")
+    stopped = time.monotonic()
+    driver.shutdown()
+    waiter.join(5.0)
+    assert outcome == [False]
+    assert time.monotonic() - stopped < 1.0  # not the 60 s of the timeout
