@@ -83,6 +83,9 @@ NODES = (
          args=("_world:=demo_store", "_rtf:=20", "_camera_rate:=0", "_laser_rate:=40"), needs=("use_sim_time",),
          subscribe=("/clock", "/odom", "/sim/ground_truth", "/scan", "/tf", "/rfid/reads")),
     Node("advanrobot_sim/slam_gmapping", ready=("/dynamic_map", "/map"), needs=("sim",)),
+    Node("advanrobot_sim/twist_mux", ready=("/cmd_vel_out",), needs=("clock",),  # args: .format()ted, {{ is {
+         args=("_topics:=[{{name: teleop, topic: /teleop/cmd_vel, timeout: 0.5, priority: 100}}]",
+               "_locks:=[{{name: e_stop, topic: /emergency_stop, timeout: 0.0, priority: 255}}]")),
     Node("goal_dispatcher/fake_move_base", ready=("/move_base/result",), needs=("clock",)),
     Node("goal_dispatcher/goal_dispatcher", ready=("/goal_dispatcher/result",), needs=("clock",)),
     Node("goal_profiler/goal_profiler", ready=("/goal_profiler/recording",), needs=("clock",)),

@@ -6,7 +6,6 @@ does; a timer publishes the diagnostics every second. The selection itself is in
 """
 from __future__ import annotations
 
-import sys
 import threading
 
 import rospy
@@ -14,6 +13,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Twist
 from std_msgs.msg import Bool
 
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_sim.twist_mux import MuxConfig, MuxConfigError, TwistMux
 
@@ -31,10 +31,13 @@ class TwistMuxNode:
         self._timer = None
         self._updater = None
         self._pub = None
+        self._guard = None
 
     def start(self):
         import diagnostic_updater
 
+        # rospy closes the topics before is_shutdown() turns true: the guard tells that race from a real error
+        self._guard = ShutdownGuard.for_node(rospy)
         self._pub = rospy.Publisher("cmd_vel_out", Twist, queue_size=1)
         self._updater = diagnostic_updater.Updater()
         self._updater.setHardwareID("none")
@@ -77,7 +80,7 @@ class TwistMuxNode:
         try:
             self._pub.publish(msg)
         except rospy.ROSException:
-            if not rospy.is_shutdown():
+            if not self._guard.shutting_down():
                 raise  # only the shutdown race (a topic closed under the callback) is expected
 
     def _on_lock(self, msg, name):
@@ -91,7 +94,7 @@ class TwistMuxNode:
             try:
                 self._updater.force_update()
             except rospy.ROSException:
-                if not rospy.is_shutdown():
+                if not self._guard.shutting_down():
                     raise
 
     def _diagnose(self, stat):
@@ -109,13 +112,15 @@ class TwistMuxNode:
 
 
 def main():
-    rospy.init_node("twist_mux")
+    rospy.init_node("twist_mux", disable_signals=True)
+    install_signal_shutdown(rospy)  # Ctrl-C: the shutdown runs in its own thread (advanrobot_common.shutdown)
     try:
         config = MuxConfig.from_params(rospy.get_param("~topics", None), rospy.get_param("~locks", None),
                                        where=rospy.get_name() + "/")
     except MuxConfigError as e:
         rospy.logfatal(f"twist_mux stand-in: {e}")
-        sys.exit(1)
+        return 1
     SubscriptionRepair.for_node(rospy).start()
     TwistMuxNode(config).start()
-    rospy.spin()
+    spin(rospy)
+    return 0
