@@ -153,7 +153,7 @@ async def run_client(client, ws_url, token, stop, slow_read_s, clock):
             while not stop.is_set():
                 try:
                     text = await asyncio.wait_for(ws.recv(), 1.0)
-                except TimeoutError:
+                except asyncio.TimeoutError:  # not the builtin TimeoutError before Python 3.11
                     continue
                 client.bytes += len(text)
                 head = text[:64]   # the server writes '{"op":"publish","topic":"...' compactly: no full parse
