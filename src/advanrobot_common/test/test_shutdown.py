@@ -162,3 +162,46 @@ def test_install_signal_shutdown_shuts_rospy_down_from_its_own_thread():
     finally:
         for sig, handler in before.items():
             signal.signal(sig, handler)
+
+
+class _FakeStatusTimer(threading.Thread):
+    """Ticks like actionlib's status timer until shut down; records ticks after the shutdown began."""
+
+    def __init__(self, closed):
+        super().__init__(daemon=True)
+        self._stop_flag = threading.Event()
+        self._closed = closed
+        self.late_ticks = 0
+
+    def shutdown(self):
+        self._stop_flag.set()
+
+    def run(self):
+        while not self._stop_flag.wait(0.01):
+            if self._closed.is_set():
+                self.late_ticks += 1
+
+
+def test_action_status_timer_stops_before_the_topics_close():
+    from advanrobot_common.shutdown import stop_action_status_at_shutdown
+
+    rospy, closed = FakeRospy(), threading.Event()
+    timer = _FakeStatusTimer(closed)
+    simple = types.SimpleNamespace(action_server=types.SimpleNamespace(status_timer=timer))
+    timer.start()
+    stop_action_status_at_shutdown(rospy, simple)
+    time.sleep(0.05)
+    for hook in rospy.client_hooks:   # rospy's on_shutdown hooks run before its pre-shutdown hook closes the topics
+        hook()
+    closed.set()
+    time.sleep(0.05)
+    assert not timer.is_alive() and timer.late_ticks == 0
+
+
+def test_action_status_helper_accepts_a_server_without_timer():
+    from advanrobot_common.shutdown import stop_action_status_at_shutdown
+
+    rospy = FakeRospy()
+    stop_action_status_at_shutdown(rospy, types.SimpleNamespace(status_timer=None))
+    for hook in rospy.client_hooks:
+        hook()

@@ -185,3 +185,25 @@ class ShutdownGuard:
                     return None
                 raise
         return guarded
+
+
+def stop_action_status_at_shutdown(rospy, server, join_timeout_s=0.5):
+    """Stop an actionlib server's status timer when rospy starts to shut down, before rospy closes the topics.
+
+    actionlib's ActionServer publishes its status from a rospy.Timer with no guard: a tick that lands after rospy's
+    pre-shutdown hook closed the topics prints "publish() to a closed topic" as a traceback (seen on the move_base
+    stand-in and the mission manager under load). rospy runs `on_shutdown` hooks before its pre-shutdown hooks, so
+    the timer stopped and joined there ticks no more. `server`: an actionlib ActionServer or SimpleActionServer.
+    The join waits at most `join_timeout_s` [s, wall] (the timer sleeps up to one status period, or until the
+    shutdown on a stopped sim clock).
+    """
+    def stop():
+        action_server = getattr(server, "action_server", server)  # a SimpleActionServer wraps an ActionServer
+        timer = getattr(action_server, "status_timer", None)
+        if timer is None:
+            return
+        timer.shutdown()
+        if timer is not threading.current_thread():
+            timer.join(join_timeout_s)
+
+    rospy.on_shutdown(stop)

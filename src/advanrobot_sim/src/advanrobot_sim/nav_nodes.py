@@ -26,7 +26,7 @@ from nav_msgs.srv import GetMap, GetMapResponse, GetPlan, GetPlanResponse, LoadM
 from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
 
-from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin, stop_action_status_at_shutdown
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_sim import nav_conversions as conv
 from advanrobot_sim.costmap import CostmapConfig
@@ -339,6 +339,7 @@ class MoveBaseNode:
         self.server = actionlib.SimpleActionServer("move_base", MoveBaseAction, execute_cb=self._guard(self._execute),
                                                    auto_start=False)
         self._server_started = False
+        stop_action_status_at_shutdown(rospy, self.server)
         rospy.Subscriber("map", OccupancyGrid, self._guard(self._on_map), queue_size=1)
         rospy.Subscriber("scan", LaserScan, self._guard(self._on_scan), queue_size=1)
         rospy.Subscriber("odom", Odometry, self._guard(self._on_odom), queue_size=1)

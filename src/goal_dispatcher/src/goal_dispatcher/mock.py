@@ -25,7 +25,7 @@ from geometry_msgs.msg import TransformStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseResult
 from std_msgs.msg import String
 
-from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin, stop_action_status_at_shutdown
 from advanrobot_common.subscriptions import SubscriptionRepair
 from goal_dispatcher.conversions import quaternion_from_yaw, yaw_from_quaternion
 
@@ -103,6 +103,7 @@ class FakeMoveBase:
                                                     execute_cb=self._execute, auto_start=False)
         self._cancel_sub = rospy.Subscriber(self._cfg.action_name + "/cancel", GoalID, self._on_cancel, queue_size=10)
         self._server.start()
+        stop_action_status_at_shutdown(rospy, self._server)
         self._timer = rospy.Timer(rospy.Duration(1.0 / self._cfg.rate_hz), ShutdownGuard.for_node(rospy)(self._step))
         self._publish_log()
         return self

@@ -16,7 +16,7 @@ import tf2_geometry_msgs  # noqa: F401 - registers PoseStamped with tf2's transf
 import tf2_ros
 from move_base_msgs.msg import MoveBaseAction
 
-from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin, stop_action_status_at_shutdown
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import DispatchWaypointsAction, DispatchWaypointsResult, NavControlState
 from goal_dispatcher import conversions
@@ -56,6 +56,7 @@ class GoalDispatcherNode:
         self._nav_sub = rospy.Subscriber("/rfid_nav/state", NavControlState, self._on_nav_state, queue_size=10)
         self._server = actionlib.SimpleActionServer("goal_dispatcher", DispatchWaypointsAction,
                                                     execute_cb=self._execute, auto_start=False)
+        stop_action_status_at_shutdown(rospy, self._server)
         self._diagnostics = diagnostic_updater.Updater()
         self._diagnostics.setHardwareID("none")
         self._diagnostics.add("goal_dispatcher", self._diagnose)

@@ -87,6 +87,7 @@ class _FakeNavStack:
         from nav_msgs.srv import LoadMap
         from std_srvs.srv import SetBool, Trigger
 
+        from advanrobot_common.shutdown import stop_action_status_at_shutdown
         from advanrobot_msgs.msg import DispatchWaypointsAction, NavControlState, TagReadArray
 
         self.rospy = rospy
@@ -121,6 +122,8 @@ class _FakeNavStack:
         self.move_base = actionlib.SimpleActionServer("move_base", MoveBaseAction, self._move_base, auto_start=False)
         self.dispatcher.start()
         self.move_base.start()
+        for server in (self.dispatcher, self.move_base):
+            stop_action_status_at_shutdown(rospy, server)
         rospy.Timer(rospy.Duration(0.1), self._tick)
 
     def _event(self, *event):

@@ -25,7 +25,7 @@ from sensor_msgs.msg import Image, LaserScan
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, SetBoolRequest, Trigger, TriggerRequest
 
-from advanrobot_common.shutdown import install_signal_shutdown, spin
+from advanrobot_common.shutdown import install_signal_shutdown, spin, stop_action_status_at_shutdown
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import (
     DispatchWaypointsAction,
@@ -287,6 +287,8 @@ class MissionManagerNode:
                                                                self._execute_recognition, auto_start=False)
         self.mission_server.start()
         self.recognition_server.start()
+        for server in (self.mission_server, self.recognition_server):
+            stop_action_status_at_shutdown(rospy, server)
         self.publish_site()
         rospy.loginfo(f"mission_manager: site {self.site.name} with zones {self.site.zone_names()} "
                       f"({sum(z.mapped for z in self.site.zones)} mapped)")

@@ -25,7 +25,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Bool, String
 
-from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin, stop_action_status_at_shutdown
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_msgs.msg import (
     MissionAction,
@@ -97,6 +97,7 @@ class TaskManagerNode:
         self.server = actionlib.ActionServer("task_manager", TaskAction, self._on_goal, self._on_cancel,
                                              auto_start=False)
         self.server.start()
+        stop_action_status_at_shutdown(rospy, self.server)
         self._last_schedule_check = None   # set at the first tick: under sim time the clock may not run yet
         rospy.Timer(rospy.Duration(self.cfg.status_period_s), ShutdownGuard.for_node(rospy)(self._on_status_timer))
         rospy.loginfo(f"task_manager: database {self.cfg.db_path}, bags in {self.cfg.bag_dir}, "
