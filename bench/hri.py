@@ -141,7 +141,8 @@ async def run_client(client, ws_url, token, stop, slow_read_s, clock):
     sock.connect((host, int(port)))
     names = {"/task_manager/summary": "summary", "/amcl_pose": "pose", "/map": "map"}
     try:
-        async with connect(f"{ws_url}?token={token}", sock=sock, max_size=None, max_queue=4 if client.slow else 64,
+        async with connect(ws_url, sock=sock, additional_headers={"Cookie": f"advanrobot_session={token}"},
+                           max_size=None, max_queue=4 if client.slow else 64,
                            open_timeout=30) as ws:
             client.local = "%s:%d" % ws.local_address[:2]
             for topic, (type_name, _rate) in TOPICS.items():

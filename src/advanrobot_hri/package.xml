@@ -32,6 +32,7 @@
   <exec_depend>python3-typing-extensions</exec_depend>
   <exec_depend>python3-uvicorn</exec_depend>
   <exec_depend>python3-websockets</exec_depend>
+  <exec_depend>python3-cryptography</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>task_manager</test_depend>
 </package>

@@ -31,6 +31,7 @@ THIRD_PARTY = {
     "typing_extensions": ("python3-typing-extensions", "typing_extensions"),
     "uvicorn": ("python3-uvicorn", "uvicorn"),
     "starlette": ("python3-fastapi", "starlette"),   # FastAPI's own framework: comes with it
+    "cryptography": ("python3-cryptography", None),   # advanrobot_hri.tls (only for TLS): the distribution's package
     "epcpy": (None, "epcpy"),
     "sllurp": (None, "sllurp"),
 }

@@ -205,9 +205,9 @@ def test_websocket_auth_op_subscribe_publish(world):
 
 def test_websocket_png_subscription_and_latched_message(world):
     client, _services, backend, _clock = world
-    token = login(client)["token"]
+    login(client)   # the cookie authenticates the websocket
     backend.types["/map"] = "nav_msgs/OccupancyGrid"
-    first = client.websocket_connect(f"/rosbridge?token={token}")
+    first = client.websocket_connect("/rosbridge")
     with first as ws:
         ws.send_text(json.dumps({"op": "subscribe", "topic": "/map", "compression": "png"}))
         sync(ws)
@@ -219,7 +219,7 @@ def test_websocket_png_subscription_and_latched_message(world):
         frame = receive(ws)
         assert frame["op"] == "png"
         assert json.loads(protocol.png_decompress(frame["data"]))["msg"]["info"]["width"] == 200
-        with client.websocket_connect(f"/rosbridge?token={token}") as late:   # a later client gets the latched map
+        with client.websocket_connect("/rosbridge") as late:   # a later client gets the latched map
             late.send_text(json.dumps({"op": "subscribe", "topic": "/map"}))
             assert receive(late)["msg"]["info"]["height"] == 200
             late.send_text(json.dumps({"op": "subscribe", "id": "again", "topic": "/map"}))   # and again, on a
@@ -230,8 +230,8 @@ def test_websocket_png_subscription_and_latched_message(world):
 
 def test_websocket_call_service(world):
     client, *_ = world
-    token = login(client)["token"]
-    with client.websocket_connect(f"/rosbridge?token={token}") as ws:
+    login(client)
+    with client.websocket_connect("/rosbridge") as ws:
         ws.send_text(json.dumps({"op": "call_service", "id": "c1", "service": "/rfid_driven_nav/enable",
                                  "args": {"data": True}}))
         reply = receive(ws)
@@ -247,8 +247,8 @@ def test_websocket_call_service(world):
     ("operator", 3, False), ("operator", 2, False), ("admin", 4, True), ("admin", 2, True)])
 def test_task_goal_roles(world, user, task_type, allowed):
     client, _services, backend, _clock = world
-    token = login(client, user)["token"]
-    with client.websocket_connect(f"/rosbridge?token={token}") as ws:
+    login(client, user)
+    with client.websocket_connect("/rosbridge") as ws:
         ws.send_text(json.dumps({"op": "advertise", "topic": "/task_manager/goal",
                                  "type": "advanrobot_msgs/TaskActionGoal"}))
         ws.send_text(json.dumps({"op": "publish", "id": "g", "topic": "/task_manager/goal",
@@ -265,8 +265,8 @@ def test_task_goal_roles(world, user, task_type, allowed):
 
 def test_websocket_closed_when_session_expires(world):
     client, _services, _backend, clock = world
-    token = login(client)["token"]
-    with client.websocket_connect(f"/rosbridge?token={token}") as ws:
+    login(client)
+    with client.websocket_connect("/rosbridge") as ws:
         clock.t += 10 ** 5
         ws.send_text(json.dumps({"op": "subscribe", "topic": "/task_manager/summary"}))
         assert "expired" in receive(ws)["msg"]

@@ -40,17 +40,43 @@ def test_store_is_bounded():
     assert store.lookup(tokens[-1]) is not None
 
 
-def test_login_limiter_per_address_and_window():
+def test_login_limiter_per_account_and_peer_and_window():
     clock = Clock()
     limiter = sessions.LoginLimiter(3, 60.0, clock)
     for _ in range(3):
-        assert limiter.retry_after("a") == 0
-        limiter.failed("a")
+        assert limiter.retry_after("admin", "a") == 0
+        limiter.failed("admin", "a")
         clock.t += 1.0
-    assert limiter.retry_after("a") == 57.0
-    assert limiter.retry_after("b") == 0
-    clock.t += 57.0
-    assert limiter.retry_after("a") == 0
-    limiter.failed("b")
-    limiter.succeeded("b")
-    assert limiter.retry_after("b") == 0
+    assert limiter.retry_after("admin", "a") == 59.0    # the last failure + the window
+    assert limiter.retry_after("ADMIN", "a") == 59.0    # account names folded
+    assert limiter.retry_after("admin", "b") == 0       # the storm from a does not lock admin out from b
+    assert limiter.retry_after("operator", "a") == 0    # nor a's other accounts, below the peer limit (12)
+    clock.t += 59.0
+    assert limiter.retry_after("admin", "a") == 0
+    limiter.failed("admin", "b")
+    limiter.succeeded("admin", "b")
+    assert limiter.retry_after("admin", "b") == 0
+
+
+def test_login_backoff_doubles_then_caps_then_is_forgotten():
+    clock = Clock()
+    limiter = sessions.LoginLimiter(2, 10.0, clock, max_backoff_s=35.0)
+    waits = []
+    for _ in range(5):
+        limiter.failed("admin", "a")
+        waits.append(limiter.retry_after("admin", "a"))
+        clock.t += max(waits[-1], 0.5)
+    assert waits == [0.0, 10.0, 20.0, 35.0, 35.0]
+    clock.t += 35.0 + 10.0 + 1.0   # quiet for a window after the wait: forgotten
+    limiter.failed("admin", "a")
+    assert limiter.retry_after("admin", "a") == 0
+
+
+def test_login_limiter_per_peer_over_all_accounts():
+    clock = Clock()
+    limiter = sessions.LoginLimiter(3, 60.0, clock, peer_max_failures=4)
+    for name in ("u1", "u2", "u3", "u4"):
+        assert limiter.retry_after(name, "a") == 0
+        limiter.failed(name, "a")
+    assert limiter.retry_after("u5", "a") == 60.0       # a tries account after account: the peer waits
+    assert limiter.retry_after("u5", "b") == 0

@@ -74,7 +74,8 @@ def test_operator_refused_admin_task_goal_without_losing_the_socket(ros_client, 
 
     goals = []
     ros_client.Subscriber("/task_manager/goal", TaskActionGoal, goals.append)
-    with connect(f"{shared_hri.ws_url}?token={shared_hri.login('operator')}", open_timeout=20) as ws:
+    with connect(shared_hri.ws_url, open_timeout=20,
+                 additional_headers={"Cookie": f"advanrobot_session={shared_hri.login('operator')}"}) as ws:
         ws.send(json.dumps({"op": "advertise", "topic": "/task_manager/goal",
                             "type": "advanrobot_msgs/TaskActionGoal"}))
         for task_type in (4, 5, 3, 2):   # HALT, REBOOT, TELEOP, MANUAL_INVENTORY

@@ -12,7 +12,9 @@ roslibpy = pytest.importorskip("roslibpy")
 
 @pytest.fixture
 def ros_bridge(hri):
-    client = roslibpy.Ros(f"{hri.ws_url}?token={hri.login('operator')}")
+    client = roslibpy.Ros(hri.ws_url)
+    # rosbridge's auth op, the first message (a token in the URL is not accepted)
+    client.authenticate(hri.login("operator"), "roslibpy", "hri_server", "", 0, "user", 0)
     client.run(timeout=20)
     yield client
     client.close()

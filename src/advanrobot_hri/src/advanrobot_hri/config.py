@@ -4,6 +4,8 @@ import dataclasses
 import ipaddress
 import os
 import re
+import socket
+import urllib.parse
 
 
 class ConfigError(ValueError):
@@ -33,11 +35,22 @@ class HriConfig:
     settings_file: str = ""               # operation + Wi-Fi settings (YAML, mode 0600); "" = <data dir>/...
     web_dir: str = ""                     # the page's files; "" = the package's web/ folder
     session_ttl_s: float = 3600.0         # a session expires this long after login [s]
-    login_max_failures: int = 5           # failed logins per client address within login_window_s ...
-    login_window_s: float = 60.0          # ... before logins from it are refused (429) [s]
+    login_max_failures: int = 5           # failed logins of one account from one peer address ...
+    login_peer_max_failures: int = 20     # ... or of any account from one peer address, within login_window_s,
+    login_window_s: float = 60.0          # before that pair / peer is refused (429) for a backoff [s] that doubles
+    login_max_backoff_s: float = 3600.0   # with each further failure, up to this [s]
+    allowed_origins: tuple = ()           # origins (scheme://host[:port]) whose pages may use the websocket and the
+    #                                       state-changing REST calls; their host[:port] are the Host headers
+    #                                       accepted; () = what bind_address:port serves (see default_origins)
+    trusted_proxies: tuple = ()           # peer addresses whose X-Forwarded-For/-Proto are believed; () = none
+    tls_cert_file: str = ""               # PEM certificate (chain): HTTPS and wss, Secure cookies; "" = plain HTTP
+    tls_key_file: str = ""                # PEM private key of tls_cert_file
+    tls_self_signed: bool = False         # generate a self-signed certificate at first start (cert/key paths
+    #                                       default to <data dir>/hri_tls_cert.pem, hri_tls_key.pem)
     client_queue_messages: int = 200      # outgoing messages held per websocket client (oldest dropped)
     client_queue_bytes: int = 8 * 2 ** 20  # outgoing bytes held per websocket client (oldest dropped) [bytes]
-    max_incoming_bytes: int = 2 ** 20     # largest websocket message accepted from a client [bytes]
+    max_incoming_bytes: int = 2 ** 20     # largest request body or websocket message accepted from a client,
+    #                                       refused before it is read whole (413 / close 1009) [bytes]
     socket_send_buffer_bytes: int = 2 ** 16  # kernel send buffer per client (0 = OS autotuning, up to MBs of
     #                                          stale data): small, so a slow client's backlog stays in the bounded
     #                                          queue, where the oldest is dropped [bytes]
@@ -68,15 +81,132 @@ class HriConfig:
             "web_dir": _path(merged, "web_dir", package_web_dir()),
             "session_ttl_s": _float(merged, "session_ttl_s", 1.0, 7 * 86400.0),
             "login_max_failures": _int(merged, "login_max_failures", 1, 1000),
+            "login_peer_max_failures": _int(merged, "login_peer_max_failures", 1, 100000),
             "login_window_s": _float(merged, "login_window_s", 1.0, 86400.0),
+            "login_max_backoff_s": _float(merged, "login_max_backoff_s", 1.0, 7 * 86400.0),
             "client_queue_messages": _int(merged, "client_queue_messages", 1, 100000),
             "client_queue_bytes": _int(merged, "client_queue_bytes", 2 ** 16, 2 ** 30),
             "max_incoming_bytes": _int(merged, "max_incoming_bytes", 2 ** 10, 2 ** 28),
             "socket_send_buffer_bytes": _send_buffer(merged),
             "service_timeout_s": _float(merged, "service_timeout_s", 0.1, 600.0),
             "nav_node": _name(merged, "nav_node"),
+            "trusted_proxies": _proxies(merged),
+            "tls_self_signed": _bool(merged, "tls_self_signed"),
         }
+        cert, key = _path(merged, "tls_cert_file", ""), _path(merged, "tls_key_file", "")
+        if checked["tls_self_signed"]:
+            cert = cert or os.path.join(data_dir, "hri_tls_cert.pem")
+            key = key or os.path.join(data_dir, "hri_tls_key.pem")
+        if bool(cert) != bool(key):
+            missing = "tls_key_file" if cert else "tls_cert_file"
+            raise ConfigError(f"~{missing} must be set together with ~tls_cert_file and ~tls_key_file (or set "
+                              "~tls_self_signed), got only one of them")
+        checked.update(tls_cert_file=cert, tls_key_file=key)
+        scheme = "https" if cert else "http"
+        checked["allowed_origins"] = _origins(merged, scheme) or default_origins(
+            scheme, checked["bind_address"], checked["port"])
         return cls(**checked)
+
+    @property
+    def tls(self):
+        return bool(self.tls_cert_file)
+
+    @property
+    def allowed_hosts(self):
+        """The Host headers accepted: host:port of each allowed origin (and the bare host on the scheme's default
+        port, as browsers send it)."""
+        hosts = set()
+        for origin in self.allowed_origins:
+            scheme, netloc = origin.split("://", 1)
+            hosts.add(netloc)
+            if ":" not in netloc.rsplit("]", 1)[-1]:
+                hosts.add(f"{netloc}:{_DEFAULT_PORTS[scheme]}")
+        return frozenset(hosts)
+
+
+_DEFAULT_PORTS = {"http": 80, "https": 443}
+_LOOPBACK_NAMES = ("127.0.0.1", "localhost")
+
+
+def default_origins(scheme, bind_address, port):
+    """What bind_address:port serves: the address itself, plus localhost/127.0.0.1 on a loopback or wildcard bind,
+    plus this machine's host name (and its .local mDNS name) on a wildcard bind. A robot reached by its Wi-Fi IP
+    address or another DNS name lists it in ~allowed_origins."""
+    names = []
+    wildcard = bind_address in ("0.0.0.0", "::")
+    if not wildcard:
+        names.append(bind_address)
+    if wildcard or bind_address in ("127.0.0.1", "::1", "localhost"):
+        names.extend(_LOOPBACK_NAMES)
+    if wildcard:
+        host = socket.gethostname().lower()
+        if host and _HOSTNAME.match(host):
+            names.extend([host, host.split(".")[0] + ".local"])
+    origins = []
+    for name in names:
+        origin = _normalise_origin(f"{scheme}://{_bracket(name)}:{port}")
+        if origin not in origins:
+            origins.append(origin)
+    return tuple(origins)
+
+
+def _bracket(host):
+    return f"[{host}]" if ":" in host else host
+
+
+def _normalise_origin(text):
+    """scheme://host[:port] in lower case without the scheme's default port (as browsers send Origin); None when
+    `text` is not such an origin (a path, user info, query or another scheme)."""
+    try:
+        parts = urllib.parse.urlsplit(text.strip())
+        port = parts.port
+    except ValueError:
+        return None
+    if parts.scheme not in _DEFAULT_PORTS or not parts.hostname or parts.username is not None \
+            or parts.password is not None or parts.path not in ("", "/") or parts.query or parts.fragment:
+        return None
+    host = parts.hostname.lower()
+    try:
+        host = str(ipaddress.ip_address(host))
+    except ValueError:
+        if not _HOSTNAME.match(host):
+            return None
+    netloc = _bracket(host) if port in (None, _DEFAULT_PORTS[parts.scheme]) else f"{_bracket(host)}:{port}"
+    return f"{parts.scheme}://{netloc}"
+
+
+def _list(values, name):
+    """A list parameter: a YAML list of strings, or one string of items separated by spaces or commas (as a
+    launch file's <param value="..."> gives it)."""
+    value = values[name]
+    if isinstance(value, str):
+        return [item for item in re.split(r"[\s,]+", value) if item]
+    if isinstance(value, (list, tuple)) and all(isinstance(item, str) for item in value):
+        return list(value)
+    raise ConfigError(f"~{name} must be a list of strings (or one string separated by spaces), got {value!r}")
+
+
+def _origins(values, scheme):
+    origins = []
+    for item in _list(values, "allowed_origins"):
+        origin = _normalise_origin(item)
+        if origin is None:
+            raise ConfigError(f"~allowed_origins: {item!r} is not an origin such as {scheme}://192.168.1.20:8080 "
+                              "(http or https, a host, an optional port, no path)")
+        if origin not in origins:
+            origins.append(origin)
+    return tuple(origins)
+
+
+def _proxies(values):
+    proxies = []
+    for item in _list(values, "trusted_proxies"):
+        try:
+            proxies.append(str(ipaddress.ip_address(item)))
+        except ValueError:
+            raise ConfigError(f"~trusted_proxies: {item!r} is not an IP address (the reverse proxy's address as "
+                              "this server sees it, such as 127.0.0.1)") from None
+    return tuple(proxies)
 
 
 def _address(value):

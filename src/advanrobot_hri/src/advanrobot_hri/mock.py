@@ -105,7 +105,8 @@ class FakeRosState:
 
 def make_services(work_dir, backend=None, ros=None, clock=None, **config):
     """HriServices over files in `work_dir` (demo users, an empty settings file, task DB `tasks.sqlite`) and the
-    fakes above; `config` overrides HriConfig fields."""
+    fakes above; `config` overrides HriConfig fields (allowed_origins defaults to Starlette's TestClient,
+    http://testserver)."""
     import os
     import time
 
@@ -114,6 +115,7 @@ def make_services(work_dir, backend=None, ros=None, clock=None, **config):
 
     values = {"users_file": os.path.join(work_dir, "users.yaml"), "db_path": os.path.join(work_dir, "tasks.sqlite"),
               "settings_file": os.path.join(work_dir, "settings.yaml"), "web_dir": os.path.join(work_dir, "web")}
+    values["allowed_origins"] = ["http://testserver"]
     values.update(config)
     cfg = HriConfig.from_mapping(values)
     if not os.path.exists(cfg.users_file):
@@ -121,6 +123,7 @@ def make_services(work_dir, backend=None, ros=None, clock=None, **config):
     wall = clock or time.time
     return server.HriServices(
         config=cfg, users=users.UserStore.load(cfg.users_file), sessions=sessions.SessionStore(cfg.session_ttl_s, wall),
-        limiter=sessions.LoginLimiter(cfg.login_max_failures, cfg.login_window_s, wall),
+        limiter=sessions.LoginLimiter(cfg.login_max_failures, cfg.login_window_s, wall, cfg.login_peer_max_failures,
+                                      cfg.login_max_backoff_s),
         reports=taskdb.TaskReports(cfg.db_path), settings=settings.SettingsStore(cfg.settings_file),
         backend=backend or FakeBackend(), ros=ros or FakeRosState(), clock=time.monotonic)

@@ -12,6 +12,7 @@ import socket
 import sys
 import threading
 import time
+import urllib.parse
 
 import diagnostic_updater
 import dynamic_reconfigure
@@ -25,7 +26,7 @@ from std_msgs.msg import String
 from std_srvs.srv import SetBool
 
 from advanrobot_common.subscriptions import SubscriptionRepair
-from advanrobot_hri import bridge, conversions, rostypes, server, sessions, settings, taskdb, users
+from advanrobot_hri import bridge, conversions, rostypes, server, sessions, settings, taskdb, tls, users
 from advanrobot_hri.config import ConfigError, HriConfig
 
 SUBSCRIBER_QUEUE = 10
@@ -226,6 +227,16 @@ class HriNode:
         except (users.UsersError, settings.SettingsError) as exc:
             rospy.logfatal(f"hri_server: {exc}")
             return False
+        if cfg.tls:
+            try:
+                names = [urllib.parse.urlsplit(o).hostname for o in cfg.allowed_origins]
+                if tls.ensure_certificate(cfg.tls_cert_file, cfg.tls_key_file, cfg.tls_self_signed,
+                                          [*names, cfg.bind_address]):
+                    rospy.logwarn(f"hri_server: generated a self-signed TLS certificate {cfg.tls_cert_file}; "
+                                  "browsers warn once, then remember it")
+            except tls.TlsError as exc:
+                rospy.logfatal(f"hri_server: {exc}")
+                return False
         if not len(user_store):
             rospy.logfatal(f"hri_server: {cfg.users_file} has no users; add one with "
                            f"'python -m advanrobot_hri.users add NAME --role admin --file {cfg.users_file}'")
@@ -246,7 +257,8 @@ class HriNode:
             return False
         self.services = server.HriServices(
             config=cfg, users=user_store, sessions=sessions.SessionStore(cfg.session_ttl_s, time.time),
-            limiter=sessions.LoginLimiter(cfg.login_max_failures, cfg.login_window_s, time.time),
+            limiter=sessions.LoginLimiter(cfg.login_max_failures, cfg.login_window_s, time.time,
+                                          cfg.login_peer_max_failures, cfg.login_max_backoff_s),
             reports=taskdb.TaskReports(cfg.db_path), settings=settings_store,
             backend=RosBackend(subscription_repair=self._subscription_repair),
             ros=RosState(cfg.nav_node), clock=time.monotonic)
@@ -255,10 +267,10 @@ class HriNode:
         self._diagnostics.add("HRI server", self._diagnose)
         rospy.Timer(rospy.Duration(1.0), lambda _event: self._diagnostics.update())
         app = server.create_app(self.services)
-        self._server = uvicorn.Server(uvicorn.Config(
-            app, log_level="warning", ws_max_size=cfg.max_incoming_bytes, lifespan="off", access_log=False))
+        self._server = uvicorn.Server(server.uvicorn_config(app, cfg))
         rospy.on_shutdown(self._stop)
-        rospy.loginfo(f"hri_server: http://{cfg.bind_address}:{cfg.port}/ (websocket /rosbridge), "
+        rospy.loginfo(f"hri_server: {'https' if cfg.tls else 'http'}://{cfg.bind_address}:{cfg.port}/ (websocket "
+                      f"/rosbridge), pages of {', '.join(cfg.allowed_origins)}, "
                       f"{len(user_store)} users, task DB {cfg.db_path}")
         return True
 

@@ -18,10 +18,15 @@ from fastapi.responses import FileResponse, JSONResponse, Response
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from typing_extensions import Annotated
 
-from advanrobot_hri import bridge, guidelines, protocol, settings, taskdb
+from advanrobot_hri import bridge, guidelines, httpguard, protocol, settings, taskdb
 
 COOKIE = "advanrobot_session"
 CLOSE_UNAUTHORIZED = 4401
+CLOSE_UNSUPPORTED = 1003   # RFC 6455: a binary frame (rosbridge's JSON comes as text)
+# the page's files (relative to web_dir) that are served: its HTML, styles and modules; never node_modules,
+# package.json, READMEs or tests. roslibjs is served only at /vendor/roslib.min.js.
+SERVED_DIRS = ("css", "js")
+ROSLIB = os.path.join("node_modules", "roslib", "build", "roslib.min.js")
 AUTH_WAIT_S = 10.0
 SESSION_CHECK_S = 1.0
 
@@ -176,13 +181,42 @@ def _error(status, detail, headers=None):
     return fastapi.HTTPException(status_code=status, detail=detail, headers=headers)
 
 
-def _token_from(headers, cookies, query=None):
+def _token_from(headers, cookies):
+    """The bearer token or the session cookie. Never the URL: a token there lands in logs, history and Referer."""
     auth = headers.get("authorization", "")
     if auth.lower().startswith("bearer "):
         return auth[7:].strip()
-    if query and query.get("token"):
-        return query.get("token")
     return cookies.get(COOKIE)
+
+
+def served_files(web_dir):
+    """{URL path below /static/: absolute path} of the page's files, listed once at start (an allow-list: a URL
+    is looked up, never joined to a file system path)."""
+    files = {}
+    for sub in SERVED_DIRS:
+        top = os.path.join(web_dir, sub)
+        for root, dirs, names in os.walk(top):
+            dirs[:] = sorted(d for d in dirs if not d.startswith(".") and d != "node_modules")
+            for name in names:
+                path = os.path.join(root, name)
+                if name.startswith(".") or not os.path.isfile(path):
+                    continue
+                real = os.path.realpath(path)
+                if real.startswith(web_dir + os.sep):
+                    files[os.path.relpath(path, web_dir).replace(os.sep, "/")] = real
+    return files
+
+
+def uvicorn_config(app, cfg, **extra):
+    """The uvicorn settings the node serves with (tests start the same): the websocket message limit, proxy
+    headers only from ~trusted_proxies (uvicorn would otherwise believe X-Forwarded-For from 127.0.0.1), TLS."""
+    import uvicorn
+
+    tls = {"ssl_certfile": cfg.tls_cert_file, "ssl_keyfile": cfg.tls_key_file} if cfg.tls else {}
+    return uvicorn.Config(app, log_level="warning", ws_max_size=cfg.max_incoming_bytes, lifespan="off",
+                          access_log=False, proxy_headers=bool(cfg.trusted_proxies),
+                          forwarded_allow_ips=",".join(cfg.trusted_proxies) or "", server_header=False,
+                          **tls, **extra)
 
 
 def create_app(services):
@@ -191,6 +225,9 @@ def create_app(services):
                           description="Reports, settings and login of the advanrobot web interface (thesis 4.4). "
                                       "The robot itself is reached through the rosbridge websocket at /rosbridge.")
     web_dir = os.path.realpath(cfg.web_dir)
+    files = served_files(web_dir)
+    app.add_middleware(httpguard.HttpGuard, allowed_origins=cfg.allowed_origins, allowed_hosts=cfg.allowed_hosts,
+                       max_body_bytes=cfg.max_incoming_bytes)
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(_request, exc):
@@ -224,26 +261,27 @@ def create_app(services):
     # ---- login
     @app.post("/api/login", response_model=LoginResponse, responses=_ERRORS, tags=["session"])
     def login(body: LoginRequest, request: Request, response: Response):
+        # the socket's peer; uvicorn replaces it by X-Forwarded-For only from ~trusted_proxies
         address = request.client.host if request.client else "unknown"
-        wait_s = services.limiter.retry_after(address)
+        wait_s = services.limiter.retry_after(body.username, address)
         if wait_s > 0:
             raise _error(429, f"too many failed logins from {address}; try again in {math.ceil(wait_s)} s",
                          {"Retry-After": str(math.ceil(wait_s))})
         user = services.users.authenticate(body.username, body.password)
         if user is None:
-            services.limiter.failed(address)
+            services.limiter.failed(body.username, address)
             raise _error(401, "wrong username or password")
-        services.limiter.succeeded(address)
+        services.limiter.succeeded(body.username, address)
         session = services.sessions.create(user)
         response.set_cookie(COOKIE, session.token, max_age=int(cfg.session_ttl_s), httponly=True, samesite="strict",
-                            path="/")
+                            path="/", secure=cfg.tls)
         return {"token": session.token, **session.public()}
 
     @app.post("/api/logout", status_code=204, responses=_ERRORS, tags=["session"])
     def logout(request: Request, session: SessionDep):
         services.sessions.revoke(session.token)
         response = Response(status_code=204)
-        response.delete_cookie(COOKIE, path="/")
+        response.delete_cookie(COOKIE, path="/", secure=cfg.tls, httponly=True, samesite="strict")
         return response
 
     @app.get("/api/session", response_model=SessionInfo, responses=_ERRORS, tags=["session"])
@@ -327,24 +365,23 @@ def create_app(services):
     def diagnostics(_session: AdminDep) -> Dict[str, typing.Any]:
         return {"server": services.stats(), "status": services.ros.diagnostics()}
 
-    # ---- the page's files
-    def _file(relative):
-        path = os.path.realpath(os.path.join(web_dir, relative))
-        if not path.startswith(web_dir + os.sep) or not os.path.isfile(path):
-            raise _error(404, f"no file {relative} in the web folder")
+    # ---- the page's files: an allow-list (served_files), looked up, never joined to a path
+    def _file(path):
+        if path is None or not os.path.isfile(path):
+            raise _error(404, "no such file of the page")
         return FileResponse(path)
 
     @app.get("/", include_in_schema=False)
     def index():
-        return _file("index.html")
+        return _file(os.path.join(web_dir, "index.html"))
 
     @app.get("/static/{path:path}", include_in_schema=False)
     def static(path: str):
-        return _file(path)
+        return _file(files.get(path))
 
     @app.get("/vendor/roslib.min.js", include_in_schema=False)
     def roslib_js():
-        return _file(os.path.join("node_modules", "roslib", "build", "roslib.min.js"))
+        return _file(os.path.realpath(os.path.join(web_dir, ROSLIB)))
 
     # ---- rosbridge
     @app.websocket("/rosbridge")
@@ -354,17 +391,38 @@ def create_app(services):
     return app
 
 
+class BinaryFrameError(Exception):
+    """The client sent a binary frame; it gets close code 1003."""
+
+
+async def _receive_text(ws):
+    """The next text message; WebSocketDisconnect when the client left, BinaryFrameError on a binary frame."""
+    message = await ws.receive()
+    if message["type"] == "websocket.disconnect":
+        raise WebSocketDisconnect(message.get("code", 1000), message.get("reason"))
+    if message.get("text") is not None:
+        return message["text"]
+    raise BinaryFrameError()
+
+
+async def _close_binary(ws):
+    with contextlib.suppress(WebSocketDisconnect, RuntimeError):
+        await ws.send_text(protocol.status_frame("error", "binary frames are not supported: send rosbridge JSON "
+                                                          "as text frames"))
+        await ws.close(code=CLOSE_UNSUPPORTED, reason="binary frames are not supported")
+
+
 async def _authenticate(ws, services):
-    """The session from the cookie, ?token=, or a first {"op": "auth", "mac": token} message; None otherwise
-    (after telling the client why)."""
-    token = _token_from(ws.headers, ws.cookies, ws.query_params)
+    """The session from the cookie (or an Authorization header), or a first {"op": "auth", "mac": token} message;
+    None otherwise (after telling the client why). A ?token= in the URL is not accepted."""
+    token = _token_from(ws.headers, ws.cookies)
     session = services.sessions.lookup(token)
     if session is not None:
         return session
     try:
-        text = await asyncio.wait_for(ws.receive_text(), AUTH_WAIT_S)
+        text = await asyncio.wait_for(_receive_text(ws), AUTH_WAIT_S)
         op = protocol.parse_message(text, services.config.max_incoming_bytes)
-    except TimeoutError:
+    except asyncio.TimeoutError:   # not the builtin before Python 3.11
         op = {"op": None}
     except protocol.ProtocolError:
         op = {"op": None}
@@ -374,8 +432,8 @@ async def _authenticate(ws, services):
             return session
         reason = "auth: the token is unknown or expired; log in again (POST /api/login)"
     else:
-        reason = "not authenticated: log in (POST /api/login), then connect with the session cookie, " \
-                 "?token=<token>, or send {\"op\": \"auth\", \"mac\": \"<token>\"} first"
+        reason = "not authenticated: log in (POST /api/login), then connect with the session cookie " \
+                 "or send {\"op\": \"auth\", \"mac\": \"<token>\"} first (a token in the URL is not accepted)"
     await ws.send_text(protocol.status_frame("error", reason))
     await ws.close(code=CLOSE_UNAUTHORIZED, reason="not authenticated")
     return None
@@ -386,6 +444,9 @@ async def serve_rosbridge(ws, services):
     try:
         session = await _authenticate(ws, services)
     except WebSocketDisconnect:
+        return
+    except BinaryFrameError:
+        await _close_binary(ws)
         return
     if session is None:
         return
@@ -405,7 +466,7 @@ async def serve_rosbridge(ws, services):
     sender = asyncio.create_task(_send_loop(ws, client, wake))
     try:
         while True:
-            text = await ws.receive_text()
+            text = await _receive_text(ws)
             try:
                 op = protocol.parse_message(text, cfg.max_incoming_bytes)
             except protocol.ProtocolError as exc:
@@ -417,6 +478,8 @@ async def serve_rosbridge(ws, services):
                 loop.run_in_executor(services.executor, job)
     except bridge.SessionExpiredError as exc:
         await _close_expired(ws, str(exc))
+    except BinaryFrameError:
+        await _close_binary(ws)
     except (WebSocketDisconnect, RuntimeError):
         pass
     finally:
@@ -456,7 +519,7 @@ async def _send_loop(ws, client, wake):
             return
         text = client.queue.pop()
         if text is None:
-            with contextlib.suppress(TimeoutError):
+            with contextlib.suppress(asyncio.TimeoutError):
                 await asyncio.wait_for(wake.wait(), SESSION_CHECK_S)
             wake.clear()
             continue

@@ -73,45 +73,72 @@ class SessionStore:
             del self._sessions[token]
 
 
-class LoginLimiter:
-    """At most `max_failures` failed logins per client address within `window_s`; then refused until the oldest
-    failure leaves the window. A success clears that address's failures."""
+class _Backoff:
+    """Failures of one key: after `max_failures`, each less than `window_s` after the previous one (or after the
+    end of the wait), the key waits window_s, then twice that after each further failure, up to `max_backoff_s`.
+    Forgotten once it has been quiet for window_s past its last failure and its wait."""
 
-    def __init__(self, max_failures, window_s, clock, max_addresses=10000):
+    __slots__ = ("failures", "last", "until")
+
+    def __init__(self):
+        self.failures = 0
+        self.last = 0.0
+        self.until = 0.0
+
+
+class LoginLimiter:
+    """Failed logins throttled per (account, peer address) and per peer address, never per account alone: a
+    wrong-password storm from one peer blocks that peer (and that account from that peer), while the right
+    password from another peer still logs in. `peer` is the socket's address (or, behind a configured trusted
+    proxy, the address the proxy reports); the account name is folded to lower case."""
+
+    def __init__(self, max_failures, window_s, clock, peer_max_failures=None, max_backoff_s=3600.0,
+                 max_keys=10000):
         self.max_failures = int(max_failures)
+        self.peer_max_failures = int(peer_max_failures if peer_max_failures is not None else 4 * max_failures)
         self.window_s = float(window_s)
+        self.max_backoff_s = max(float(max_backoff_s), self.window_s)
         self._clock = clock
-        self._max_addresses = max_addresses
-        self._failures = collections.OrderedDict()
+        self._max_keys = max_keys
+        self._keys = collections.OrderedDict()
         self._lock = threading.Lock()
 
-    def retry_after(self, address):
-        """Seconds until `address` may try again (0 when it may try now)."""
+    @staticmethod
+    def _pair(account, peer):
+        return ("account", str(account).lower(), peer)
+
+    def retry_after(self, account, peer):
+        """Seconds until `account` may be tried again from `peer` (0 when it may be tried now)."""
         now = self._clock()
         with self._lock:
-            failures = self._recent(address, now)
-            if len(failures) < self.max_failures:
-                return 0.0
-            return max(0.0, failures[0] + self.window_s - now)
+            live = [self._live(key, now) for key in (self._pair(account, peer), ("peer", peer))]
+        return max([0.0] + [b.until - now for b in live if b is not None])
 
-    def failed(self, address):
+    def failed(self, account, peer):
         now = self._clock()
         with self._lock:
-            failures = self._recent(address, now)
-            failures.append(now)
-            self._failures[address] = failures
-            self._failures.move_to_end(address)
-            while len(self._failures) > self._max_addresses:
-                self._failures.popitem(last=False)
+            for key, limit in ((self._pair(account, peer), self.max_failures), (("peer", peer),
+                                                                                  self.peer_max_failures)):
+                backoff = self._live(key, now) or _Backoff()   # forgotten after a quiet window
+                backoff.failures += 1
+                backoff.last = now
+                if backoff.failures >= limit:
+                    backoff.until = now + min(self.max_backoff_s, self.window_s * 2 ** min(backoff.failures - limit,
+                                                                                         32))
+                self._keys[key] = backoff
+                self._keys.move_to_end(key)
+            while len(self._keys) > self._max_keys:
+                self._keys.popitem(last=False)
 
-    def succeeded(self, address):
+    def succeeded(self, account, peer):
+        """The peer knew a password: its own failures and that account's from it are cleared."""
         with self._lock:
-            self._failures.pop(address, None)
+            self._keys.pop(self._pair(account, peer), None)
+            self._keys.pop(("peer", peer), None)
 
-    def _recent(self, address, now):
-        failures = collections.deque(t for t in self._failures.get(address, ()) if t > now - self.window_s)
-        if failures:
-            self._failures[address] = failures
-        else:
-            self._failures.pop(address, None)
-        return failures
+    def _live(self, key, now):
+        backoff = self._keys.get(key)
+        if backoff is not None and now > max(backoff.last, backoff.until) + self.window_s:
+            del self._keys[key]
+            return None
+        return backoff
