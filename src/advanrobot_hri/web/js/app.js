@@ -133,9 +133,9 @@ class App {
 
   // -------------------------------------------------------------------------------------------- ROS
   wsUrl() {
+    // no token in the URL (it would reach logs and history): the handshake carries the HttpOnly session cookie
     const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
-    const token = this.api.token ? `?token=${encodeURIComponent(this.api.token)}` : '';
-    return `${scheme}://${location.host}/rosbridge${token}`;
+    return `${scheme}://${location.host}/rosbridge`;
   }
 
   connect() {

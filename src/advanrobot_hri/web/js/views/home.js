@@ -42,7 +42,7 @@ export function mount(app, root) {
   render();
   const tile = (href, title, text, cls = '') => h(`a.tile${cls}`, {href}, title, h('small', {}, text));
   fill(root, h('h2', {}, `Hello ${app.session.username}`), help, grid, next,
-    h('h3', {style: 'margin-top:1rem'}, 'What do you want to do?'),
+    h('h3.spaced', {}, 'What do you want to do?'),
     h('div.tiles', {},
       tile('#/inventory', 'Inventory', 'Take stock of the zones, autonomously.'),
       tile('#/recognition', 'Recognition', 'Map a zone by driving the robot once.'),
