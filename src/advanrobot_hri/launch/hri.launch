@@ -10,6 +10,12 @@
   <arg name="db_path" default="$(env HOME)/.ros/advanrobot/tasks.sqlite" doc="task_manager's database"/>
   <arg name="settings_file" default="$(env HOME)/.ros/advanrobot/hri_settings.yaml"/>
   <arg name="session_ttl_s" default="3600"/>
+  <arg name="allowed_origins" default="" doc="origins of the page, separated by spaces, e.g. http://192.168.1.20:8080;
+       empty: what bind_address:port serves (see the README's threat model)"/>
+  <arg name="trusted_proxies" default="" doc="addresses of a reverse proxy whose X-Forwarded-For is believed"/>
+  <arg name="tls_self_signed" default="false" doc="HTTPS with a self-signed certificate made at first start"/>
+  <arg name="tls_cert_file" default="" doc="PEM certificate for HTTPS (with tls_key_file)"/>
+  <arg name="tls_key_file" default=""/>
 
   <node pkg="advanrobot_hri" type="hri_server" name="hri_server" output="screen">
     <param name="bind_address" value="$(arg bind_address)"/>
@@ -19,5 +25,10 @@
     <param name="db_path" value="$(arg db_path)"/>
     <param name="settings_file" value="$(arg settings_file)"/>
     <param name="session_ttl_s" value="$(arg session_ttl_s)" type="double"/>
+    <param name="allowed_origins" value="$(arg allowed_origins)" type="str"/>
+    <param name="trusted_proxies" value="$(arg trusted_proxies)" type="str"/>
+    <param name="tls_self_signed" value="$(arg tls_self_signed)" type="bool"/>
+    <param name="tls_cert_file" value="$(arg tls_cert_file)" type="str"/>
+    <param name="tls_key_file" value="$(arg tls_key_file)" type="str"/>
   </node>
 </launch>
