@@ -280,6 +280,15 @@ def test_wrong_password_storm_from_one_peer_leaves_the_right_password_working_fr
     assert srv.post_login("admin-demo", source="127.0.0.3")[0] == 200   # the admin elsewhere does not
 
 
+def test_wrong_passwords_of_one_account_do_not_lock_another_account_out_of_the_same_peer(app):
+    # several staff behind one address (the shop's NAT, a proxy): one mistyping must not lock the admin out
+    client, _services = app
+    for _ in range(5):
+        assert client.post("/api/login", json={"username": "operator", "password": "nope"}).status_code in (401, 429)
+    assert client.post("/api/login", json={"username": "operator", "password": "operator-demo"}).status_code == 429
+    login(client, "admin")
+
+
 def test_x_forwarded_for_is_ignored_without_a_trusted_proxy(live):
     srv = live(login_max_failures=3)
     for i in range(3):
