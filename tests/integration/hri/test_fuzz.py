@@ -9,7 +9,7 @@ from schemathesis.runner import events  # noqa: E402
 
 EXAMPLES_PER_OPERATION = 25
 # the fuzzer sends wrong logins: keep the rate limit (tested in test_server.py) from locking the next role out
-HRI_PARAMS = {"login_max_failures": 1000}
+HRI_PARAMS = {"login_max_failures": 1000, "login_peer_max_failures": 100000}
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")   # schemathesis 3.37 on jsonschema 4.2x
