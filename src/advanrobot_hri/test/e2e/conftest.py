@@ -168,9 +168,15 @@ class Ui:
         self.page, self.stack = page, stack
         self.errors = []
         page.on("pageerror", lambda exc: self.errors.append(str(exc)))
+        page.on("console", self._on_console)
+
+    def _on_console(self, msg):
+        # the server's CSP (no inline script or style): a violation is reported on the console only
+        if msg.type == "error" and "Content Security Policy" in msg.text:
+            self.errors.append(f"CSP: {msg.text}")
 
     def check_no_js_errors(self):
-        assert not self.errors, f"JavaScript errors in the page: {self.errors}"
+        assert not self.errors, f"JavaScript errors or CSP violations in the page: {self.errors}"
 
     def shot(self, name):
         """A screenshot kept as a test artifact (out/test-artifacts/hri/<name>.png)."""
