@@ -17,7 +17,9 @@ def test_defaults_are_valid_and_paths_filled(monkeypatch, tmp_path):
     ("bind_address", "not an address!"), ("bind_address", 5), ("port", 0), ("port", 70000), ("port", "80"),
     ("session_ttl_s", 0), ("session_ttl_s", True), ("login_max_failures", 0), ("client_queue_messages", 0),
     ("client_queue_bytes", 10), ("socket_send_buffer_bytes", 100), ("service_timeout_s", -1.0), ("users_file", 3),
-    ("nav_node", "bad name"), ("create_demo_users", "yes"),
+    ("nav_node", "bad name"), ("create_demo_users", "yes"), ("login_peer_max_failures", 0),
+    ("login_max_backoff_s", 0.5), ("tls_self_signed", "true"), ("tls_cert_file", 3), ("allowed_origins", 8080),
+    ("allowed_origins", ["http://host:8080/page"]), ("trusted_proxies", ["proxy.local"]),
 ])
 def test_bad_value_names_the_parameter(name, value):
     with pytest.raises(ConfigError, match=f"~{name}"):
