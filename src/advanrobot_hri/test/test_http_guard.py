@@ -146,11 +146,11 @@ PATHS = ["/static/%00", "/static/js/app.js%00.png", "/static/%2e%2e%2fusers.yaml
 
 @pytest.mark.parametrize("path", PATHS)
 def test_path_fuzz_never_500_and_every_response_has_the_security_headers(app, path):
-    client, _services = app
+    client, services = app
     response = client.get(path)
     assert response.status_code < 500, (path, response.status_code, response.text[:200])
     assert "secret readme" not in response.text
-    for name, value in httpguard.SECURITY_HEADERS:
+    for name, value in httpguard.security_headers(services.config.allowed_origins):
         assert response.headers[name.decode()] == value.decode(), (path, name)
 
 
@@ -160,6 +160,7 @@ def test_security_headers_on_page_api_and_errors(app):
                      client.get("/", headers={"Host": "evil.example"})):
         csp = response.headers["content-security-policy"]
         assert "script-src 'self'" in csp and "unsafe-inline" not in csp and "frame-ancestors 'none'" in csp
+        assert "connect-src 'self' ws://testserver;" in csp
         assert response.headers["x-frame-options"] == "DENY"
         assert response.headers["x-content-type-options"] == "nosniff"
         assert response.headers["referrer-policy"] == "no-referrer"

@@ -13,15 +13,21 @@ shop's Wi-Fi, or a page from another site in a phone's browser, must not get pas
 import json
 
 CSP = ("default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; "
-       "connect-src 'self'; font-src 'self'; object-src 'none'; base-uri 'none'; form-action 'self'; "
+       "connect-src 'self'{websockets}; font-src 'self'; object-src 'none'; base-uri 'none'; form-action 'self'; "
        "frame-ancestors 'none'")
-SECURITY_HEADERS = (
-    (b"content-security-policy", CSP.encode()),
-    (b"x-frame-options", b"DENY"),
-    (b"x-content-type-options", b"nosniff"),
-    (b"referrer-policy", b"no-referrer"),
-    (b"cross-origin-opener-policy", b"same-origin"),
-)
+
+
+def security_headers(allowed_origins):
+    """The headers added to every response. connect-src names the websocket origins too: 'self' covers ws/wss
+    only in CSP level 3 browsers (older Safari on the staff's phones would refuse the link)."""
+    websockets = "".join(" " + origin.replace("http", "ws", 1) for origin in allowed_origins)
+    return (
+        (b"content-security-policy", CSP.format(websockets=websockets).encode()),
+        (b"x-frame-options", b"DENY"),
+        (b"x-content-type-options", b"nosniff"),
+        (b"referrer-policy", b"no-referrer"),
+        (b"cross-origin-opener-policy", b"same-origin"),
+    )
 STATE_CHANGING = frozenset({"POST", "PUT", "PATCH", "DELETE"})
 CLOSE_POLICY = 1008
 
@@ -50,6 +56,7 @@ class HttpGuard:
         self.allowed_origins = frozenset(allowed_origins)
         self.allowed_hosts = frozenset(allowed_hosts)
         self.max_body_bytes = int(max_body_bytes)
+        self.headers = security_headers(allowed_origins)
 
     def refusal(self, scope):
         """Why this request or handshake is refused (text), or None when its Host and Origin are allowed."""
@@ -79,7 +86,7 @@ class HttpGuard:
             if message["type"] == "http.response.start":
                 present = {k.lower() for k, _v in message.get("headers", ())}
                 message = dict(message, headers=list(message.get("headers", ())) + [
-                    (k, v) for k, v in SECURITY_HEADERS if k not in present])
+                    (k, v) for k, v in self.headers if k not in present])
             await send(message)
 
         refusal = self.refusal(scope)
