@@ -105,8 +105,9 @@ class FakeRosState:
 
 def make_services(work_dir, backend=None, ros=None, clock=None, access_gate=None, **config):
     """HriServices over files in `work_dir` (demo users, an empty settings file, task DB `tasks.sqlite`) and the
-    fakes above; `config` overrides HriConfig fields. The websocket's access list is `access_gate`, else the
-    file of `access_file` (the package's by default)."""
+    fakes above; `config` overrides HriConfig fields (allowed_origins defaults to Starlette's TestClient,
+    http://testserver). The websocket's access list is `access_gate`, else the file of `access_file` (the
+    package's by default)."""
     import os
     import time
 
@@ -115,6 +116,7 @@ def make_services(work_dir, backend=None, ros=None, clock=None, access_gate=None
 
     values = {"users_file": os.path.join(work_dir, "users.yaml"), "db_path": os.path.join(work_dir, "tasks.sqlite"),
               "settings_file": os.path.join(work_dir, "settings.yaml"), "web_dir": os.path.join(work_dir, "web")}
+    values["allowed_origins"] = ["http://testserver"]
     values.update(config)
     cfg = HriConfig.from_mapping(values)
     if not os.path.exists(cfg.users_file):
@@ -124,6 +126,7 @@ def make_services(work_dir, backend=None, ros=None, clock=None, access_gate=None
         access_gate = access.AccessGate(access.AccessPolicy.load(cfg.access_file), clock=wall)
     return server.HriServices(
         config=cfg, users=users.UserStore.load(cfg.users_file), sessions=sessions.SessionStore(cfg.session_ttl_s, wall),
-        limiter=sessions.LoginLimiter(cfg.login_max_failures, cfg.login_window_s, wall),
+        limiter=sessions.LoginLimiter(cfg.login_max_failures, cfg.login_window_s, wall, cfg.login_peer_max_failures,
+                                      cfg.login_max_backoff_s),
         reports=taskdb.TaskReports(cfg.db_path), settings=settings.SettingsStore(cfg.settings_file),
         backend=backend or FakeBackend(), ros=ros or FakeRosState(), clock=time.monotonic, access=access_gate)
