@@ -67,7 +67,9 @@ def test_websocket_from_a_foreign_origin_is_refused_even_with_the_cookie(app):
         assert refused.value.code == httpguard.CLOSE_POLICY, origin
     with client.websocket_connect("/rosbridge", headers={"Origin": "http://testserver"}) as ws:
         ws.send_text(json.dumps({"op": "call_service", "id": "x", "service": "/missing"}))
-        assert json.loads(ws.receive_text())["op"] == "service_response"   # the cookie authenticated it
+        # the cookie authenticated it: the access list answers (refused, socket open), not close 4401
+        answers = [json.loads(ws.receive_text()) for _ in range(2)]
+        assert [a["op"] for a in answers] == ["status", "service_response"], answers
 
 
 def test_state_changing_rest_calls_from_a_foreign_origin_are_refused(app):

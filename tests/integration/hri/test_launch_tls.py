@@ -60,7 +60,9 @@ def test_self_signed_tls_launch(spawn, tmp_path, ros_master):
     with connect(f"wss://127.0.0.1:{port}/rosbridge", ssl=context, origin=origin, open_timeout=20,
                  additional_headers={"Cookie": f"advanrobot_session={token}"}) as ws:
         ws.send(json.dumps({"op": "call_service", "id": "x", "service": "/nothing_here"}))
-        assert json.loads(ws.recv(timeout=20))["op"] == "service_response"
+        # authenticated by the cookie: the access list refuses the service and the socket stays open (no 4401)
+        answers = [json.loads(ws.recv(timeout=20)) for _ in range(2)]
+        assert [a["op"] for a in answers] == ["status", "service_response"], answers
     for i in range(5):
         status = _https(port, context, "POST", "/api/login", {"username": "operator", "password": "wrong"},
                         {"X-Forwarded-For": f"10.1.0.{i}"})[0]
