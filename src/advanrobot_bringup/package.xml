@@ -10,6 +10,8 @@
   <buildtool_depend>python3-setuptools</buildtool_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>advanrobot_msgs</exec_depend>
+  <!-- inventory_assessment.zone_result: the one definition of a zone's result (issue 18) -->
+  <exec_depend>inventory_assessment</exec_depend>
   <exec_depend>advanrobot_common</exec_depend>
   <exec_depend>advanrobot_sim</exec_depend>
   <exec_depend>rfid_reader</exec_depend>

@@ -16,6 +16,8 @@
   <exec_depend>rosservice</exec_depend>
   <exec_depend>genpy</exec_depend>
   <exec_depend>advanrobot_msgs</exec_depend>
+  <!-- inventory_assessment.zone_result: the one definition of a zone's result (issue 18) -->
+  <exec_depend>inventory_assessment</exec_depend>
   <exec_depend>advanrobot_common</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>diagnostic_updater</exec_depend>

@@ -15,6 +15,8 @@
   <exec_depend>actionlib</exec_depend>
   <exec_depend>actionlib_msgs</exec_depend>
   <exec_depend>advanrobot_msgs</exec_depend>
+  <!-- inventory_assessment.zone_result: the one definition of a zone's result (issue 18) -->
+  <exec_depend>inventory_assessment</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>move_base_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

@@ -13,6 +13,8 @@
   <exec_depend>actionlib</exec_depend>
   <exec_depend>actionlib_msgs</exec_depend>
   <exec_depend>advanrobot_msgs</exec_depend>
+  <!-- inventory_assessment.zone_result: the one definition of a zone's result (issue 18) -->
+  <exec_depend>inventory_assessment</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>diagnostic_updater</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

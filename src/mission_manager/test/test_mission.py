@@ -84,15 +84,17 @@ class FakePorts:
 
     def start_zone_items(self, collect):
         self.collecting = collect
+        self.zone_set = set()
 
     def zone_items(self):
-        return frozenset()
+        return frozenset(self.zone_set)
 
     def dispatch(self, zone, waypoints, on_feedback):
         self.calls.append(("dispatch", zone, len(waypoints)))
         for i, _ in enumerate(waypoints):
             self.t += 1.0
             self.size += 2
+            self.zone_set.update({f"{zone}-{i}-a", f"{zone}-{i}-b"})
             on_feedback(i + 1, 0, 0)
             if zone == self.cancel_in_zone:
                 self.preempt = True
@@ -134,7 +136,7 @@ def test_mission_dispatches_selected_and_crosses_the_others(site_dir):
     ports = FakePorts()
     outcome = MissionRunner(site, MissionSettings(settle_s=0.5), ports).run("zone_1", ["zone_1", "zone_3"])
     assert outcome.status == SUCCEEDED
-    assert ports.collecting is False   # no zone tunes: no per-zone EPC set is kept
+    assert ports.collecting is True   # every zone's raw items are kept (zone_result)
     assert ports.calls == [
         ("change_map", "zone_1"), ("initialpose", 0.0), ("rfid", True, True), ("layout", "zone_1"),
         ("dispatch", "zone_1", 3),
@@ -147,6 +149,9 @@ def test_mission_dispatches_selected_and_crosses_the_others(site_dir):
     ]
     assert [(s.zone, s.selected, s.status, s.items) for s in outcome.zones] == [
         ("zone_1", True, "SUCCEEDED", 6), ("zone_2", False, "SUCCEEDED", 0), ("zone_3", True, "SUCCEEDED", 6)]
+    # this site has no product filter or expected list: the zones' raw items, said so
+    assert [(s.filter, s.items_raw, s.items_own, s.expected) for s in outcome.zones] == [
+        ("none", 6, 0, -1), ("none", 0, 0, -1), ("none", 6, 0, -1)]
     assert outcome.items == 12
     stages = [f["stage"] for f in ports.feedback]
     assert stages[:4] == ["SWITCH_MAP", "LOCALISE", "DISPATCH", "DISPATCH"] and stages[-1] == "DONE"

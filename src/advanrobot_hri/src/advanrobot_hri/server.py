@@ -103,8 +103,25 @@ class Task(pydantic.BaseModel):
     items: Optional[int] = None
 
 
+class ZoneResult(pydantic.BaseModel):
+    """What one zone of the task found (inventory_assessment.zone_result, the rule of every tool)."""
+
+    zone: str
+    selected: bool
+    filter: str = pydantic.Field(description="products, expected or none (none: raw items are not the zone's stock)")
+    items_raw: int = pydantic.Field(description="distinct items read while in the zone")
+    items_own: Optional[int] = pydantic.Field(None, description="of them, the zone's own by its site filter")
+    items_other: Optional[int] = pydantic.Field(None, description="of them, items of other zones seen from here")
+    expected: Optional[int] = pydantic.Field(None, description="items of the zone's expected list")
+    found: Optional[int] = None
+    missing: Optional[int] = None
+    accuracy_pct: Optional[float] = pydantic.Field(None, description="100 found / expected [%]")
+    note: str = ""
+
+
 class TaskDetail(Task):
     items_by_zone: Dict[str, int]
+    zone_results: List[ZoneResult] = pydantic.Field(default_factory=list)
     curve: List[List[float]]
 
 

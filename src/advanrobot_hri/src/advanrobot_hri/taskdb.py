@@ -10,6 +10,8 @@ import re
 import sqlite3
 import threading
 
+from inventory_assessment import zone_result
+
 HRI_SOURCE = "hri"
 _TIME = re.compile(r"^([01]\d|2[0-3]):([0-5]\d)$")
 _ZONE = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
@@ -91,15 +93,33 @@ class TaskReports:
         if not rows:
             return None
         task = _task(rows[0])
-        zones = self._query("SELECT zone, COUNT(*) AS n FROM inventories WHERE task_id = ? GROUP BY zone "
-                            "ORDER BY zone", (task_id,))
-        task["items_by_zone"] = {(r["zone"] or ""): r["n"] for r in zones}
+        task["zone_results"] = self.zone_results(task_id)
+        if task["zone_results"]:
+            # the zone's own items (its raw items where the site has no filter: zone_results says so)
+            task["items_by_zone"] = {z["zone"]: z["items_raw"] if z["items_own"] is None else z["items_own"]
+                                     for z in task["zone_results"]}
+        else:   # a task recorded before task_zones existed: the zone of each item's first sighting
+            zones = self._query("SELECT zone, COUNT(*) AS n FROM inventories WHERE task_id = ? GROUP BY zone "
+                                "ORDER BY zone", (task_id,))
+            task["items_by_zone"] = {(r["zone"] or ""): r["n"] for r in zones}
         seen = self._query("SELECT first_seen FROM inventories WHERE task_id = ? AND first_seen IS NOT NULL "
                            "ORDER BY first_seen", (task_id,))
         start = task["start"] if task["start"] is not None else (seen[0]["first_seen"] if seen else 0.0)
         # cumulative first identifications over time, as in thesis Fig. 5.4
         task["curve"] = [[round(r["first_seen"] - start, 3), i + 1] for i, r in enumerate(seen)]
         return task
+
+    def zone_results(self, task_id):
+        """What each zone of the task found (inventory_assessment.zone_result): counts, and the note when the
+        site has no filter for the zone; [] when the task recorded no zones."""
+        db = self._read()
+        if db is None:
+            return []
+        try:
+            results = zone_result.task_zone_results(db, task_id)
+        finally:
+            db.close()
+        return [{**r.counts(), "note": r.note} for r in results]
 
     def schedules(self):
         rows = self._query("SELECT * FROM schedules ORDER BY id")

@@ -453,10 +453,20 @@ def generate_shipped(name, seed=None):
 
 
 def site_dict(world):
-    """The site file of a world with zones (docs/ARCHITECTURE.md "File formats")."""
+    """The site file of a world with zones (docs/ARCHITECTURE.md "File formats"). Each zone lists its product
+    types (`products`: the GTIN-14 of its SGTIN items), the filter by which every tool tells the zone's own items
+    from the other zones' read through the racks (inventory_assessment.zone_result)."""
+    products = {}
+    for item in world.items:
+        if item.zone:
+            try:
+                products.setdefault(item.zone, set()).add(epc_codec.decode_sgtin96(item.epc)[0])
+            except ValueError:   # not an SGTIN: no product type to list
+                continue
     return {"site": world.name, "zones": [
         {"name": z.name, "qr_payload": z.qr_payload, "start": _r(z.start.as_list()), "end": _r(z.end.as_list()),
-         **({"marker": _r(z.marker.as_list())} if z.marker else {})} for z in world.zones]}
+         **({"marker": _r(z.marker.as_list())} if z.marker else {}),
+         **({"products": sorted(products[z.name])} if products.get(z.name) else {})} for z in world.zones]}
 
 
 def _r(values):

@@ -12,14 +12,16 @@ from __future__ import annotations
 
 import math
 import os
+import sqlite3
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
 from typing import Optional
 
 from inventory_assessment import measures as eq
+from inventory_assessment import zone_result
 from inventory_assessment.epc import KIND_NOT_GS1, decode_epc
 from inventory_assessment.inputs import HANDHELD, ROBOT, read_ground_truth, read_task_db
-from inventory_assessment.issues import KEPT, IssueLog
+from inventory_assessment.issues import KEPT, InputError, Issue, IssueLog
 
 BASELINES = ("raw", "filtered", "verified", "ground_truth")
 
@@ -249,10 +251,40 @@ def task_ground_truth_accuracy(db_path, task_id, ground_truth):
     """{zone: GroundTruthAccuracy} of one task of the task database, one entry per zone of the task."""
     log = IssueLog()
     gt_map = _ground_truth_mapping(ground_truth, log)
+    results = task_zone_results_from_file(db_path, task_id, gt_map)
+    if results:   # the task recorded its zones: the zone's own items, as every tool counts them
+        return {r.zone: GroundTruthAccuracy(accuracy=None if not r.reference else r.found / len(r.reference),
+                                            identified=r.found or 0, ground_truth=len(r.reference or ()),
+                                            missed=list(r.missing or ()), out_of_scope=len(r.other), zone=r.zone)
+                for r in results}
     out = {}
     for r in read_task_db(db_path, log, [task_id]):
         out[r.zone] = ground_truth_accuracy(r.epcs, gt_map, r.zone if any(gt_map.values()) else "")
     return out
+
+
+def task_zone_results_from_file(db_path, task_id, gt_map=None):
+    """The ZoneResults of a task of a task database file (inventory_assessment.zone_result), with the ground truth
+    ({EPC: zone}) as each zone's reference when given; [] when the task recorded no zones."""
+    if not os.path.exists(db_path):
+        raise InputError(Issue(str(db_path), None, None, "no such task database; check the path"))
+    references = None
+    if gt_map is not None:
+        references = {}
+        for epc, zone in gt_map.items():
+            references.setdefault(zone, set()).add(epc)
+        references = {z: frozenset(e) for z, e in references.items()}
+    con = sqlite3.connect(f"file:{db_path}?mode=ro", uri=True)
+    try:
+        results = zone_result.task_zone_results(con, task_id)
+        if references is not None:   # a zone the ground truth does not list has none of its items
+            results = zone_result.zone_results(zone_result.load_task_zones(con, task_id),
+                                               {r.zone: references.get(r.zone, frozenset()) for r in results})
+    except (sqlite3.Error, ValueError) as exc:
+        raise InputError(Issue(str(db_path), None, "task_zones", f"cannot read the task's zones ({exc})")) from exc
+    finally:
+        con.close()
+    return results
 
 
 def decode_summary(epcs):

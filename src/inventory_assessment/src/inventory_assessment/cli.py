@@ -1,4 +1,4 @@
-"""The `inventory-assessment` command: assess, report, compare, decode, accuracy.
+"""The `inventory-assessment` command: assess, report, compare, decode, accuracy, zones.
 
 Offline: no rospy, no ROS master. Exit codes: 0 done, 1 bad input in --strict mode or no usable
 rounds, 2 usage error (argparse).
@@ -11,7 +11,13 @@ import os
 import sys
 
 from inventory_assessment import inputs as rd
-from inventory_assessment.assessment import BASELINES, assess, decode_summary, task_ground_truth_accuracy
+from inventory_assessment.assessment import (
+    BASELINES,
+    assess,
+    decode_summary,
+    task_ground_truth_accuracy,
+    task_zone_results_from_file,
+)
 from inventory_assessment.epc import decode_epc, normalise_epc
 from inventory_assessment.issues import InputError, IssueLog
 from inventory_assessment.report import assessment_from_dict, merit_table_text, write_report
@@ -87,6 +93,17 @@ def _build_parser():
     g.add_argument("--robot-db", required=True, metavar="PATH")
     g.add_argument("--task", type=int, required=True, metavar="ID")
     g.add_argument("--ground-truth", required=True, metavar="CSV")
+
+    z = sub.add_parser("zones", help="what each zone of a task found: the numbers every tool shows",
+                       description="Per zone of a task of the task database: the items read there, the zone's own "
+                       "items (by the site's product filter or expected list), the items of other zones seen from "
+                       "there, and the accuracy against the expected list or --ground-truth "
+                       "(inventory_assessment.zone_result).")
+    z.add_argument("--robot-db", required=True, metavar="PATH")
+    z.add_argument("--task", type=int, required=True, metavar="ID")
+    z.add_argument("--ground-truth", metavar="CSV", help="true items (epc, zone): each zone's reference instead of "
+                   "the site's expected list")
+    z.add_argument("--json", action="store_true", help="one JSON object per zone, one per line")
     return p
 
 
@@ -226,7 +243,36 @@ def _cmd_accuracy(args):
     return 0
 
 
+def _cmd_zones(args):
+    log = IssueLog()
+    try:
+        gt = rd.read_ground_truth(args.ground_truth, log) if args.ground_truth else None
+        results = task_zone_results_from_file(args.robot_db, args.task, gt)
+    except InputError as exc:
+        print(f"inventory-assessment: {exc}", file=sys.stderr)
+        return 1
+    if not results:
+        print(f"inventory-assessment: task {args.task} recorded no zones in {args.robot_db} (not an inventory "
+              "mission, or recorded before per-zone results)", file=sys.stderr)
+        return 1
+    for r in results:
+        counts = r.counts()
+        if args.json:
+            print(json.dumps({**counts, "note": r.note}))
+            continue
+        line = f"task {args.task} zone {r.zone}: read {counts['items_raw']}"
+        if r.own is None:
+            line += f"; {r.note}"
+        else:
+            line += f", own {counts['items_own']} ({r.filter}), other zones' {counts['items_other']}"
+            if r.reference is not None:
+                line += (f", found {counts['found']} of {counts['expected']} expected "
+                         f"({counts['accuracy_pct']:.2f} %), missing {counts['missing']}")
+        print(line)
+    return 0
+
+
 def main(argv=None):
     args = _build_parser().parse_args(argv)
     return {"assess": _cmd_assess, "report": _cmd_report, "compare": _cmd_compare, "decode": _cmd_decode,
-            "accuracy": _cmd_accuracy}[args.command](args)
+            "accuracy": _cmd_accuracy, "zones": _cmd_zones}[args.command](args)

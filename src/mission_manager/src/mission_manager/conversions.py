@@ -114,5 +114,8 @@ def summary_to_msg(summary):
     return ZoneSummary(zone=summary.zone, selected=summary.selected, status=summary.status, items=summary.items,
                        waypoints_total=summary.waypoints_total, waypoints_reached=summary.waypoints_reached,
                        waypoints_passed=summary.waypoints_passed, waypoints_skipped=summary.waypoints_skipped,
-                       duration=summary.duration, distance=summary.distance, message=summary.message)
+                       duration=summary.duration, distance=summary.distance, message=summary.message,
+                       filter=summary.filter, items_raw=summary.items_raw, items_own=summary.items_own,
+                       items_other=summary.items_other, expected=summary.expected, found=summary.found,
+                       accuracy=summary.accuracy, epcs=list(summary.epcs), filter_spec=summary.filter_spec)
 

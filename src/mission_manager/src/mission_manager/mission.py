@@ -10,8 +10,10 @@ The runners here hold the logic only: every effect on the robot goes through a `
 tests, on wall time or sim time.
 """
 import dataclasses
+import math
 import os
 
+from inventory_assessment.zone_result import ZoneInput, zone_results
 from mission_manager.qr import DetectStatus
 from mission_manager.site import SiteError, load_waypoints
 from mission_manager.tuning import TunerSettings, TuningError, TuningHistory, ZoneTuner
@@ -42,7 +44,7 @@ class ZoneSummary:
     zone: str
     selected: bool
     status: str = SUCCEEDED
-    items: int = 0
+    items: int = 0               # own items (items_raw when filter is "none"), advanrobot_msgs/ZoneSummary
     waypoints_total: int = 0
     waypoints_reached: int = 0
     waypoints_passed: int = 0
@@ -50,6 +52,33 @@ class ZoneSummary:
     duration: float = 0.0        # [s]
     distance: float = 0.0        # [m]
     message: str = ""
+    # what was found here: inventory_assessment.zone_result (the same rule in every tool)
+    epcs: tuple = ()             # raw items: EPCs read while in the zone
+    filter: str = "none"
+    filter_spec: str = "{}"
+    items_raw: int = 0
+    items_own: int = 0
+    items_other: int = 0
+    expected: int = -1
+    found: int = -1
+    accuracy: float = math.nan   # [%]
+
+
+def apply_zone_results(summaries, zones):
+    """Fill each summary's found items from its raw EPCs and its zone's site filter (`zones`: name -> Zone):
+    the one rule of inventory_assessment.zone_result, the one the task database and every report use."""
+    inputs = [ZoneInput(zone=s.zone, selected=s.selected, raw=frozenset(s.epcs), filter=zones[s.zone].filter)
+              for s in summaries]
+    for summary, result, given in zip(summaries, zone_results(inputs), inputs):
+        counts = result.counts()
+        summary.filter, summary.filter_spec = result.filter, given.filter.to_json()
+        summary.items_raw = counts["items_raw"]
+        summary.items_own = counts["items_own"] or 0
+        summary.items_other = counts["items_other"] or 0
+        summary.items = summary.items_raw if counts["items_own"] is None else summary.items_own
+        summary.expected = -1 if counts["expected"] is None else counts["expected"]
+        summary.found = -1 if counts["found"] is None else counts["found"]
+        summary.accuracy = math.nan if result.accuracy_pct is None else result.accuracy_pct
 
 
 @dataclasses.dataclass
@@ -145,6 +174,7 @@ class MissionRunner:
         for zone, _ in plan[len(summaries):]:
             summaries.append(ZoneSummary(zone=zone.name, selected=zone.name in selected, status=SKIPPED,
                                          message="not reached"))
+        apply_zone_results(summaries, {z.name: z for z, _ in plan})
         items = ports.items_seen()
         if status == SUCCEEDED:
             message = f"{len(plan)} zones, {sum(1 for _, s in plan if s)} inventoried, {items} items"
@@ -188,8 +218,8 @@ class MissionRunner:
         ports, settings = self._ports, self._settings
         t0, d0 = ports.now(), ports.distance()
         items_before = ports.items_seen()
-        # a tuned zone's record holds what was read from here on, as ZoneSummary.items counts from here
-        ports.start_zone_items(collect=selected and zone.tune_thresholds)
+        # the zone's raw items: what is read from here on (a tuned zone's record holds them too)
+        ports.start_zone_items(collect=True)
         summary = ZoneSummary(zone=zone.name, selected=selected)
 
         def feedback(stage, wp_done=0, wp_total=0):
@@ -199,10 +229,10 @@ class MissionRunner:
                                    waypoints_total=wp_total, stage=stage)
 
         def finish(status, message=""):
-            # ZoneSummary.items: distinct EPCs first identified while in this zone (crossed zones included)
+            # the raw items of the zone (crossed zones included); the counts are filled at the mission's end
             summary.status, summary.message = status, message
             summary.duration, summary.distance = ports.now() - t0, ports.distance() - d0
-            summary.items = ports.items_seen() - items_before
+            summary.epcs = tuple(sorted(ports.zone_items()))
             return summary
 
         feedback("SWITCH_MAP")

@@ -168,7 +168,7 @@ class _RosPorts:
         return len(self._node.mission_epcs)
 
     def start_zone_items(self, collect):
-        """Collect the zone's EPCs from now on (a tuned zone), or stop collecting (None: no work per batch)."""
+        """Collect the zone's EPCs from now on (its raw items), or stop collecting (None: no work per batch)."""
         self._node.zone_epcs = set() if collect else None
 
     def zone_items(self):
@@ -254,7 +254,7 @@ class MissionManagerNode:
         self.detector = None
         self.odometer = conversions.Odometer()
         self.mission_epcs = set()     # distinct EPCs on /rfid/reads since the mission began
-        self.zone_epcs = None         # ... since a tuned zone's inventory began (None: not collected)
+        self.zone_epcs = None         # ... since the current zone began: its raw items (None: not collected)
         self._layout = None           # LayoutCheck of the zone being dispatched
         self._last_layout_scan = -math.inf
         self.recorded_waypoints = 0

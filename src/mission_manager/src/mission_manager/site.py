@@ -14,6 +14,7 @@ from typing import Optional
 
 import yaml
 
+from inventory_assessment.zone_result import ZoneFilter, ZoneFilterError, parse_zone_filter
 from rfid_driven_nav.config import ConfigError, NavConfig
 from rfid_driven_nav.reconfigure import RECONFIGURABLE
 
@@ -60,6 +61,8 @@ class Zone:
     state: ZoneState = dataclasses.field(default_factory=ZoneState)
     rfid_nav: dict = dataclasses.field(default_factory=dict)   # this zone's rfid_driven_nav settings, if any
     tune_thresholds: bool = False   # the pair is chosen per mission by mission_manager.tuning (site.yaml)
+    # what belongs to the zone (site.yaml `products`, `expected`; inventory_assessment.zone_result)
+    filter: ZoneFilter = dataclasses.field(default_factory=ZoneFilter)
 
     @property
     def map_file(self):
@@ -152,7 +155,8 @@ class Site:
                               marker=_pose(raw.get("marker"), where, "marker", required=False),
                               directory=os.path.join(site_dir, "zones", zone_name),
                               rfid_nav=_rfid_nav(raw.get("rfid_nav"), where),
-                              tune_thresholds=_tune_thresholds(raw, where)))
+                              tune_thresholds=_tune_thresholds(raw, where),
+                              filter=_zone_filter(raw, site_dir, where)))
         for key in ("name", "qr_payload"):
             seen = set()
             for i, zone in enumerate(zones):
@@ -248,7 +252,7 @@ class Site:
                 "mapped_at": z.mapped_at.isoformat() if z.mapped_at else None,
                 "remap_suggested": z.state.remap_suggested, "remap_reason": z.state.remap_reason,
                 "last_mission": z.state.last_mission, "rfid_nav": dict(z.rfid_nav),
-                "tune_thresholds": z.tune_thresholds,
+                "tune_thresholds": z.tune_thresholds, "filter": z.filter.kind,
             } for z in self.zones],
         }
 
@@ -272,6 +276,14 @@ def _rfid_nav(raw, where):
     except ConfigError as exc:
         raise SiteError(f"{where}: rfid_nav: {exc}") from None
     return {key: getattr(checked, key) for key in raw}
+
+
+def _zone_filter(raw, site_dir, where):
+    """A zone's optional `products` / `expected` (the rule: inventory_assessment.zone_result)."""
+    try:
+        return parse_zone_filter(raw, site_dir, where)
+    except ZoneFilterError as err:
+        raise SiteError(str(err)) from None
 
 
 def _tune_thresholds(raw, where):

@@ -44,3 +44,9 @@ def mission_progress(feedback):
         return 1.0
     return (feedback.zone_index + min(within, 1.0)) / feedback.zone_count
 
+
+
+def task_zone_rows(mission_result):
+    """The rows of the task database's task_zones table from an advanrobot_msgs/MissionResult:
+    [(zone, selected, status, epcs, filter_json)] in mission order."""
+    return [(z.zone, z.selected, z.status, list(z.epcs), z.filter_spec or "{}") for z in mission_result.zones]

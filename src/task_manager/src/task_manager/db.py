@@ -9,11 +9,17 @@ Tables (the `inventories` layout is fixed in docs/ARCHITECTURE.md "File formats"
   robot's at the first sighting (or at the first later one, when no pose was known then).
 - schedules(id, weekday [0 = Monday], time ["HH:MM"], start_zone, zones [JSON list], enabled, source).
 - schedule_runs(id, schedule_id, due [s], outcome [STARTED | SKIPPED], reason, task_id).
+- task_zones(task_id, position, zone, selected, status, epcs [JSON list], filter [JSON]): per zone of a mission, its
+  raw items (read while in the zone) and its site filter, from the mission's result; the zone's result is computed
+  from them by inventory_assessment.zone_result, the rule every tool uses. (`inventories.zone` is the zone of the
+  first sighting only: an item read from two zones is in both task_zones rows.)
 Times are ROS time in seconds (sim time in simulation).
 """
 import json
 import sqlite3
 import threading
+
+from inventory_assessment import zone_result
 
 RUNNING, SUCCEEDED, FAILED, CANCELLED, REFUSED, INTERRUPTED = (
     "RUNNING", "SUCCEEDED", "FAILED", "CANCELLED", "REFUSED", "INTERRUPTED")
@@ -59,6 +65,7 @@ class TaskDatabase:
                                            "put it on a local file system")
         self._db.execute("PRAGMA synchronous=NORMAL")
         self._db.executescript(_SCHEMA)
+        self._db.executescript(zone_result.SCHEMA)
 
     def close(self):
         with self._lock:
@@ -145,6 +152,17 @@ class TaskDatabase:
             rows = self._db.execute("SELECT * FROM inventories WHERE task_id = ? ORDER BY first_seen",
                                     (task_id,)).fetchall()
         return [dict(r) for r in rows]
+
+    # ---- what each zone of a mission found (inventory_assessment.zone_result)
+    def save_task_zones(self, task_id, rows):
+        """`rows` = [(zone, selected, status, epcs, filter_json)] in mission order (replaces earlier rows)."""
+        with self._lock, self._db:
+            zone_result.save_task_zones(self._db, task_id, rows)
+
+    def zone_results(self, task_id, references=None):
+        """The ZoneResults of a task ([] when it recorded no zones)."""
+        with self._lock:
+            return zone_result.task_zone_results(self._db, task_id, references)
 
     # ---- schedules
     def replace_schedules(self, entries, source):

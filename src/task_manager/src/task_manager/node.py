@@ -343,6 +343,10 @@ class TaskManagerNode:
                                      on_feedback)
         if state is None:
             return False, result
+        if result is not None and result.zones:
+            # what each zone found, as the mission computed it (inventory_assessment.zone_result): every tool
+            # reading this database shows the same numbers
+            self.db.save_task_zones(task_id, conversions.task_zone_rows(result))
         message = result.message if result else ""
         return state == GoalStatus.SUCCEEDED, message
 

@@ -84,6 +84,31 @@ function history(app, body) {
   load(0);
 }
 
+const ZONE_COLUMNS = [
+  ['Zone', (z) => z.zone], ['Inventoried', (z) => (z.selected ? 'yes' : 'crossed')],
+  ['Read here', (z) => z.items_raw], ['Own items', (z) => z.items_own],
+  ['Other zones\' items', (z) => z.items_other], ['Expected', (z) => z.expected], ['Found', (z) => z.found],
+  ['Missing', (z) => z.missing],
+  ['Accuracy [%]', (z) => (z.accuracy_pct === null || z.accuracy_pct === undefined ? null : z.accuracy_pct.toFixed(2))],
+];
+
+// What each zone found (inventory_assessment.zone_result: the same numbers as every other tool); a zone without a
+// site filter says so rather than showing its raw reads as its stock.
+function zoneTable(t, byZone) {
+  const rows = t.zone_results || [];
+  if (!rows.length) {
+    return byZone.length
+      ? [h('p.muted', {}, 'Zone of each item\'s first sighting (task recorded before per-zone results).'),
+        h('table', {}, h('tbody', {}, byZone.map(([z, n]) => h('tr', {}, h('td', {}, z), h('td', {}, String(n))))))]
+      : h('p.muted', {}, 'No items recorded for this task.');
+  }
+  return [h('div.table-wrap', {}, h('table', {},
+    h('thead', {}, h('tr', {}, ZONE_COLUMNS.map(([label]) => h('th', {scope: 'col'}, label)))),
+    h('tbody', {}, rows.map((z) => h('tr', {dataset: {zone: z.zone}},
+      ZONE_COLUMNS.map(([, get]) => { const v = get(z); return h('td', {}, v === null || v === undefined ? '—' : String(v)); })))))),
+  ...rows.filter((z) => z.note).map((z) => h('p.muted', {dataset: {note: z.zone}}, `${z.zone}: ${z.note}`))];
+}
+
 async function task(app, body, id) {
   fill(body, notice('info', `Loading task ${id}…`));
   if (!/^\d+$/.test(id)) { fill(body, notice('error', `"${id}" is not a task number.`)); return; }
@@ -94,9 +119,7 @@ async function task(app, body, id) {
     fill(body, h('section.card', {dataset: {test: 'task-report'}}, h('h3', {}, `Task ${t.id}: ${t.type}`),
       h('dl.kv', {}, COLUMNS.filter((c) => c.key !== 'id').map((c) => [h('dt', {}, c.label),
         h('dd', {dataset: {field: c.key}}, cell(c, t))]))),
-    h('section.card', {}, h('h3', {}, 'Items per zone'), byZone.length
-      ? h('table', {}, h('tbody', {}, byZone.map(([z, n]) => h('tr', {}, h('td', {}, z), h('td', {}, String(n))))))
-      : h('p.muted', {}, 'No items recorded for this task.')),
+    h('section.card', {dataset: {test: 'zone-results'}}, h('h3', {}, 'Items per zone'), zoneTable(t, byZone)),
     h('section.card', {}, h('h3', {}, 'Items identified over time'), curve),
     h('a', {href: '#/reports/tasks'}, '← Tasks history'));
     drawCurve(curve, t.curve || [], {xLabel: 'time since start [s]', yLabel: 'items'});
