@@ -342,15 +342,22 @@ def ground_truth_files(world, out_dir, reference_share, seed):
     return zone_csv, loc_csv, refs
 
 
-def assess(rows, zone_csv, zones):
-    """Accuracy of the mission's inventory per zone: the zone's ground-truth items found anywhere in the task.
+def assess(db_path, task_id, zone_csv, zones):
+    """Accuracy of the mission's inventory per inventoried zone against the world's items: the zone's own items
+    (read while in the zone, of the zone's products in site.yaml) over its true items, by
+    inventory_assessment.zone_result, the rule of the mission's result, the interface and inventory-assessment.
+    The robot reads neighbouring zones too (§5.1.1): those items are the other zones' items seen from here."""
+    from inventory_assessment.assessment import task_ground_truth_accuracy
+    from inventory_assessment.issues import InputError
 
-    The robot reads neighbouring zones too (§5.1.1): an item first seen from the next aisle still counts.
-    """
-    from inventory_assessment.assessment import ground_truth_accuracy
-
-    epcs = {r["epc"] for r in rows}
-    return {zone: ground_truth_accuracy(epcs, str(zone_csv), zone) for zone in zones}
+    try:
+        found = task_ground_truth_accuracy(str(db_path), task_id, str(zone_csv))
+    except InputError as err:
+        raise DemoError(f"cannot assess task {task_id}: {err}") from None
+    missing = [z for z in zones if z not in found]
+    if missing:
+        raise DemoError(f"task {task_id} recorded no result for zones {missing} in {db_path}")
+    return {zone: found[zone] for zone in zones}
 
 
 def locate(bag, loc_csv, out_dir, max_tags=300):
@@ -402,8 +409,8 @@ def write_report(out_dir, world, result, accuracy, location, rows, durations):
     plt.close(fig)
     em = location.get("error_mean", {}) if location else {}
     zone_rows = "".join(
-        f"<tr><td>{z}</td><td>{a.ground_truth}</td><td>{a.identified}</td><td>{100 * (a.accuracy or 0):.2f} %</td>"
-        f"<td>{len(a.missed)}</td></tr>" for z, a in accuracy.items())
+        f"<tr><td>{z}</td><td>{a.ground_truth}</td><td>{a.identified}</td><td>{100 * (a.accuracy or 0):.2f}</td>"
+        f"<td>{len(a.missed)}</td><td>{a.out_of_scope}</td></tr>" for z, a in accuracy.items())
     loc = (f"<p>Location of {location.get('tags', 0)} items not used for training (posterior mean): mean 3D error "
            f"{em.get('mean_m', float('nan')):.2f} m, 95th percentile {em.get('p95_m', float('nan')):.2f} m.</p>"
            if em.get("n") else "<p>Location: no estimate.</p>")
@@ -412,7 +419,10 @@ def write_report(out_dir, world, result, accuracy, location, rows, durations):
 td,th{{padding:.2em .8em;border-bottom:1px solid #ccc}}</style>
 </head><body><h1>advanrobot demo: {world.name}</h1>
 <h2 id="summary">Summary</h2>
-<table><tr><th>zone</th><th>items (ground truth)</th><th>identified</th><th>accuracy</th><th>missed</th></tr>
+<p>Per zone, by the rule of every tool (inventory_assessment.zone_result): the zone's own items read while in the
+zone, against its true items; other zones' items read from the zone through the racks are counted apart.</p>
+<table><tr><th>zone</th><th>items (ground truth)</th><th>found</th><th>accuracy [%]</th><th>missed</th>
+<th>other zones' items read here</th></tr>
 {zone_rows}</table>
 <p>Inventory task {result.task_id}: {result.items} items in {result.duration:.0f} s of simulated time,
 {result.distance:.1f} m travelled; effective speed {durations['v_eff']:.3f} m/s (eq. 5.18).
@@ -516,7 +526,7 @@ def assess_and_report(args, world, out, result, selected, t_start, recognition_w
     rows = inventory_rows(out / "tasks.sqlite", result.task_id)
     if not rows:
         raise DemoError(f"the task database holds no inventory for task {result.task_id}")
-    accuracy = assess(rows, zone_csv, selected)
+    accuracy = assess(out / "tasks.sqlite", result.task_id, zone_csv, selected)
     for z, a in accuracy.items():
         say(f"  {z}: {a.identified}/{a.ground_truth} items, accuracy {100 * (a.accuracy or 0):.2f} %")
     say(f"locating the items from the bag {Path(result.bag_file).name} ({len(refs)} reference tags for training)")
@@ -542,9 +552,9 @@ def assess_and_report(args, world, out, result, selected, t_start, recognition_w
         bench_json.write_text(json.dumps(summary, indent=1, default=str))
     print()
     print(f"== advanrobot demo on {world.name}: summary")
-    print(f"{'zone':<12}{'items':>8}{'found':>8}{'accuracy':>10}")
+    print(f"{'zone':<12}{'items':>8}{'found':>8}{'accuracy':>10}{'other zones':>13}")
     for z, a in accuracy.items():
-        print(f"{z:<12}{a.ground_truth:>8}{a.identified:>8}{100 * (a.accuracy or 0):>9.2f}%")
+        print(f"{z:<12}{a.ground_truth:>8}{a.identified:>8}{100 * (a.accuracy or 0):>9.2f}%{a.out_of_scope:>13}")
     em = location.get("error_mean", {})
     print(f"duration {result.duration:.0f} s (sim), distance {result.distance:.1f} m, effective speed {v_eff:.3f} m/s")
     if em.get("n"):
