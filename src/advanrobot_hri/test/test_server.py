@@ -98,7 +98,7 @@ PROTECTED = [("get", "/api/session"), ("post", "/api/logout"), ("get", "/api/tas
              ("get", "/api/site"), ("get", "/api/guidelines"), ("get", "/api/schedules"),
              ("post", "/api/schedules"), ("delete", "/api/schedules/1"), ("get", "/api/settings/operation"),
              ("put", "/api/settings/operation"), ("get", "/api/settings/wifi"), ("put", "/api/settings/wifi"),
-             ("get", "/api/diagnostics")]
+             ("get", "/api/diagnostics"), ("get", "/api/tasks/1/export/items.csv"), ("get", "/api/tasks/1/report.html")]
 ADMIN_ONLY = [("post", "/api/schedules", {"weekday": 1, "time": "08:00", "zones": ["zone_1"]}),
               ("delete", "/api/schedules/1", None),
               ("put", "/api/settings/operation", {"configuration": "C", "th_twist": 1.0, "th_journey": 0.0,
@@ -111,7 +111,8 @@ def test_every_api_endpoint_needs_a_session(world):
     client, *_ = world
     paths = {path for path, item in client.get("/openapi.json").json()["paths"].items() for _m in item}
     assert {p.replace("1", "{task_id}") if p == "/api/tasks/1" else p for _m, p in PROTECTED} >= paths - {
-        "/api/login", "/api/tasks/{task_id}", "/api/schedules/{schedule_id}"}
+        "/api/login", "/api/tasks/{task_id}", "/api/schedules/{schedule_id}", "/api/tasks/{task_id}/report.html",
+        "/api/tasks/{task_id}/export/{name}.csv"}
     for method, path in PROTECTED:
         response = getattr(client, method)(path, headers=bearer("forged"))
         assert response.status_code == 401, (method, path, response.text)

@@ -24,7 +24,7 @@ def test_tasks_newest_first_with_paging(db_path):
     reports = taskdb.TaskReports(db_path)
     rows = reports.tasks(50, 0)
     assert [r["type"] for r in rows] == ["RECOGNITION", "INVENTORY"]
-    assert set(rows[0]) == set(taskdb.TASK_FIELDS)
+    assert set(rows[0]) == set(taskdb.TASK_FIELDS) | {"started_at", "ended_at"}   # wall-clock ISO dates
     assert rows[1]["zones"] == ["zone_1", "zone_2"] and rows[1]["items"] == 3 and rows[1]["duration"] == 20.0
     assert [r["type"] for r in reports.tasks(1, 1)] == ["INVENTORY"]
 

@@ -98,3 +98,27 @@ def test_the_task_database_record_gives_the_same_results_and_the_cli_prints_them
              r["accuracy_pct"]) for r in rows] == [("a", 4, 3, 1, 3, 6, 50.0), ("b", 3, 3, 0, 3, 3, 100.0)]
     assert main(["zones", "--robot-db", str(path), "--task", "5"]) == 1
     assert "recorded no zones" in capsys.readouterr().err
+
+
+def test_export_writes_the_store_reports_of_a_task(tmp_path, capsys):
+    f = _filters()
+    path = tmp_path / "tasks.sqlite"
+    with sqlite3.connect(path) as db:
+        db.executescript(zr.SCHEMA)
+        db.execute('CREATE TABLE tasks (id INTEGER PRIMARY KEY, type TEXT, status TEXT, start REAL, "end" REAL, '
+                   "wall_start REAL)")
+        db.execute("CREATE TABLE inventories (task_id INTEGER, epc TEXT, first_seen REAL, zone TEXT)")
+        db.execute("INSERT INTO tasks VALUES (4, 'INVENTORY', 'SUCCEEDED', 10.0, 70.0, 1797000000.0)")
+        db.executemany("INSERT INTO inventories VALUES (4, ?, 12.0, 'a')", [(e,) for e in A1 + B1[:1]])
+        a = zr.ZoneFilter(products=f["a"].products, expected=frozenset(A1 + A2))
+        zr.save_task_zones(db, 4, [("a", True, "SUCCEEDED", A1 + B1[:1], a.to_json()),
+                                   ("b", False, "SUCCEEDED", [], f["b"].to_json())])
+    out = tmp_path / "out"
+    assert main(["export", "--robot-db", str(path), "--task", "4", "--out", str(out)]) == 0
+    assert "4 items, 3 missing, 1 in the wrong zone" in capsys.readouterr().out
+    text = (out / "missing.csv").read_bytes().decode("utf-8")
+    assert text.splitlines()[0] == "zone,epc,sku,against" and len(text.splitlines()) == 4
+    items = (out / "items.csv").read_text(encoding="utf-8").splitlines()
+    assert items[1].split(",")[4] == "2026-12-11T14:40:02+00:00"   # wall_start + 2 s, ISO 8601 UTC
+    assert "<svg" in (out / "report.html").read_text(encoding="utf-8")
+    assert main(["export", "--robot-db", str(path), "--task", "5", "--out", str(out)]) == 1

@@ -101,6 +101,9 @@ class Task(pydantic.BaseModel):
     duration: Optional[float] = None
     distance: Optional[float] = None
     items: Optional[int] = None
+    wall_start: Optional[float] = pydantic.Field(None, description="wall-clock time at start [s, UTC epoch]")
+    started_at: Optional[str] = pydantic.Field(None, description="wall-clock start, ISO 8601 UTC")
+    ended_at: Optional[str] = pydantic.Field(None, description="wall-clock end, ISO 8601 UTC")
 
 
 class ZoneResult(pydantic.BaseModel):
@@ -280,6 +283,30 @@ def create_app(services):
         if found is None:
             raise _error(404, f"no task {task_id} in the history")
         return found
+
+    # the store's exports of a task (inventory_assessment.store_report): GET only, any logged-in role, like the
+    # other reports; the page's task report links them
+    def _store_report(task_id):
+        report = services.reports.store_report(task_id)
+        if report is None:
+            raise _error(404, f"no task {task_id} in the history")
+        return report
+
+    @app.get("/api/tasks/{task_id}/export/{name}.csv", responses=_ERRORS, tags=["reports"],
+             response_class=Response)
+    def task_export(task_id: Annotated[int, fastapi.Path(ge=0, le=2 ** 63 - 1)],
+                    name: Annotated[str, fastapi.Path(pattern=r"^(items|missing|wrong_zone)$")], _session: SessionDep):
+        text = _store_report(task_id).csv(name)
+        return Response(text.encode("utf-8"), media_type="text/csv; charset=utf-8",
+                        headers={"Content-Disposition": f'attachment; filename="task_{task_id}_{name}.csv"'})
+
+    @app.get("/api/tasks/{task_id}/report.html", responses=_ERRORS, tags=["reports"], response_class=Response)
+    def task_report_html(task_id: Annotated[int, fastapi.Path(ge=0, le=2 ** 63 - 1)], _session: SessionDep):
+        links = {name: f"/api/tasks/{task_id}/export/{name}.csv" for name in ("items", "missing", "wrong_zone")}
+        page = _store_report(task_id).html(links)
+        return Response(page.encode("utf-8"), media_type="text/html; charset=utf-8",
+                        headers={"Content-Security-Policy": "default-src 'none'; style-src 'unsafe-inline'; "
+                                 "img-src 'self'; frame-ancestors 'none'"})
 
     @app.get("/api/site", responses=_ERRORS, tags=["reports"])
     def site(_session: SessionDep) -> Dict[str, typing.Any]:

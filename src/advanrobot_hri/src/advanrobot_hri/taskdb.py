@@ -10,13 +10,13 @@ import re
 import sqlite3
 import threading
 
-from inventory_assessment import zone_result
+from inventory_assessment import store_report, zone_result
 
 HRI_SOURCE = "hri"
 _TIME = re.compile(r"^([01]\d|2[0-3]):([0-5]\d)$")
 _ZONE = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
 TASK_FIELDS = ("id", "type", "start_zone", "zones", "requested_by", "start", "end", "status", "result", "duration",
-               "distance", "items")
+               "distance", "items", "wall_start")
 _SCHEDULES_SCHEMA = """CREATE TABLE IF NOT EXISTS schedules (
     id INTEGER PRIMARY KEY AUTOINCREMENT, weekday INTEGER NOT NULL, time TEXT NOT NULL, start_zone TEXT,
     zones TEXT NOT NULL, enabled INTEGER NOT NULL DEFAULT 1, source TEXT)"""
@@ -121,6 +121,21 @@ class TaskReports:
             db.close()
         return [{**r.counts(), "note": r.note} for r in results]
 
+    def store_report(self, task_id):
+        """The task's StoreReport (inventory_assessment.store_report: items, missing, wrong zone), or None when there
+        is no such task."""
+        db = self._read()
+        if db is None:
+            return None
+        try:
+            return store_report.load(db, task_id)
+        except sqlite3.OperationalError as exc:
+            if "no such table" in str(exc):
+                return None
+            raise
+        finally:
+            db.close()
+
     def schedules(self):
         rows = self._query("SELECT * FROM schedules ORDER BY id")
         return [_schedule(r) for r in rows]
@@ -161,6 +176,9 @@ class TaskReports:
 def _task(row):
     d = dict(row)
     out = {name: d.get(name) for name in TASK_FIELDS}
+    # wall-clock dates (ROS time is sim time in a simulation): the task's start and end as ISO 8601 UTC
+    out["started_at"] = store_report.iso_date(d, d.get("start")) or None
+    out["ended_at"] = store_report.iso_date(d, d.get("end")) or None
     try:
         out["zones"] = json.loads(d.get("zones") or "[]")
     except ValueError:

@@ -1,4 +1,4 @@
-"""The `inventory-assessment` command: assess, report, compare, decode, accuracy, zones.
+"""The `inventory-assessment` command: assess, report, compare, decode, accuracy, zones, export.
 
 Offline: no rospy, no ROS master. Exit codes: 0 done, 1 bad input in --strict mode or no usable
 rounds, 2 usage error (argparse).
@@ -104,6 +104,15 @@ def _build_parser():
     z.add_argument("--ground-truth", metavar="CSV", help="true items (epc, zone): each zone's reference instead of "
                    "the site's expected list")
     z.add_argument("--json", action="store_true", help="one JSON object per zone, one per line")
+
+    x = sub.add_parser("export", help="a task's store reports: items, missing, wrong zone (CSV) and report.html",
+                       description="Write, for a task of the task database, items.csv (every item found), "
+                       "missing.csv (against each zone's expected list, else its previous inventory), "
+                       "wrong_zone.csv (items read only outside their zone) and report.html with its plots "
+                       "(inventory_assessment.store_report). UTF-8 CSV with a header row, ISO 8601 UTC dates.")
+    x.add_argument("--robot-db", required=True, metavar="PATH")
+    x.add_argument("--task", type=int, required=True, metavar="ID")
+    x.add_argument("--out", required=True, metavar="DIR", help="output directory")
     return p
 
 
@@ -272,7 +281,37 @@ def _cmd_zones(args):
     return 0
 
 
+def _cmd_export(args):
+    import sqlite3
+
+    from inventory_assessment import store_report
+
+    if not os.path.isfile(args.robot_db):
+        print(f"inventory-assessment: {args.robot_db}: no such task database; check the path", file=sys.stderr)
+        return 1
+    con = sqlite3.connect(f"file:{args.robot_db}?mode=ro", uri=True)
+    try:
+        report = store_report.load(con, args.task)
+    except sqlite3.Error as exc:
+        print(f"inventory-assessment: {args.robot_db}: cannot read the task database ({exc})", file=sys.stderr)
+        return 1
+    finally:
+        con.close()
+    if report is None:
+        print(f"inventory-assessment: no task {args.task} in {args.robot_db}", file=sys.stderr)
+        return 1
+    os.makedirs(args.out, exist_ok=True)
+    for name in store_report.EXPORTS:
+        with open(os.path.join(args.out, f"{name}.csv"), "w", encoding="utf-8", newline="") as f:
+            f.write(report.csv(name))
+    with open(os.path.join(args.out, "report.html"), "w", encoding="utf-8") as f:
+        f.write(report.html({name: f"{name}.csv" for name in store_report.EXPORTS}))
+    print(f"report: {os.path.join(args.out, 'report.html')} ({len(report.items())} items, {len(report.missing())} "
+          f"missing, {len(report.wrong_zone())} in the wrong zone)")
+    return 0
+
+
 def main(argv=None):
     args = _build_parser().parse_args(argv)
     return {"assess": _cmd_assess, "report": _cmd_report, "compare": _cmd_compare, "decode": _cmd_decode,
-            "accuracy": _cmd_accuracy, "zones": _cmd_zones}[args.command](args)
+            "accuracy": _cmd_accuracy, "zones": _cmd_zones, "export": _cmd_export}[args.command](args)

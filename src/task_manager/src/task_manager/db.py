@@ -2,8 +2,10 @@
 
 Tables (the `inventories` layout is fixed in docs/ARCHITECTURE.md "File formats"; the rest is ours):
 - tasks(id, type, start_zone, zones [JSON list], requested_by, start [s], end [s], status, result, duration [s],
-  distance [m], items, bag, updated [s]): one row per task, written when it starts and kept up to date while it
-  runs (`updated`), so a task cut short by a crash is found at the next start and recorded as INTERRUPTED.
+  distance [m], items, bag, updated [s], wall_start [s, UTC epoch]): one row per task, `wall_start` the wall-clock
+  time at `start` (reports date the task's times by it: ROS time is sim time in a simulation), written when it
+  starts and kept up to date while it runs (`updated`), so a task cut short by a crash is found at the next start
+  and recorded as INTERRUPTED.
 - inventories(task_id, epc, first_seen [s], x [m], y [m], yaw [rad], antenna, count, best_rssi [dBm], zone):
   one row per task and EPC, upserted as reads arrive: nothing read is lost if the process dies. The pose is the
   robot's at the first sighting (or at the first later one, when no pose was known then).
@@ -66,6 +68,9 @@ class TaskDatabase:
         self._db.execute("PRAGMA synchronous=NORMAL")
         self._db.executescript(_SCHEMA)
         self._db.executescript(zone_result.SCHEMA)
+        columns = [r[1] for r in self._db.execute("PRAGMA table_info(tasks)")]
+        if "wall_start" not in columns:   # a database of an earlier version: its tasks have no wall-clock start
+            self._db.execute("ALTER TABLE tasks ADD COLUMN wall_start REAL")
 
     def close(self):
         with self._lock:
@@ -90,12 +95,15 @@ class TaskDatabase:
                        WHERE id = ?""", (INTERRUPTED, row["id"], row["id"]))
             return [row["id"] for row in rows]
 
-    def create_task(self, task_type, start_zone, zones, requested_by, start_s, status=RUNNING, result=""):
+    def create_task(self, task_type, start_zone, zones, requested_by, start_s, status=RUNNING, result="",
+                    wall_start_s=None):
+        """`wall_start_s`: the wall-clock time (UTC epoch) at `start_s` (ROS time)."""
         with self._lock, self._db:
             cur = self._db.execute(
                 "INSERT INTO tasks (type, start_zone, zones, requested_by, start, status, result, duration, distance,"
-                " items, bag, updated) VALUES (?, ?, ?, ?, ?, ?, ?, 0, 0, 0, '', ?)",
-                (task_type, start_zone, json.dumps(list(zones)), requested_by, start_s, status, result, start_s))
+                " items, bag, updated, wall_start) VALUES (?, ?, ?, ?, ?, ?, ?, 0, 0, 0, '', ?, ?)",
+                (task_type, start_zone, json.dumps(list(zones)), requested_by, start_s, status, result, start_s,
+                 wall_start_s))
             return cur.lastrowid
 
     def touch(self, task_id, now_s, distance=None, bag=None):

@@ -206,7 +206,7 @@ class TaskManagerNode:
                 reason = decision.reason if decision else f"unknown task type {goal.type}"
                 refused_id = self.db.create_task(request.type, request.start_zone, request.zones,
                                                  request.requested_by, rospy.get_time(), status="REFUSED",
-                                                 result=reason)
+                                                 result=reason, wall_start_s=time.time())
                 rospy.logwarn(f"task_manager: {request.type} refused: {reason}")
                 handle.set_rejected(TaskResult(task_id=refused_id, outcome="REFUSED", message=reason), reason)
                 return
@@ -224,7 +224,9 @@ class TaskManagerNode:
     def _begin(self, request):
         """Records the accepted task (machine already RUNNING) and returns its id."""
         now = rospy.get_time()
-        task_id = self.db.create_task(request.type, request.start_zone, request.zones, request.requested_by, now)
+        # the wall-clock time with it: reports date the task's ROS (sim) times by it
+        task_id = self.db.create_task(request.type, request.start_zone, request.zones, request.requested_by, now,
+                                      wall_start_s=time.time())
         self.machine.started(task_id)
         self._zone = request.start_zone
         self._task_d0 = self.odometer.distance

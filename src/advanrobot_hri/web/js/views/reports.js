@@ -9,8 +9,8 @@ const COLUMNS = [
   {key: 'start_zone', label: 'Start zone', on: false},
   {key: 'zones', label: 'Zones', on: true, fmt: (v) => (Array.isArray(v) ? v.join(', ') : v ?? '')},
   {key: 'requested_by', label: 'Requested by', on: false},
-  {key: 'start', label: 'Start', on: true, fmt: fmtDate},
-  {key: 'end', label: 'End', on: false, fmt: fmtDate},
+  {key: 'started_at', label: 'Start', on: true, fmt: fmtDate},
+  {key: 'ended_at', label: 'End', on: false, fmt: fmtDate},
   {key: 'status', label: 'Status', on: true},
   {key: 'result', label: 'Result', on: false},
   {key: 'duration', label: 'Duration', on: true, fmt: fmtDuration},
@@ -84,6 +84,10 @@ function history(app, body) {
   load(0);
 }
 
+// the store's exports of the task (role-checked GET endpoints: the session cookie goes with the link)
+const EXPORTS = [['report.html', 'Report (HTML with plots)'], ['export/items.csv', 'Items found (CSV)'],
+  ['export/missing.csv', 'Missing items (CSV)'], ['export/wrong_zone.csv', 'Items seen in the wrong zone (CSV)']];
+
 const ZONE_COLUMNS = [
   ['Zone', (z) => z.zone], ['Inventoried', (z) => (z.selected ? 'yes' : 'crossed')],
   ['Read here', (z) => z.items_raw], ['Own items', (z) => z.items_own],
@@ -120,6 +124,8 @@ async function task(app, body, id) {
       h('dl.kv', {}, COLUMNS.filter((c) => c.key !== 'id').map((c) => [h('dt', {}, c.label),
         h('dd', {dataset: {field: c.key}}, cell(c, t))]))),
     h('section.card', {dataset: {test: 'zone-results'}}, h('h3', {}, 'Items per zone'), zoneTable(t, byZone)),
+    h('section.card', {dataset: {test: 'task-exports'}}, h('h3', {}, 'Exports'), h('ul', {}, EXPORTS.map(([name, label]) =>
+      h('li', {}, h('a', {href: `/api/tasks/${t.id}/${name}`, download: name === 'report.html' ? null : ''}, label))))),
     h('section.card', {}, h('h3', {}, 'Items identified over time'), curve),
     h('a', {href: '#/reports/tasks'}, '← Tasks history'));
     drawCurve(curve, t.curve || [], {xLabel: 'time since start [s]', yLabel: 'items'});
