@@ -56,7 +56,8 @@ def test_html_report_contains_the_tables_and_plots(dataset):
     assert [(r["zone"], r["found"]) for r in rows] == [("A", "")]
     with open(out / "table_5_6.csv") as fh:
         t = [r for r in csv.DictReader(fh) if r["zone"] == "A"]
-    assert t[0]["measure"].startswith("Acc filtered") and float(t[0]["robot"]) == 1.0
+    # the label says [%]: the value is percent (issue 18: it was the fraction 1.0)
+    assert t[0]["measure"] == "Acc filtered [%]" and float(t[0]["robot"]) == 100.0
 
 
 def test_filled_alleged_misses_list_is_the_verification_input(dataset):
@@ -167,3 +168,19 @@ def test_every_subcommand_has_help(sub, capsys):
         main([sub, "--help"])
     assert exc.value.code == 0
     assert f"usage: inventory-assessment {sub}" in capsys.readouterr().out
+
+
+def test_the_ground_truth_accuracy_is_in_the_merit_tables_in_percent(dataset, tmp_path, capsys):
+    # issue 18: `assess` printed only "Acc raw [%] 100.0"; the accuracy against the true items was in rounds.csv only
+    gt = tmp_path / "gt.csv"
+    gt.write_text("epc,zone,x,y,z\n" + "".join(f"{e},A,0,0,0\n" for e in dataset["jeans"]))
+    rc, out, _ = _assess(dataset, "--ground-truth", str(gt))
+    assert rc == 0
+    text = capsys.readouterr().out
+    assert "Acc ground truth [%]" in text
+    with open(out / "table_5_6.csv") as fh:
+        rows = {(r["zone"], r["measure"]): r for r in csv.DictReader(fh)}
+    with open(out / "rounds.csv") as fh:
+        robot_a = next(r for r in csv.DictReader(fh) if r["zone"] == "A" and r["device"] == "robot")
+    value = float(rows[("A", "Acc ground truth [%]")]["robot"])   # percent; rounds.csv's acc_* are fractions
+    assert 0.0 < value <= 100.0 and value == pytest.approx(100.0 * float(robot_a["acc_ground_truth"]))

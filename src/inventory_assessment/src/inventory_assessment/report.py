@@ -31,6 +31,7 @@ COLORS = {ROBOT: "#1f77b4", HANDHELD: "#ff7f0e"}
 # ------------------------------------------------------------------------------------ Table 5.6
 TABLE_ROWS = (
     ("acc", "Acc {b} [%]"),
+    ("acc_gt", "Acc ground truth [%]"),   # the round's accuracy against the true items, when given (simulation)
     ("duration_s", "ΔT [s]"),
     ("aisles_length_m", "L_aisles [m]"),
     ("distance_m", "d travelled [m]"),
@@ -56,7 +57,7 @@ def _mean(values):
 
 def merit_table(za: ZoneAssessment, mode="best"):
     """{row key: {"robot": value, "handheld": value}} of one zone, Table 5.6's rows; mode "best" takes
-    each device's best round, "mean" the mean over its rounds. Accuracy in [0, 1]."""
+    each device's best round, "mean" the mean over its rounds. Accuracy in [0, 1] (the tables print percent)."""
     b = za.baseline_in_use
     out = {k: {} for k, _ in TABLE_ROWS}
     for dev in (ROBOT, HANDHELD):
@@ -65,6 +66,7 @@ def merit_table(za: ZoneAssessment, mode="best"):
             continue
         rs = [picked] if isinstance(picked, RoundResult) else picked
         out["acc"][dev] = _mean([r.accuracy.get(b) for r in rs])
+        out["acc_gt"][dev] = _mean([r.accuracy.get("ground_truth") for r in rs])
         for k in ("duration_s", "distance_m", "speed_m_s", "effective_speed_m_s", "effective_read_speed"):
             out[k][dev] = _mean([getattr(r, k) for r in rs])
         out["aisles_length_m"][dev] = za.aisles_length_m
@@ -74,13 +76,20 @@ def merit_table(za: ZoneAssessment, mode="best"):
 def _fmt(key, v):
     if v is None:
         return "–"
-    if key == "acc":
+    if key in ("acc", "acc_gt"):
         return f"{100 * v:.1f}"
     if key in ("speed_m_s", "effective_speed_m_s"):
         return f"{v:.3f}"
     if key == "duration_s":
         return f"{v:.0f}"
     return f"{v:.1f}"
+
+
+def _in_unit(key, v):
+    """A Table 5.6 value in the unit its label names: accuracies [%] are percent, not fractions."""
+    if v is None:
+        return None
+    return round(100.0 * v, 4) if key in ("acc", "acc_gt") else v
 
 
 def merit_table_text(za: ZoneAssessment, mode="best"):
@@ -90,6 +99,8 @@ def merit_table_text(za: ZoneAssessment, mode="best"):
     lines = [f"zone {za.zone} ({mode} round per device; accuracy: {BASELINE_LABEL.get(b, b)})",
              f"{'':22}{'Robot':>10}{'Handheld':>10}"]
     for key, label in TABLE_ROWS:
+        if key == "acc_gt" and not t[key]:
+            continue   # no ground truth given
         lines.append(f"{label.format(b=b):22}{_fmt(key, t[key].get(ROBOT)):>10}{_fmt(key, t[key].get(HANDHELD)):>10}")
     return "\n".join(lines)
 
@@ -302,7 +313,7 @@ def render_html(a: Assessment, pngs, title="Inventory assessment", mode="best", 
         p.append(f"<h2>Zone {html.escape(z)}: robot vs handheld (laid out like Table 5.6)</h2>")
         p.append(_table(["", "Robot", "Handheld"],
                         [[label.format(b=b), _fmt(k, t[k].get(ROBOT)), _fmt(k, t[k].get(HANDHELD))]
-                         for k, label in TABLE_ROWS]))
+                         for k, label in TABLE_ROWS if k != "acc_gt" or t[k]]))
         p.append(f"<p class='note'>{mode} round of each device; v = d/ΔT; v_eff = L_aisles/ΔT·(2^Acc−1) "
                  "(eq. 5.18); rs_eff = identified items of the zone per second (eq. 5.19). The thesis' Table 5.6 "
                  "labels the travelled distance 'L_aisles'; here both are shown.</p>")
@@ -378,8 +389,10 @@ def write_report(a: Assessment, out_dir, title="Inventory assessment", mode="bes
     for z in sorted(a.zones):
         t = merit_table(a.zones[z], mode)
         for k, label in TABLE_ROWS:
+            if k == "acc_gt" and not t[k]:
+                continue   # no ground truth given
             rows.append({"zone": z, "measure": label.format(b=a.zones[z].baseline_in_use),
-                         "robot": t[k].get(ROBOT), "handheld": t[k].get(HANDHELD)})
+                         "robot": _in_unit(k, t[k].get(ROBOT)), "handheld": _in_unit(k, t[k].get(HANDHELD))})
     _write_csv(paths["table_5_6"], ("zone", "measure", "robot", "handheld"), rows)
     paths["json"] = os.path.join(out_dir, "assessment.json")
     with open(paths["json"], "w", encoding="utf-8") as f:
