@@ -122,3 +122,24 @@ def test_export_writes_the_store_reports_of_a_task(tmp_path, capsys):
     assert items[1].split(",")[4] == "2026-12-11T14:40:02+00:00"   # wall_start + 2 s, ISO 8601 UTC
     assert "<svg" in (out / "report.html").read_text(encoding="utf-8")
     assert main(["export", "--robot-db", str(path), "--task", "5", "--out", str(out)]) == 1
+
+
+def test_assess_reads_a_robot_round_per_inventoried_zone_from_the_recorded_zones(tmp_path):
+    from inventory_assessment.inputs import read_task_db
+    from inventory_assessment.issues import IssueLog
+
+    f = _filters()
+    path = tmp_path / "tasks.sqlite"
+    with sqlite3.connect(path) as db:
+        db.executescript(zr.SCHEMA)
+        db.execute("CREATE TABLE inventories (task_id INTEGER, epc TEXT, first_seen REAL, zone TEXT)")
+        # B1[0] first seen from zone a (its first-sighting zone), read again while in zone b
+        db.executemany("INSERT INTO inventories VALUES (4, ?, ?, ?)",
+                       [(e, 1.0, "a") for e in A1 + B1[:1]] + [(e, 5.0, "b") for e in B1[1:]])
+        zr.save_task_zones(db, 4, [("a", True, "SUCCEEDED", A1 + B1[:1], f["a"].to_json()),
+                                   ("b", True, "SUCCEEDED", B1, f["b"].to_json()),
+                                   ("c", False, "SUCCEEDED", A1, "{}")])
+    rounds = {r.zone: r for r in read_task_db(str(path), IssueLog(), [4])}
+    assert set(rounds) == {"a", "b"}   # the crossed zone c is no inventory round
+    assert rounds["a"].epcs == set(A1 + B1[:1]) and rounds["b"].epcs == set(B1)
+    assert rounds["b"].first_seen[B1[0]] == 1.0

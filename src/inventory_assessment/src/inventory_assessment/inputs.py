@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from typing import Optional
 
+from inventory_assessment import zone_result
 from inventory_assessment.epc import decode_epc, normalise_epc, normalise_sku
 from inventory_assessment.issues import KEPT, LEFT_OUT, InputError, Issue
 from inventory_assessment.measures import aisles_length
@@ -465,6 +466,7 @@ def read_task_db(path, log, task_ids=None):
                     r.first_seen[epc] = t
                 continue
             r.first_seen[epc] = t
+        rounds = _zone_rounds(con, rounds, path)
         tcols = [r[1] for r in con.execute("PRAGMA table_info(tasks)")]
         if "id" in tcols:
             want = [c for c in ("start", "duration", "distance") if c in tcols]
@@ -486,6 +488,29 @@ def read_task_db(path, log, task_ids=None):
     finally:
         con.close()
     return list(rounds.values())
+
+
+def _zone_rounds(con, rounds, path):
+    """The rounds of tasks that recorded their zones (task_zones, inventory_assessment.zone_result): one per
+    inventoried zone holding the items read while in it (raw R_z, an item read from two zones in both), rather than
+    one per zone of the items' first sightings. Tasks without task_zones keep their first-sighting rounds."""
+    by_task = defaultdict(dict)
+    for (tid, zone), r in rounds.items():
+        by_task[tid][zone] = r
+    out = {}
+    for tid, zones in by_task.items():
+        recorded = zone_result.load_task_zones(con, tid)
+        if not recorded:
+            out.update({(tid, z): r for z, r in zones.items()})
+            continue
+        first = {}
+        for r in zones.values():
+            first.update(r.first_seen)
+        for z in recorded:
+            if z.selected:
+                out[(tid, z.zone)] = Round(ROBOT, f"task{tid}", z.zone, source=str(path),
+                                           first_seen={e: first.get(e) for e in sorted(z.raw)})
+    return out
 
 
 # ------------------------------------------------------------------------------------ bags
