@@ -35,6 +35,11 @@ def test_own_items_are_the_raw_items_of_the_zone_s_products_and_the_rest_names_i
     assert A1[0] in a.own and A1[0] in b.raw and A1[0] not in b.own
 
 
+def test_a_code_that_is_not_hex_is_read_but_belongs_to_no_zone():
+    (a,) = zr.zone_results([zr.ZoneInput("a", True, frozenset(A1[:1] + ["not-an-epc"]), _filters()["a"])])
+    assert a.own == (A1[0],) and a.other == {"not-an-epc": ""}
+
+
 def test_accuracy_against_a_reference_is_found_over_expected_in_percent():
     f = _filters()
     (a,) = zr.zone_results([zr.ZoneInput("a", True, frozenset(A1 + A2[:2]), f["a"])],

@@ -1,5 +1,7 @@
 """Mission and recognition logic against fake ports (no ROS)."""
 import datetime
+import math
+import os
 
 import pytest
 
@@ -404,3 +406,42 @@ def test_bad_tune_thresholds_is_refused(site_dir, zone, expected):
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     with pytest.raises(SiteError, match=r"zones\[0\].*" + expected.replace("(", r"\(")):
         Site.load(str(site_dir))
+
+
+class EpcPorts(FakePorts):
+    """FakePorts whose zones read given EPC sets: zone -> EPCs read while in it."""
+
+    def __init__(self, reads):
+        super().__init__()
+        self.reads, self._zone = reads, None
+
+    def change_map(self, map_file):
+        self._zone = os.path.basename(os.path.dirname(map_file))
+        return super().change_map(map_file)
+
+    def zone_items(self):
+        return frozenset(self.reads.get(self._zone, ()))
+
+
+def test_each_zone_s_result_follows_the_site_filter(site_dir):
+    # issue 18: zone 1 lists its products and an expected list, zone 2 nothing; the rule is zone_result's
+    import yaml
+
+    from inventory_assessment.epc import decode_epc, sgtin96_hex
+
+    a = [sgtin96_hex("8410000", "000001", s) for s in range(4)]
+    b = [sgtin96_hex("9788400", "000051", s) for s in range(2)]
+    (site_dir / "expected_1.csv").write_text("epc\n" + "\n".join(a) + "\n")
+    path = site_dir / "site.yaml"
+    data = yaml.safe_load(path.read_text())
+    data["zones"][0].update(products=[decode_epc(a[0]).sku], expected="expected_1.csv")
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    ports = EpcPorts({"zone_1": a[:3] + b, "zone_2": b[:1] + a[:1]})
+    outcome = MissionRunner(Site.load(str(site_dir)), MissionSettings(), ports).run("zone_1", ["zone_1", "zone_2"])
+    z1, z2 = outcome.zones
+    assert (z1.filter, z1.items_raw, z1.items_own, z1.items_other, z1.items) == ("products", 5, 3, 2, 3)
+    assert (z1.expected, z1.found) == (4, 3) and z1.accuracy == pytest.approx(75.0)
+    assert z1.epcs == tuple(sorted(a[:3] + b)) and '"products"' in z1.filter_spec
+    # no filter: the raw count is reported as such, no own items, no accuracy
+    assert (z2.filter, z2.items_raw, z2.items_own, z2.items, z2.expected) == ("none", 2, 0, 2, -1)
+    assert math.isnan(z2.accuracy)

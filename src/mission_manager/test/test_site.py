@@ -93,3 +93,22 @@ def test_waypoints_file_errors(tmp_path):
     path.write_text(yaml.safe_dump({"frame_id": "odom", "waypoints": []}))
     with pytest.raises(SiteError, match="'frame_id' must be 'map'"):
         load_waypoints(str(path))
+
+
+def test_a_zone_s_products_and_expected_list_are_checked_at_load(site_dir):
+    path = site_dir / "site.yaml"
+    data = yaml.safe_load(path.read_text())
+    assert [z.filter.kind for z in Site.load(str(site_dir)).zones] == ["none"] * 3   # the site gives no filter
+    data["zones"][1]["products"] = ["08410000000016"]
+    data["zones"][2]["expected"] = "zone_3.csv"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(SiteError, match=r"zone_3.csv: cannot read the expected list"):
+        Site.load(str(site_dir))
+    (site_dir / "zone_3.csv").write_text("epc\n3036014E4000000077359400\n")
+    site = Site.load(str(site_dir))
+    assert [z.filter.kind for z in site.zones] == ["none", "products", "expected"]
+    assert [z["filter"] for z in site.summary()["zones"]] == ["none", "products", "expected"]
+    data["zones"][1]["products"] = [8410000000016]   # unquoted in YAML: a number, its leading zero lost
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(SiteError, match=r"site.yaml: zones\[1\]: products\[0\]: .*quoted"):
+        Site.load(str(site_dir))

@@ -61,8 +61,9 @@ class ZoneFilter:
 
     def belongs(self, epc):
         """True/False whether `epc` belongs to the zone, None when the zone has no filter."""
-        if self.products is not None:
-            return decode_epc(epc).sku in self.products
+        if self.products is not None:   # a code that is not hex (never from a GS1 reader) is its own SKU
+            hex_epc = normalise_epc(epc)
+            return (decode_epc(hex_epc).sku if hex_epc else epc) in self.products
         if self.expected is not None:
             return epc in self.expected
         return None
