@@ -360,6 +360,12 @@ def assess(db_path, task_id, zone_csv, zones):
     return {zone: found[zone] for zone in zones}
 
 
+def _pct(a):
+    """A zone's accuracy in percent, or what stands for it when the zone has no filter in site.yaml (zone_result:
+    then its own items are unknown, and a 0 would read as a wrong stock)."""
+    return "no filter" if a.accuracy is None else f"{100 * a.accuracy:.2f}"
+
+
 def locate(bag, loc_csv, out_dir, max_tags=300):
     """Train the detection model on the reference tags of the bag and locate the others (rfid_location CLI)."""
     model = out_dir / "location" / "model.npz"
@@ -528,7 +534,7 @@ def assess_and_report(args, world, out, result, selected, t_start, recognition_w
         raise DemoError(f"the task database holds no inventory for task {result.task_id}")
     accuracy = assess(out / "tasks.sqlite", result.task_id, zone_csv, selected)
     for z, a in accuracy.items():
-        say(f"  {z}: {a.identified}/{a.ground_truth} items, accuracy {100 * (a.accuracy or 0):.2f} %")
+        say(f"  {z}: {a.identified}/{a.ground_truth} items, accuracy {_pct(a)} %")
     say(f"locating the items from the bag {Path(result.bag_file).name} ({len(refs)} reference tags for training)")
     location = locate(Path(result.bag_file), loc_csv, out)
     acc_total = sum(a.identified for a in accuracy.values()) / max(1, sum(a.ground_truth for a in accuracy.values()))
@@ -554,7 +560,7 @@ def assess_and_report(args, world, out, result, selected, t_start, recognition_w
     print(f"== advanrobot demo on {world.name}: summary")
     print(f"{'zone':<12}{'items':>8}{'found':>8}{'accuracy':>10}{'other zones':>13}")
     for z, a in accuracy.items():
-        print(f"{z:<12}{a.ground_truth:>8}{a.identified:>8}{100 * (a.accuracy or 0):>9.2f}%{a.out_of_scope:>13}")
+        print(f"{z:<12}{a.ground_truth:>8}{a.identified:>8}{_pct(a):>9}%{a.out_of_scope:>13}")
     em = location.get("error_mean", {})
     print(f"duration {result.duration:.0f} s (sim), distance {result.distance:.1f} m, effective speed {v_eff:.3f} m/s")
     if em.get("n"):
