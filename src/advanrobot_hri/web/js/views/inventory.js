@@ -113,7 +113,7 @@ export function mount(app, root) {
       const items = run.result ? run.result.items : fb ? fb.items : 0;
       const elapsed = run.result ? run.result.duration : run.elapsed ?? (Date.now() - run.startedAt) / 1000;
       fill(missionBlock.lastChild, h('div.big-number', {dataset: {test: 'items'}}, String(items)),
-        h('div.muted', {}, 'items identified'),
+        h('div.muted', {}, 'items read (other zones\' shelves included: each zone\'s own items are in the report)'),
         h('progress', {max: '1', value: String(run.result ? 1 : fb ? fb.progress : 0)}),
         h('dl.kv', {}, h('dt', {}, 'Zones'), h('dd', {}, run.zones.join(', ')),
           h('dt', {}, 'Started in'), h('dd', {}, run.start_zone),
@@ -125,7 +125,7 @@ export function mount(app, root) {
       fill(areaBlock.lastChild, m ? h('dl.kv', {},
         h('dt', {}, 'Zone'), h('dd', {dataset: {test: 'current-zone'}}, `${m.zone} (${m.zone_index + 1} of ${m.zone_count})`),
         h('dt', {}, 'Doing'), h('dd', {}, m.selected ? 'inventory' : 'crossing (not selected)'),
-        h('dt', {}, 'Items here'), h('dd', {}, String(m.zone_items)),
+        h('dt', {}, 'Items first read here'), h('dd', {}, String(m.zone_items)),
         h('dt', {}, 'Waypoints'), h('dd', {}, `${m.waypoints_done} of ${m.waypoints_total}`),
         h('dt', {}, 'Stage'), h('dd', {}, m.stage)) : h('p.muted', {}, 'Waiting for the first zone…'));
       drawCurve(curve, run.curve, {xLabel: 'time since start [s]', yLabel: 'items'});
@@ -133,7 +133,8 @@ export function mount(app, root) {
         const r = run.result;
         const good = r.outcome === 'SUCCEEDED';
         fill(out, notice(good ? 'ok' : 'warn', `Inventory ${r.outcome.toLowerCase()}: ${r.message}`),
-          h('p', {}, `${r.items} items in ${fmtDuration(r.duration)}, ${Number(r.distance).toFixed(1)} m travelled.`),
+          h('p', {}, `${r.items} items read in ${fmtDuration(r.duration)}, ${Number(r.distance).toFixed(1)} m travelled; ` +
+            'the report gives each zone\'s own items and the other zones\' items read from it.'),
           h('div.row', {},
             r.task_id ? h('a', {href: `#/reports/task/${r.task_id}`, dataset: {test: 'open-report'}},
               'Open the report') : null,

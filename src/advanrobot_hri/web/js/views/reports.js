@@ -15,7 +15,7 @@ const COLUMNS = [
   {key: 'result', label: 'Result', on: false},
   {key: 'duration', label: 'Duration', on: true, fmt: fmtDuration},
   {key: 'distance', label: 'Distance', on: false, fmt: (v) => (v === null || v === undefined ? '–' : `${Number(v).toFixed(1)} m`)},
-  {key: 'items', label: 'Items', on: true},
+  {key: 'items', label: 'Items read', on: true},
 ];
 const STORE_KEY = 'advanrobot_report_columns';
 const PAGE = 50;
