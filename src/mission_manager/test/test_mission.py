@@ -1,5 +1,7 @@
 """Mission and recognition logic against fake ports (no ROS)."""
 import datetime
+import math
+import os
 
 import pytest
 
@@ -84,15 +86,17 @@ class FakePorts:
 
     def start_zone_items(self, collect):
         self.collecting = collect
+        self.zone_set = set()
 
     def zone_items(self):
-        return frozenset()
+        return frozenset(self.zone_set)
 
     def dispatch(self, zone, waypoints, on_feedback):
         self.calls.append(("dispatch", zone, len(waypoints)))
         for i, _ in enumerate(waypoints):
             self.t += 1.0
             self.size += 2
+            self.zone_set.update({f"{zone}-{i}-a", f"{zone}-{i}-b"})
             on_feedback(i + 1, 0, 0)
             if zone == self.cancel_in_zone:
                 self.preempt = True
@@ -134,7 +138,7 @@ def test_mission_dispatches_selected_and_crosses_the_others(site_dir):
     ports = FakePorts()
     outcome = MissionRunner(site, MissionSettings(settle_s=0.5), ports).run("zone_1", ["zone_1", "zone_3"])
     assert outcome.status == SUCCEEDED
-    assert ports.collecting is False   # no zone tunes: no per-zone EPC set is kept
+    assert ports.collecting is True   # every zone's raw items are kept (zone_result)
     assert ports.calls == [
         ("change_map", "zone_1"), ("initialpose", 0.0), ("rfid", True, True), ("layout", "zone_1"),
         ("dispatch", "zone_1", 3),
@@ -147,6 +151,9 @@ def test_mission_dispatches_selected_and_crosses_the_others(site_dir):
     ]
     assert [(s.zone, s.selected, s.status, s.items) for s in outcome.zones] == [
         ("zone_1", True, "SUCCEEDED", 6), ("zone_2", False, "SUCCEEDED", 0), ("zone_3", True, "SUCCEEDED", 6)]
+    # this site has no product filter or expected list: the zones' raw items, said so
+    assert [(s.filter, s.items_raw, s.items_own, s.expected) for s in outcome.zones] == [
+        ("none", 6, 0, -1), ("none", 0, 0, -1), ("none", 6, 0, -1)]
     assert outcome.items == 12
     stages = [f["stage"] for f in ports.feedback]
     assert stages[:4] == ["SWITCH_MAP", "LOCALISE", "DISPATCH", "DISPATCH"] and stages[-1] == "DONE"
@@ -399,3 +406,42 @@ def test_bad_tune_thresholds_is_refused(site_dir, zone, expected):
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     with pytest.raises(SiteError, match=r"zones\[0\].*" + expected.replace("(", r"\(")):
         Site.load(str(site_dir))
+
+
+class EpcPorts(FakePorts):
+    """FakePorts whose zones read given EPC sets: zone -> EPCs read while in it."""
+
+    def __init__(self, reads):
+        super().__init__()
+        self.reads, self._zone = reads, None
+
+    def change_map(self, map_file):
+        self._zone = os.path.basename(os.path.dirname(map_file))
+        return super().change_map(map_file)
+
+    def zone_items(self):
+        return frozenset(self.reads.get(self._zone, ()))
+
+
+def test_each_zone_s_result_follows_the_site_filter(site_dir):
+    # issue 18: zone 1 lists its products and an expected list, zone 2 nothing; the rule is zone_result's
+    import yaml
+
+    from inventory_assessment.epc import decode_epc, sgtin96_hex
+
+    a = [sgtin96_hex("8410000", "000001", s) for s in range(4)]
+    b = [sgtin96_hex("9788400", "000051", s) for s in range(2)]
+    (site_dir / "expected_1.csv").write_text("epc\n" + "\n".join(a) + "\n")
+    path = site_dir / "site.yaml"
+    data = yaml.safe_load(path.read_text())
+    data["zones"][0].update(products=[decode_epc(a[0]).sku], expected="expected_1.csv")
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    ports = EpcPorts({"zone_1": a[:3] + b, "zone_2": b[:1] + a[:1]})
+    outcome = MissionRunner(Site.load(str(site_dir)), MissionSettings(), ports).run("zone_1", ["zone_1", "zone_2"])
+    z1, z2 = outcome.zones
+    assert (z1.filter, z1.items_raw, z1.items_own, z1.items_other, z1.items) == ("products", 5, 3, 2, 3)
+    assert (z1.expected, z1.found) == (4, 3) and z1.accuracy == pytest.approx(75.0)
+    assert z1.epcs == tuple(sorted(a[:3] + b)) and '"products"' in z1.filter_spec
+    # no filter: the raw count is reported as such, no own items, no accuracy
+    assert (z2.filter, z2.items_raw, z2.items_own, z2.items, z2.expected) == ("none", 2, 0, 2, -1)
+    assert math.isnan(z2.accuracy)

@@ -10,11 +10,13 @@ import re
 import sqlite3
 import threading
 
+from inventory_assessment import store_report, zone_result
+
 HRI_SOURCE = "hri"
 _TIME = re.compile(r"^([01]\d|2[0-3]):([0-5]\d)$")
 _ZONE = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
 TASK_FIELDS = ("id", "type", "start_zone", "zones", "requested_by", "start", "end", "status", "result", "duration",
-               "distance", "items")
+               "distance", "items", "wall_start")
 _SCHEDULES_SCHEMA = """CREATE TABLE IF NOT EXISTS schedules (
     id INTEGER PRIMARY KEY AUTOINCREMENT, weekday INTEGER NOT NULL, time TEXT NOT NULL, start_zone TEXT,
     zones TEXT NOT NULL, enabled INTEGER NOT NULL DEFAULT 1, source TEXT)"""
@@ -91,15 +93,48 @@ class TaskReports:
         if not rows:
             return None
         task = _task(rows[0])
-        zones = self._query("SELECT zone, COUNT(*) AS n FROM inventories WHERE task_id = ? GROUP BY zone "
-                            "ORDER BY zone", (task_id,))
-        task["items_by_zone"] = {(r["zone"] or ""): r["n"] for r in zones}
+        task["zone_results"] = self.zone_results(task_id)
+        if task["zone_results"]:
+            # the zone's own items (its raw items where the site has no filter: zone_results says so)
+            task["items_by_zone"] = {z["zone"]: z["items_raw"] if z["items_own"] is None else z["items_own"]
+                                     for z in task["zone_results"]}
+        else:   # a task recorded before task_zones existed: the zone of each item's first sighting
+            zones = self._query("SELECT zone, COUNT(*) AS n FROM inventories WHERE task_id = ? GROUP BY zone "
+                                "ORDER BY zone", (task_id,))
+            task["items_by_zone"] = {(r["zone"] or ""): r["n"] for r in zones}
         seen = self._query("SELECT first_seen FROM inventories WHERE task_id = ? AND first_seen IS NOT NULL "
                            "ORDER BY first_seen", (task_id,))
         start = task["start"] if task["start"] is not None else (seen[0]["first_seen"] if seen else 0.0)
         # cumulative first identifications over time, as in thesis Fig. 5.4
         task["curve"] = [[round(r["first_seen"] - start, 3), i + 1] for i, r in enumerate(seen)]
         return task
+
+    def zone_results(self, task_id):
+        """What each zone of the task found (inventory_assessment.zone_result): counts, and the note when the
+        site has no filter for the zone; [] when the task recorded no zones."""
+        db = self._read()
+        if db is None:
+            return []
+        try:
+            results = zone_result.task_zone_results(db, task_id)
+        finally:
+            db.close()
+        return [{**r.counts(), "note": r.note} for r in results]
+
+    def store_report(self, task_id):
+        """The task's StoreReport (inventory_assessment.store_report: items, missing, wrong zone), or None when there
+        is no such task."""
+        db = self._read()
+        if db is None:
+            return None
+        try:
+            return store_report.load(db, task_id)
+        except sqlite3.OperationalError as exc:
+            if "no such table" in str(exc):
+                return None
+            raise
+        finally:
+            db.close()
 
     def schedules(self):
         rows = self._query("SELECT * FROM schedules ORDER BY id")
@@ -141,6 +176,9 @@ class TaskReports:
 def _task(row):
     d = dict(row)
     out = {name: d.get(name) for name in TASK_FIELDS}
+    # wall-clock dates (ROS time is sim time in a simulation): the task's start and end as ISO 8601 UTC
+    out["started_at"] = store_report.iso_date(d, d.get("start")) or None
+    out["ended_at"] = store_report.iso_date(d, d.get("end")) or None
     try:
         out["zones"] = json.loads(d.get("zones") or "[]")
     except ValueError:

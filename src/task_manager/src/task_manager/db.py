@@ -2,18 +2,26 @@
 
 Tables (the `inventories` layout is fixed in docs/ARCHITECTURE.md "File formats"; the rest is ours):
 - tasks(id, type, start_zone, zones [JSON list], requested_by, start [s], end [s], status, result, duration [s],
-  distance [m], items, bag, updated [s]): one row per task, written when it starts and kept up to date while it
-  runs (`updated`), so a task cut short by a crash is found at the next start and recorded as INTERRUPTED.
+  distance [m], items, bag, updated [s], wall_start [s, UTC epoch]): one row per task, `wall_start` the wall-clock
+  time at `start` (reports date the task's times by it: ROS time is sim time in a simulation), written when it
+  starts and kept up to date while it runs (`updated`), so a task cut short by a crash is found at the next start
+  and recorded as INTERRUPTED.
 - inventories(task_id, epc, first_seen [s], x [m], y [m], yaw [rad], antenna, count, best_rssi [dBm], zone):
   one row per task and EPC, upserted as reads arrive: nothing read is lost if the process dies. The pose is the
   robot's at the first sighting (or at the first later one, when no pose was known then).
 - schedules(id, weekday [0 = Monday], time ["HH:MM"], start_zone, zones [JSON list], enabled, source).
 - schedule_runs(id, schedule_id, due [s], outcome [STARTED | SKIPPED], reason, task_id).
+- task_zones(task_id, position, zone, selected, status, epcs [JSON list], filter [JSON]): per zone of a mission, its
+  raw items (read while in the zone) and its site filter, from the mission's result; the zone's result is computed
+  from them by inventory_assessment.zone_result, the rule every tool uses. (`inventories.zone` is the zone of the
+  first sighting only: an item read from two zones is in both task_zones rows.)
 Times are ROS time in seconds (sim time in simulation).
 """
 import json
 import sqlite3
 import threading
+
+from inventory_assessment import zone_result
 
 RUNNING, SUCCEEDED, FAILED, CANCELLED, REFUSED, INTERRUPTED = (
     "RUNNING", "SUCCEEDED", "FAILED", "CANCELLED", "REFUSED", "INTERRUPTED")
@@ -59,6 +67,10 @@ class TaskDatabase:
                                            "put it on a local file system")
         self._db.execute("PRAGMA synchronous=NORMAL")
         self._db.executescript(_SCHEMA)
+        self._db.executescript(zone_result.SCHEMA)
+        columns = [r[1] for r in self._db.execute("PRAGMA table_info(tasks)")]
+        if "wall_start" not in columns:   # a database of an earlier version: its tasks have no wall-clock start
+            self._db.execute("ALTER TABLE tasks ADD COLUMN wall_start REAL")
 
     def close(self):
         with self._lock:
@@ -83,12 +95,15 @@ class TaskDatabase:
                        WHERE id = ?""", (INTERRUPTED, row["id"], row["id"]))
             return [row["id"] for row in rows]
 
-    def create_task(self, task_type, start_zone, zones, requested_by, start_s, status=RUNNING, result=""):
+    def create_task(self, task_type, start_zone, zones, requested_by, start_s, status=RUNNING, result="",
+                    wall_start_s=None):
+        """`wall_start_s`: the wall-clock time (UTC epoch) at `start_s` (ROS time)."""
         with self._lock, self._db:
             cur = self._db.execute(
                 "INSERT INTO tasks (type, start_zone, zones, requested_by, start, status, result, duration, distance,"
-                " items, bag, updated) VALUES (?, ?, ?, ?, ?, ?, ?, 0, 0, 0, '', ?)",
-                (task_type, start_zone, json.dumps(list(zones)), requested_by, start_s, status, result, start_s))
+                " items, bag, updated, wall_start) VALUES (?, ?, ?, ?, ?, ?, ?, 0, 0, 0, '', ?, ?)",
+                (task_type, start_zone, json.dumps(list(zones)), requested_by, start_s, status, result, start_s,
+                 wall_start_s))
             return cur.lastrowid
 
     def touch(self, task_id, now_s, distance=None, bag=None):
@@ -145,6 +160,17 @@ class TaskDatabase:
             rows = self._db.execute("SELECT * FROM inventories WHERE task_id = ? ORDER BY first_seen",
                                     (task_id,)).fetchall()
         return [dict(r) for r in rows]
+
+    # ---- what each zone of a mission found (inventory_assessment.zone_result)
+    def save_task_zones(self, task_id, rows):
+        """`rows` = [(zone, selected, status, epcs, filter_json)] in mission order (replaces earlier rows)."""
+        with self._lock, self._db:
+            zone_result.save_task_zones(self._db, task_id, rows)
+
+    def zone_results(self, task_id, references=None):
+        """The ZoneResults of a task ([] when it recorded no zones)."""
+        with self._lock:
+            return zone_result.task_zone_results(self._db, task_id, references)
 
     # ---- schedules
     def replace_schedules(self, entries, source):
