@@ -5,8 +5,9 @@ rc=0
 echo "==> ruff check"
 ruff check . || rc=1
 echo "==> vermin: every line runs on Python 3.8 (Noetic on Ubuntu 20.04) and later"
-# --eval-annotations: pydantic, FastAPI and get_type_hints evaluate them; union-types: `X | Y` at run time
-if ! vermin -t=3.8- --eval-annotations --feature union-types --no-tips --no-parse-comments --violations -q --exclude-regex "(node_modules|/build/|/devel/)" \
+# --eval-annotations: pydantic, FastAPI and get_type_hints evaluate them; union-types: `X | Y` at run time (a
+# heuristic: `a | b` of ints is marked `# novermin` on its line)
+if ! vermin -t=3.8- --eval-annotations --feature union-types --no-tips --violations -q --exclude-regex "(node_modules|/build/|/devel/)" \
     src tools bench tests; then
   echo "vermin: the lines above need a Python newer than 3.8; see 'Python 3.8' in README.md"; rc=1
 fi

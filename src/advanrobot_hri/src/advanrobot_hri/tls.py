@@ -67,7 +67,7 @@ def _write(path, data, mode):
     try:
         os.makedirs(folder, exist_ok=True)
         tmp = f"{path}.tmp{os.getpid()}"
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, mode)
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, mode)  # novermin (bit flags, not a union type)
         with os.fdopen(fd, "wb") as f:
             f.write(data)
         os.replace(tmp, path)
