@@ -19,6 +19,14 @@ from .transforms import DynamicEdge, TfTree
 READS_TOPIC = "/rfid/reads"
 POSE_SOURCES = ("tf", "amcl")
 
+#: the fields read_run reads: a bag whose types have another md5 is still read when these are there
+REQUIRED_FIELDS = {
+    msgdefs.TAG_READ_ARRAY: {"reads"},
+    msgdefs.TAG_READ: {"stamp", "epc", "antenna_frame", "rssi", "phase", "frequency"},
+    msgdefs.TF_MESSAGE: {"transforms"},
+    "geometry_msgs/msg/PoseWithCovarianceStamped": {"header", "pose"},
+}
+
 
 def _stamp(t):
     return t.sec + t.nanosec * 1e-9
@@ -43,10 +51,10 @@ def read_run(path, pose_source="tf", root_frame="map", base_frame="base_footprin
         raise LocationError(f"pose source '{pose_source}' unknown; use one of {POSE_SOURCES}")
     if not os.path.isfile(path):
         raise LocationError(f"bag '{path}' does not exist")
-    store = msgdefs.typestore()
     need = [reads_topic, "/tf_static"] + (["/tf"] if pose_source == "tf" else ["/amcl_pose"])
     cols = {k: [] for k in ("stamp", "epc", "antenna", "rssi", "phase", "frequency")}
     static, dyn = {}, {}
+    bad_values = 0
     try:
         with Reader(path) as reader:
             topics = _topic_list(reader)
@@ -57,6 +65,10 @@ def read_run(path, pose_source="tf", root_frame="map", base_frame="base_footprin
                     f"it has: {_format_topics(topics)}. Record them (see the package README) or try "
                     f"--pose-source {'amcl' if pose_source == 'tf' else 'tf'}.")
             conns = [c for c in reader.connections if c.topic in need]
+            try:
+                store, notes = msgdefs.bag_typestore(conns, REQUIRED_FIELDS)
+            except msgdefs.DefinitionError as e:
+                raise LocationError(f"bag '{path}': {e}") from e
             total = sum(c.msgcount for c in conns)
             bar = tqdm(total=total, desc="reading bag", unit="msg", disable=not progress, leave=False)
             for conn, _t, raw in reader.messages(connections=conns):
@@ -64,12 +76,16 @@ def read_run(path, pose_source="tf", root_frame="map", base_frame="base_footprin
                 msg = store.deserialize_ros1(raw, conn.msgtype)
                 if conn.topic == reads_topic:
                     for r in msg.reads:
+                        if not (np.isfinite(r.rssi) and np.isfinite(r.phase)):
+                            bad_values += 1
+                            continue
                         cols["stamp"].append(_stamp(r.stamp))
-                        cols["epc"].append(r.epc.upper())
-                        cols["antenna"].append(r.antenna_frame or f"{r.reader}.{r.antenna}")
-                        cols["rssi"].append(r.rssi)
-                        cols["phase"].append(r.phase)
-                        cols["frequency"].append(r.frequency)
+                        cols["epc"].append(str(r.epc).upper())
+                        cols["antenna"].append(r.antenna_frame or
+                                               f"{getattr(r, 'reader', '')}.{getattr(r, 'antenna', '')}")
+                        cols["rssi"].append(float(r.rssi))
+                        cols["phase"].append(float(r.phase))
+                        cols["frequency"].append(int(r.frequency))
                 elif conn.topic in ("/tf", "/tf_static"):
                     for tr in msg.transforms:
                         tt, rr = tr.transform.translation, tr.transform.rotation
@@ -89,9 +105,10 @@ def read_run(path, pose_source="tf", root_frame="map", base_frame="base_footprin
     except ReaderError as e:
         raise LocationError(f"bag '{path}' is corrupt or truncated ({e}); re-record it or run "
                             f"`rosbag reindex` on a copy") from e
-    except (KeyError, ValueError, IndexError, AssertionError) as e:
-        raise LocationError(f"bag '{path}': a message could not be decoded ({type(e).__name__}: {e}); "
-                            f"the bag may be truncated or use other message definitions") from e
+    except (KeyError, ValueError, IndexError, AssertionError, AttributeError, TypeError, UnicodeDecodeError) as e:
+        digests = ", ".join(f"{c.msgtype.replace('/msg/', '/')} md5 {c.digest}" for c in conns)
+        raise LocationError(f"bag '{path}': a message could not be decoded ({type(e).__name__}: {e}) with the "
+                            f"definitions stored in the bag ({digests}); the bag may be truncated") from e
 
     tree = TfTree(static=static, tolerance_s=tolerance_s, max_gap_s=max_gap_s)
     for child, (parent, rows) in dyn.items():
@@ -122,10 +139,19 @@ def read_run(path, pose_source="tf", root_frame="map", base_frame="base_footprin
     reads = Reads(stamp, np.array(cols["epc"], dtype=str) if cols["epc"] else np.zeros(0, dtype="U24"), antenna,
                   np.array(cols["rssi"], dtype=float), np.array(cols["phase"], dtype=float),
                   np.array(cols["frequency"], dtype=np.int64), position, quat)
+    if bad_values:
+        skipped["RSSI or phase is NaN or infinite"] = bad_values
     if len(reads) == 0:
-        raise LocationError(f"bag '{path}' has no reads on {reads_topic}; nothing to locate")
+        raise LocationError(f"bag '{path}' has no usable reads on {reads_topic}"
+                            + (f" ({bad_values} with a NaN or infinite RSSI or phase)" if bad_values else "")
+                            + "; nothing to locate")
+    if not ok.any():
+        why = "; ".join(f"{n} {reason}" for reason, n in sorted(skipped.items()))
+        raise LocationError(f"bag '{path}': all {len(reads)} reads were skipped for lack of an antenna pose ({why}); "
+                            f"try --pose-source {'amcl' if pose_source == 'tf' else 'tf'} or record the missing "
+                            "transforms")
     return Run(reads=reads.subset(ok), tf=tree, root_frame=root_frame, skipped=skipped, topics=topics,
-               source=path)
+               source=path, notes=notes)
 
 
 class BagWriter:

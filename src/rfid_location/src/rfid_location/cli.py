@@ -1,7 +1,8 @@
 """The `rfid-location` command: import-csv, cluster, sweep, train, locate, evaluate, plot.
 
-Every subcommand writes CSV and JSON (through a temp file renamed at the end) into --out-dir, prints a short
-summary and exits non-zero with a one-line message on bad input.
+Every subcommand writes CSV and JSON (through a temp file renamed at the end) into --out-dir and prints a short
+summary. Exit status: 0 done; 2 bad input or options, with ONE line on stderr naming the file (and line and column
+where there is one) and what to do. Options and input files are checked before any bag is read.
 """
 from __future__ import annotations
 
@@ -24,12 +25,31 @@ from .streams import bin_streams
 TABLE_6_5_BIN_WIDTHS = (0.5, 1, 3, 5, 9, 12, 15, 18, 21)
 
 
-def _floats(text):
-    return [float(v) for v in text.split(",") if v]
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line on stderr (exit 2), like every other bad input."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def _ints(text):
-    return [int(v) for v in text.split(",") if v]
+def _floats(text, name="list"):
+    try:
+        out = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise LocationError(f"--{name} '{text}': expected numbers separated by commas, e.g. 0.6,1.2") from None
+    if not out or not all(np.isfinite(out)) or min(out) <= 0:
+        raise LocationError(f"--{name} '{text}': expected positive numbers separated by commas, e.g. 0.6,1.2")
+    return out
+
+
+def _ints(text, name="list"):
+    try:
+        out = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise LocationError(f"--{name} '{text}': expected whole numbers separated by commas, e.g. 1,5,10") from None
+    if not out or min(out) < 1:
+        raise LocationError(f"--{name} '{text}': expected whole numbers >= 1 separated by commas, e.g. 1,5,10")
+    return out
 
 
 def _words(text):
@@ -47,6 +67,8 @@ def _bag_args(p):
 
 def _run(args):
     run = read_run(args.bag, pose_source=args.pose_source, max_gap_s=args.max_gap, progress=not args.quiet)
+    for note in run.notes:
+        print(f"note: {note}")
     s = run.summary()
     print(f"{args.bag}: {s['reads']} reads of {s['tags']} tags on {len(s['antennas'])} antennas"
           + (f"; skipped {s['skipped_total']} reads without a pose: {s['skipped_reads']}" if s["skipped_total"]
@@ -54,14 +76,111 @@ def _run(args):
     return run
 
 
-def _gt_for(gt, epcs):
-    row = gt.lookup(epcs)
-    return row
+def _known_epcs(run, gt, gt_path, at_least=1):
+    """The bag's EPCs found in the ground truth; the others are counted and said, and none at all is refused."""
+    epcs = np.unique(run.reads.epc)
+    known = gt.lookup(epcs) >= 0
+    if known.sum() < at_least:
+        raise LocationError(f"{known.sum()} of the bag's {len(epcs)} tags are in the ground truth '{gt_path}' (needs "
+                            f"{at_least}); check that the ground truth belongs to this bag (e.g. {epcs[0]} is not in "
+                            "it)")
+    if not known.all():
+        print(f"{int((~known).sum())} of the bag's {len(epcs)} tags are not in the ground truth '{gt_path}': left out")
+    return epcs[known]
+
+
+def _check_file(path, option):
+    if not path:
+        return
+    if os.path.isdir(path):
+        raise LocationError(f"{option} '{path}' is a folder; give a file")
+    if not os.path.isfile(path):
+        raise LocationError(f"{option} '{path}' does not exist; check the path")
+
+
+def _check_out_file(path, option):
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise LocationError(f"the folder of {option} '{path}' does not exist; create it or give another path")
+
+
+_POSITIVE = ("max_gap", "bin_width", "resolution", "slot", "phase_max_dt")
+_NOT_NEGATIVE = ("k", "max_blocks", "strongest", "max_tags", "phase_kappa", "candidate_resolution", "sku_prefix_digits",
+                 "top", "d_max", "seed")
+
+
+def check_options(args):
+    """Refuse bad option values and missing input files before any bag is read (LocationError)."""
+    opts = vars(args)
+    for name in _POSITIVE + _NOT_NEGATIVE:
+        v = opts.get(name)
+        if v is None:
+            continue
+        if not np.isfinite(v):
+            raise LocationError(f"--{name.replace('_', '-')} {v}: expected a finite number")
+        positive = name in _POSITIVE
+        if (positive and v <= 0) or (not positive and v < 0):
+            bound = "> 0" if positive else ">= 0"
+            raise LocationError(f"--{name.replace('_', '-')} {v}: must be {bound}")
+    for name in ("k_min", "phase_subdivision"):
+        if opts.get(name) is not None and opts[name] < 1:
+            raise LocationError(f"--{name.replace('_', '-')} {opts[name]}: must be >= 1")
+    if opts.get("top") == 0:
+        raise LocationError("--top 0: must be >= 1")
+    for name in ("bin_widths", "d_max_values"):
+        if opts.get(name) is not None:
+            _floats(opts[name], name.replace("_", "-"))
+    if opts.get("k_values") is not None:
+        _ints(opts["k_values"], "k-values")
+    for name, known in (("coefficients", COEFFICIENTS), ("methods", clustering.METHODS),
+                        ("likelihoods", bayes.LIKELIHOODS)):
+        if opts.get(name) is not None:
+            words = [w.strip() for w in opts[name].split(",") if w.strip()]
+            bad = [w for w in words if w not in known and clustering_alias(name, w) not in known]
+            if not words or bad:
+                raise LocationError(f"--{name} '{opts[name]}': {', '.join(bad) or 'empty'} not among "
+                                    f"{', '.join(known)}")
+    if opts.get("method") is not None:
+        try:
+            clustering.method_name(args.method)
+        except (KeyError, ValueError):
+            raise LocationError(f"--method '{args.method}' unknown; use one of {', '.join(clustering.METHODS)}") \
+                from None
+    if args.command == "import-csv":
+        for name in ("reads", "poses", "transforms", "items"):
+            _check_file(opts[name], f"--{name}")
+        _check_out_file(args.bag, "--bag")
+        _check_out_file(args.ground_truth, "--ground-truth")
+        return
+    if args.command == "plot" and args.kind == "model":
+        _check_file(args.model, "--model")
+    else:
+        _check_file(opts.get("bag"), "BAG")
+        _check_file(opts.get("ground_truth"), "--ground-truth")
+    if args.command == "locate":
+        _check_file(args.model, "--model")
+    if args.command == "train":
+        _check_out_file(args.model, "--model")
+    if args.command == "evaluate":
+        _check_file(args.train_bag, "--train-bag")
+    if args.command == "plot" and args.kind == "errors":
+        _check_file(args.estimates, "--estimates")
+
+
+def clustering_alias(option, word):
+    """The canonical name of a linkage method (ward.D2 -> ward); other words as they are."""
+    if option != "methods":
+        return word
+    try:
+        return clustering.method_name(word)
+    except (KeyError, ValueError):
+        return word
 
 
 # ------------------------------------------------------------------------------------------- import-csv
 def cmd_import_csv(args):
-    s = csv_import.import_csv(args.reads, args.poses, args.transforms, args.items, args.bag, args.ground_truth)
+    s = csv_import.import_csv(args.reads, args.poses, args.transforms, args.items, args.bag, args.ground_truth,
+                              time_unit=args.time_unit)
     print(json.dumps(s))
     return 0
 
@@ -84,6 +203,9 @@ def cluster_once(run, gt, coefficient, bin_width_s, method, k=None, max_blocks=0
     epcs = np.unique(run.reads.epc)
     keep = _select(epcs, gt, max_blocks, seed)
     epcs = epcs[keep]
+    if len(epcs) < 2:
+        raise LocationError(f"only {len(epcs)} tag(s) of the bag have a block in the ground truth; clustering needs "
+                            "2 or more (fill the 'block' column)")
     st = bin_streams(run.reads, bin_width_s, epcs=epcs)
     blocks = gt.block[gt.lookup(epcs)]
     k = k or len(set(blocks.tolist()))
@@ -94,8 +216,9 @@ def cluster_once(run, gt, coefficient, bin_width_s, method, k=None, max_blocks=0
 
 
 def cmd_cluster(args):
-    run = _run(args)
     gt = load_ground_truth(args.ground_truth)
+    run = _run(args)
+    _known_epcs(run, gt, args.ground_truth, 2)
     t = time.time()
     res = cluster_once(run, gt, args.coefficient, args.bin_width, args.method, args.k, args.max_blocks, args.seed)
     elapsed = time.time() - t
@@ -133,10 +256,14 @@ def cmd_cluster(args):
 
 # ------------------------------------------------------------------------------------------- sweep
 def cmd_sweep(args):
-    run = _run(args)
     gt = load_ground_truth(args.ground_truth)
+    run = _run(args)
+    _known_epcs(run, gt, args.ground_truth, 2)
     epcs = np.unique(run.reads.epc)
     epcs = epcs[_select(epcs, gt, args.max_blocks, args.seed)]
+    if len(epcs) < 2:
+        raise LocationError(f"only {len(epcs)} tag(s) of the bag have a block in the ground truth; clustering needs "
+                            "2 or more (fill the 'block' column)")
     blocks = gt.block[gt.lookup(epcs)]
     k = args.k or len(set(blocks.tolist()))
     combos = list(itertools.product(_floats(args.bin_widths), _words(args.coefficients)))
@@ -190,11 +317,14 @@ def _locate_config(args, likelihood=None, negative=None, use_phase=None):
 
 
 def cmd_train(args):
-    run = _run(args)
     gt = load_ground_truth(args.ground_truth)
     refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
     if not refs:
         raise LocationError(f"no reference tags in '{args.ground_truth}': set reference=1 on the training items")
+    run = _run(args)
+    if not np.isin(list(refs), run.reads.epc).any():
+        raise LocationError(f"none of the {len(refs)} reference tags of '{args.ground_truth}' was read in the bag; "
+                            "check that the ground truth belongs to this bag")
     model = bayes.train(run.reads, refs, _model_config(args), tf=run.tf, progress=not args.quiet)
     os.makedirs(os.path.dirname(os.path.abspath(args.model)), exist_ok=True)
     tmp = args.model + ".part.npz"
@@ -218,10 +348,21 @@ def _test_epcs(run, gt, exclude_references, max_tags, seed):
     return epcs
 
 
+def _load_model(path):
+    import zipfile
+
+    try:
+        return bayes.DetectionModel.load(path)
+    except (OSError, KeyError, ValueError, IndexError, TypeError, EOFError, zipfile.BadZipFile) as e:
+        raise LocationError(f"--model '{path}' is not a model written by `rfid-location train` ({type(e).__name__}: "
+                            f"{e}); train one") from e
+
+
 def cmd_locate(args):
-    run = _run(args)
     gt = load_ground_truth(args.ground_truth)
-    model = bayes.DetectionModel.load(args.model).impute(args.k_min, args.d_max)
+    model = _load_model(args.model).impute(args.k_min, args.d_max)
+    run = _run(args)
+    _known_epcs(run, gt, args.ground_truth, 0)
     cands = bayes.candidate_cells(gt.position, args.candidate_resolution or model.grid.resolution)
     epcs = _test_epcs(run, gt, not args.include_references, args.max_tags, args.seed)
     cfg = _locate_config(args)
@@ -253,9 +394,12 @@ def _write_estimates(out_dir, est, gt, meta, name="estimates"):
                    error_mean=bayes.error_summary(err_mean))
     write_json(summary, os.path.join(out_dir, f"{name}.json"))
     em, en = summary["error_map"], summary["error_mean"]
-    if em.get("n"):
-        print(f"{len(est)} tags: MAP error mean {em['mean_m']:.3f} m, p95 {em['p95_m']:.3f} m; posterior mean "
-              f"error mean {en['mean_m']:.3f} m, p95 {en['p95_m']:.3f} m")
+    nan = float("nan")
+    if em.get("n") or en.get("n"):
+        print(f"{len(est)} tags: MAP error mean {em.get('mean_m', nan):.3f} m, p95 {em.get('p95_m', nan):.3f} m; "
+              f"posterior mean error mean {en.get('mean_m', nan):.3f} m, p95 {en.get('p95_m', nan):.3f} m")
+    else:
+        print(f"{len(est)} tags located; none has a position in the ground truth to compute an error against")
     print(f"results in {out_dir}/{name}.csv, {name}.json")
     return summary
 
@@ -263,8 +407,8 @@ def _write_estimates(out_dir, est, gt, meta, name="estimates"):
 # ------------------------------------------------------------------------------------------- evaluate
 def cmd_evaluate(args):
     """The Bayesian parameter grid (Figs 6.17, 6.18): K x Dmax x likelihood on one test set."""
-    run = _run(args)
     gt = load_ground_truth(args.ground_truth)
+    run = _run(args)
     train_run = read_run(args.train_bag, pose_source=args.pose_source, progress=not args.quiet) \
         if args.train_bag else run
     refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
@@ -274,7 +418,7 @@ def cmd_evaluate(args):
     results, panels = [], {}
     print(_phase_fit_text(base))
     variants = [(lik, k, dm, False, False) for lik in _words(args.likelihoods) for k in _ints(args.k_values)
-                for dm in _floats(args.d_max_values)]
+                for dm in _floats(args.d_max_values, "d-max-values")]
     if args.negative:  # each configuration also with negative information
         variants += [(lik, k, dm, True, False) for lik, k, dm, _, _ in variants]
     if args.phase:     # ... and with the phase term
@@ -319,8 +463,10 @@ def cmd_plot(args):
     if args.kind == "model":
         if not args.model:
             raise LocationError("plot model needs --model MODEL.npz (from `rfid-location train`)")
-        model = bayes.DetectionModel.load(args.model)
-        for k, dm in itertools.product(_ints(args.k_values), _floats(args.d_max_values)):
+        model = _load_model(args.model)
+        if args.antenna and args.antenna not in model.antennas:
+            raise LocationError(f"--antenna '{args.antenna}' is not in the model; it has {', '.join(model.antennas)}")
+        for k, dm in itertools.product(_ints(args.k_values), _floats(args.d_max_values, "d-max-values")):
             model.impute(k, dm)
             ant = args.antenna or model.antennas[0]
             print(plots.model_slices(model, ant, args.z, os.path.join(args.out_dir,
@@ -328,17 +474,18 @@ def cmd_plot(args):
         return 0
     if not args.bag or not args.ground_truth:
         raise LocationError(f"plot {args.kind} needs BAG and --ground-truth")
-    run = read_run(args.bag, pose_source=args.pose_source, progress=not args.quiet)
     gt = load_ground_truth(args.ground_truth)
     if args.kind == "errors":
         if not args.estimates:
             raise LocationError("plot errors needs --estimates estimates.csv (from `rfid-location locate`)")
-        import csv
+        from .data import number, read_csv_rows
 
-        with open(args.estimates, newline="") as f:
-            err = np.array([float(r["error_map_m"]) for r in csv.DictReader(f)])
+        rows = read_csv_rows(args.estimates, ["error_map_m"], "estimates CSV")
+        err = np.array([number(args.estimates, n, r, "error_map_m", finite=False) for n, r in rows])
         print(plots.error_histograms([("MAP 3D error", err)], os.path.join(args.out_dir, "errors.png")))
         return 0
+    run = read_run(args.bag, pose_source=args.pose_source, progress=not args.quiet)
+    _known_epcs(run, gt, args.ground_truth, 2)
     epcs = np.unique(run.reads.epc)
     epcs = epcs[_select(epcs, gt, args.max_blocks, args.seed)]
     blocks = gt.block[gt.lookup(epcs)]
@@ -365,7 +512,7 @@ def _model_args(p, defaults=True):
 
 
 def build_parser():
-    ap = argparse.ArgumentParser(prog="rfid-location", description=__doc__.split("\n")[0])
+    ap = _Parser(prog="rfid-location", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("import-csv", help="convert the thesis dataset layout (Table 6.2) into a bag + ground truth")
@@ -376,6 +523,9 @@ def build_parser():
     p.add_argument("--items", required=True, help="item locations CSV (id, x, y, z[, block, reference])")
     p.add_argument("--bag", required=True, help="output bag")
     p.add_argument("--ground-truth", required=True, help="output ground-truth CSV")
+    p.add_argument("--time-unit", choices=("us", "ms", "s", "auto"), default="us",
+                   help="unit of the timestamp columns (default us, as the thesis dataset; stamps that look like "
+                        "another unit are refused; auto: from their size)")
     p.set_defaults(func=cmd_import_csv)
 
     def cluster_args(p):
@@ -468,15 +618,24 @@ def build_parser():
     return ap
 
 
+def _one_line(text):
+    return " ".join(str(text).split())
+
+
 def main(argv=None):
+    """Run one subcommand; bad input is one line on stderr and exit status 2 (see the module docstring)."""
     args = build_parser().parse_args(argv)
     try:
+        check_options(args)
         return args.func(args)
     except LocationError as e:
-        print(f"rfid-location {args.command}: {e}", file=sys.stderr)
+        print(f"rfid-location {args.command}: {_one_line(e)}", file=sys.stderr)
         return 2
-    except ValueError as e:
-        print(f"rfid-location {args.command}: bad value: {e}", file=sys.stderr)
+    except ValueError as e:  # a value the checks above let through (e.g. a model option out of range)
+        print(f"rfid-location {args.command}: bad value: {_one_line(e)}", file=sys.stderr)
+        return 2
+    except OSError as e:  # e.g. the output folder cannot be written
+        print(f"rfid-location {args.command}: {_one_line(e)}; check the paths and permissions", file=sys.stderr)
         return 2
 
 

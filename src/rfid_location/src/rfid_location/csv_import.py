@@ -1,8 +1,8 @@
 """Importer for data laid out like the thesis' public RFID location dataset (Table 6.2), written as a bag.
 
 Inputs (CSV with a header row; column names as below, case-insensitive):
-- identifications: timestamp (epoch microseconds), antenna (e.g. reader-02.2), rssi [dBm], phase [degrees],
-  frequency (kHz; values above 10^7 are taken as Hz);
+- identifications: timestamp (epoch microseconds; see `time_unit`), antenna (e.g. reader-02.2), rssi [dBm],
+  phase [degrees], frequency (kHz; values above 10^7 are taken as Hz);
 - robot poses: timestamp (epoch microseconds), x, y, z [m], qx, qy, qz, qw (map frame);
 - fixed transforms: parent, child, x, y, z [m], qx, qy, qz, qw (robot frame -> antenna frames; the antenna
   frame of an identification is its antenna id);
@@ -11,26 +11,55 @@ The bag gets /rfid/reads, /tf (map -> the robot frame), /tf_static and /amcl_pos
 """
 from __future__ import annotations
 
-import csv
+import os
 
 import numpy as np
 
 from .bag import BagWriter
-from .data import GroundTruth, LocationError, save_ground_truth
+from .data import GroundTruth, LocationError, number, read_csv_rows, save_ground_truth
+
+TIME_UNITS = {"us": 1e-6, "ms": 1e-3, "s": 1.0}
 
 
-def _rows(path, need):
-    try:
-        with open(path, newline="") as f:
-            rows = [{k.strip().lower(): v for k, v in r.items() if k} for r in csv.DictReader(f)]
-    except OSError as e:
-        raise LocationError(f"cannot read '{path}': {e.strerror}") from e
-    if not rows:
-        raise LocationError(f"'{path}' has no rows")
-    missing = [c for c in need if c not in rows[0]]
-    if missing:
-        raise LocationError(f"'{path}' lacks the columns {missing}; it has {sorted(rows[0])}; expected {need}")
-    return rows
+def _unit_of(stamps):
+    """The unit epoch stamps are in, from their size: 'us', 'ms' or 's' (None: not epoch stamps of 1973-2286)."""
+    m = float(np.median(np.abs(stamps))) if len(stamps) else 0.0
+    for unit, lo in (("us", 1e14), ("ms", 1e11), ("s", 1e8)):
+        if lo <= m < lo * 1e2:
+            return unit
+    return None
+
+
+def _seconds(path, rows, unit):
+    """Stamps [s] of the 'timestamp' column; refuses stamps that look like another unit than `unit`."""
+    raw = np.array([number(path, n, r, "timestamp") for n, r in rows])
+    looks = _unit_of(raw)
+    if unit == "auto":
+        if looks is None:
+            raise LocationError(f"{path}: cannot tell the unit of the timestamps (median {np.median(raw):.6g}); "
+                                "give --time-unit us, ms or s")
+        unit = looks
+    elif looks is not None and looks != unit:
+        n, r = rows[0]
+        raise LocationError(f"{path}:{n}: column 'timestamp': {r['timestamp']} looks like epoch {_UNIT_NAMES[looks]}, "
+                            f"not {_UNIT_NAMES[unit]} as --time-unit says; give --time-unit {looks} (or auto)")
+    t = raw * TIME_UNITS[unit]
+    bad = np.flatnonzero((t < 0) | (t >= 2.0 ** 32))
+    if len(bad):
+        n, r = rows[bad[0]]
+        raise LocationError(f"{path}:{n}: column 'timestamp': {r['timestamp']} is {t[bad[0]]:.6g} s, outside the ROS "
+                            "time range (0 to 2^32 s); fix the line or --time-unit")
+    return t
+
+
+def _unit_quaternions(path, rows, q):
+    bad = np.flatnonzero(np.abs(np.linalg.norm(q, axis=1) - 1.0) > 1e-3)
+    if len(bad):
+        raise LocationError(f"{path}:{rows[bad[0]][0]}: columns qx,qy,qz,qw are not a unit quaternion; fix or "
+                            "delete the line")
+
+
+_UNIT_NAMES = {"us": "microseconds", "ms": "milliseconds", "s": "seconds"}
 
 
 def _epc_of(item_id):
@@ -41,51 +70,73 @@ def _epc_of(item_id):
 
 
 def import_csv(reads_csv, poses_csv, transforms_csv, items_csv, bag_path, gt_path, robot_frame=None,
-               batch_s=0.1):
-    """Convert the four CSV files; returns a summary dict."""
-    reads = _rows(reads_csv, ["timestamp", "antenna", "rssi", "phase", "frequency"])
-    poses = _rows(poses_csv, ["timestamp", "x", "y", "z", "qx", "qy", "qz", "qw"])
-    trs = _rows(transforms_csv, ["parent", "child", "x", "y", "z", "qx", "qy", "qz", "qw"])
-    items = _rows(items_csv, ["id", "x", "y", "z"])
-    if "epc" not in reads[0] and "id" not in reads[0]:
-        raise LocationError(f"'{reads_csv}' needs an 'epc' (or 'id') column naming the item of each read")
+               batch_s=0.1, time_unit="us"):
+    """Convert the four CSV files; returns a summary dict. `time_unit`: of the timestamp columns, 'us' (the
+    thesis dataset), 'ms', 's' or 'auto' (from their size); stamps that look like another unit are refused."""
+    if time_unit not in (*TIME_UNITS, "auto"):
+        raise LocationError(f"time unit '{time_unit}' unknown; use us, ms, s or auto")
+    reads = read_csv_rows(reads_csv, ["timestamp", "antenna", "rssi", "phase", "frequency"], "identifications CSV")
+    poses = read_csv_rows(poses_csv, ["timestamp", "x", "y", "z", "qx", "qy", "qz", "qw"], "poses CSV")
+    trs = read_csv_rows(transforms_csv, ["parent", "child", "x", "y", "z", "qx", "qy", "qz", "qw"], "transforms CSV")
+    items = read_csv_rows(items_csv, ["id", "x", "y", "z"], "items CSV")
+    if "epc" not in reads[0][1] and "id" not in reads[0][1]:
+        raise LocationError(f"{reads_csv}:1: needs an 'epc' (or 'id') column naming the item of each read")
+    robot_frame = robot_frame or trs[0][1]["parent"]
+    statics = [(t["parent"], t["child"], [number(transforms_csv, n, t, k) for k in "xyz"],
+                [number(transforms_csv, n, t, k) for k in ("qx", "qy", "qz", "qw")]) for n, t in trs]
+    pt = _seconds(poses_csv, poses, time_unit)
+    pv = np.array([[number(poses_csv, n, p, k) for k in ("x", "y", "z", "qx", "qy", "qz", "qw")] for n, p in poses])
+    rt = _seconds(reads_csv, reads, time_unit)
+    freq = np.array([number(reads_csv, n, r, "frequency") for n, r in reads])
+    rssi = np.array([number(reads_csv, n, r, "rssi", finite=False) for n, r in reads])
+    phase = np.array([number(reads_csv, n, r, "phase", finite=False) for n, r in reads])
+    freq_khz = np.where(freq > 1e7, freq / 1e3, freq)
+    bad = np.flatnonzero((freq_khz < 0) | (freq_khz >= 2.0 ** 32))
+    if len(bad):
+        raise LocationError(f"{reads_csv}:{reads[bad[0]][0]}: column 'frequency': {freq[bad[0]]:g} is not a carrier "
+                            "frequency in kHz or Hz; fix or delete the line")
+    _unit_quaternions(poses_csv, poses, pv[:, 3:])
+    _unit_quaternions(transforms_csv, trs, np.array([q for _p, _c, _x, q in statics]))
+    usable = np.isfinite(rssi) & np.isfinite(phase)  # a read without a signal value is skipped and counted
+    if not usable.any():
+        raise LocationError(f"{reads_csv}: every read has a NaN or infinite rssi or phase; nothing to import")
+    for n, r in reads:
+        if not (r.get("epc") or r.get("id")):
+            raise LocationError(f"{reads_csv}:{n}: no epc (or id) on the line; fix or delete it")
     try:
-        robot_frame = robot_frame or trs[0]["parent"]
-        statics = [(t["parent"], t["child"], [float(t[k]) for k in "xyz"],
-                    [float(t[k]) for k in ("qx", "qy", "qz", "qw")]) for t in trs]
-        pt = np.array([float(p["timestamp"]) * 1e-6 for p in poses])
-        pv = np.array([[float(p[k]) for k in ("x", "y", "z", "qx", "qy", "qz", "qw")] for p in poses])
-        rt = np.array([float(r["timestamp"]) * 1e-6 for r in reads])
-        freq = np.array([float(r["frequency"]) for r in reads])
-        freq_khz = np.where(freq > 1e7, freq / 1e3, freq)
-        gt = GroundTruth(np.array([_epc_of(i["id"]) for i in items]),
-                         np.array([[float(i[k]) for k in "xyz"] for i in items]),
-                         np.array([i.get("block", "") or "" for i in items]),
-                         np.array([str(i.get("reference", "0")).strip() in ("1", "true", "True") for i in items]))
+        epcs = [_epc_of(r.get("epc") or r["id"]) for _n, r in reads]
+        gt = GroundTruth(np.array([_epc_of(i["id"]) for _n, i in items]),
+                         np.array([[number(items_csv, n, i, k) for k in "xyz"] for n, i in items]),
+                         np.array([i.get("block", "") for _n, i in items]),
+                         np.array([i.get("reference", "0") in ("1", "true", "True") for _n, i in items]))
     except ValueError as e:
-        raise LocationError(f"a value in the CSV input is not a number ({e}); check the columns") from e
+        raise LocationError(f"an item id is neither hexadecimal nor a number ({e}); check the id columns") from e
+    if not os.path.isdir(os.path.dirname(os.path.abspath(bag_path))):
+        raise LocationError(f"the folder of --bag '{bag_path}' does not exist; create it or give another path")
+    if not os.path.isdir(os.path.dirname(os.path.abspath(gt_path))):
+        raise LocationError(f"the folder of --ground-truth '{gt_path}' does not exist; create it or give another "
+                            "path")
     order = np.argsort(pt)
     with BagWriter(bag_path) as w:
         w.write_static(float(min(pt.min(), rt.min())), statics)
         for k in order:
             w.write_tf(pt[k], [("map", robot_frame, pv[k, :3], pv[k, 3:])])
             w.write_amcl(pt[k], pv[k, :3], pv[k, 3:])
-        ro = np.argsort(rt, kind="stable")
+        ro = [k for k in np.argsort(rt, kind="stable") if usable[k]]
         batch, start = [], None
         for k in ro:
-            r = reads[k]
-            ant = r["antenna"].strip()
+            r = reads[k][1]
+            ant = r["antenna"]
             reader, _, port = ant.rpartition(".")
             if start is None:
                 start = rt[k]
             if rt[k] - start > batch_s and batch:
                 w.write_reads(batch[-1][0], batch)
                 batch, start = [], rt[k]
-            batch.append((rt[k], _epc_of(r.get("epc") or r["id"]), reader or ant,
-                          int(port) if port.isdigit() else 0, ant, float(r["rssi"]),
-                          np.deg2rad(float(r["phase"])) % (2 * np.pi), int(round(freq_khz[k]))))
+            batch.append((rt[k], epcs[k], reader or ant, int(port) if port.isdigit() and int(port) < 256 else 0, ant,
+                          rssi[k], np.deg2rad(phase[k]) % (2 * np.pi), int(round(freq_khz[k]))))
         if batch:
             w.write_reads(batch[-1][0], batch)
     save_ground_truth(gt, gt_path)
-    return {"reads": len(reads), "poses": len(poses), "transforms": len(trs), "items": len(items),
-            "bag": bag_path, "ground_truth": gt_path}
+    return {"reads": int(usable.sum()), "skipped_nan_reads": int((~usable).sum()), "poses": len(poses),
+            "transforms": len(trs), "items": len(items), "bag": bag_path, "ground_truth": gt_path}

@@ -60,6 +60,7 @@ class Run:
     skipped: dict = field(default_factory=dict)   # reason -> number of reads without a pose
     topics: dict = field(default_factory=dict)    # topic -> message type, as found in the bag
     source: str = ""
+    notes: list = field(default_factory=list)     # e.g. types read with a definition other than this tool's
 
     def summary(self):
         return {"source": self.source, "reads": len(self.reads), "tags": int(len(np.unique(self.reads.epc))),
@@ -91,25 +92,80 @@ class GroundTruth:
 GT_COLUMNS = ("epc", "x", "y", "z", "block", "reference")
 
 
+def read_csv_rows(path, need, what="file"):
+    """[(line number, {lower-case column: stripped text})] of a CSV with a header row (line 1).
+
+    Refuses, with a LocationError naming the file and the line, a missing or unreadable file, text that is not
+    UTF-8, a file without rows, missing columns, and a row with fewer or more cells than the header.
+    """
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as f:
+            text = f.read()
+    except OSError as e:
+        raise LocationError(f"cannot read the {what} '{path}': {e.strerror or e}; check the path") from e
+    except UnicodeDecodeError as e:
+        with open(path, "rb") as f:
+            line = f.read(e.start).count(b"\n") + 1
+        raise LocationError(f"{path}:{line}: byte 0x{e.object[e.start]:02x} is not UTF-8 text; save the {what} as "
+                            "UTF-8 CSV") from e
+    try:
+        table = list(csv.reader(text.splitlines()))
+    except csv.Error as e:
+        raise LocationError(f"{path}: not a CSV file ({e}); save the {what} as CSV") from e
+    if not table or not any(c.strip() for c in table[0]):
+        raise LocationError(f"{path}:1: the {what} is empty; expected a header with the columns {','.join(need)}")
+    header = [h.strip().lower() for h in table[0]]
+    missing = [c for c in need if c not in header]
+    if missing:
+        raise LocationError(f"{path}:1: the {what} lacks the columns {','.join(missing)}; it has "
+                            f"{','.join(header)}; expected {','.join(need)}")
+    rows = []
+    for n, cells in enumerate(table[1:], start=2):
+        if not any(c.strip() for c in cells):
+            continue
+        if len(cells) != len(header):
+            raise LocationError(f"{path}:{n}: {len(cells)} fields where the header has {len(header)}; fix or delete "
+                                "the line")
+        rows.append((n, {h: c.strip() for h, c in zip(header, cells) if h}))
+    if not rows:
+        raise LocationError(f"{path}: the {what} has a header but no rows")
+    return rows
+
+
+def number(path, line, row, column, finite=True):
+    """float of row[column], or a LocationError naming file, line and column."""
+    text = row.get(column, "")
+    try:
+        v = float(text)
+    except ValueError:
+        raise LocationError(f"{path}:{line}: column '{column}': '{text}' is not a number; fix or delete the "
+                            "line") from None
+    if finite and not np.isfinite(v):
+        raise LocationError(f"{path}:{line}: column '{column}': '{text}' is not a finite number; fix or delete "
+                            "the line")
+    return v
+
+
 def load_ground_truth(path):
     """Read a ground-truth CSV with the columns epc, x, y, z [m], block (rack:side:row:column), reference (0/1)."""
-    try:
-        with open(path, newline="") as f:
-            rows = list(csv.DictReader(f))
-    except OSError as e:
-        raise LocationError(f"cannot read the ground truth '{path}': {e.strerror}") from e
-    if not rows:
-        raise LocationError(f"ground truth '{path}' has no rows; expected a header {','.join(GT_COLUMNS)}")
-    missing = [c for c in ("epc", "x", "y", "z") if c not in rows[0]]
-    if missing:
-        raise LocationError(f"ground truth '{path}' lacks the columns {missing}; expected {','.join(GT_COLUMNS)}")
-    try:
-        pos = np.array([[float(r["x"]), float(r["y"]), float(r["z"])] for r in rows])
-    except ValueError as e:
-        raise LocationError(f"ground truth '{path}': a coordinate is not a number ({e})") from e
-    ref = np.array([str(r.get("reference", "0")).strip().lower() in ("1", "true", "yes") for r in rows])
-    return GroundTruth(np.array([r["epc"].strip().upper() for r in rows]), pos,
-                       np.array([(r.get("block") or "").strip() for r in rows]), ref)
+    rows = read_csv_rows(path, ("epc", "x", "y", "z"), "ground truth")
+    pos = np.array([[number(path, n, r, k) for k in "xyz"] for n, r in rows], dtype=float).reshape(-1, 3)
+    seen = {}
+    for n, r in rows:
+        e = r["epc"].upper()
+        if not e:
+            raise LocationError(f"{path}:{n}: column 'epc' is empty; fix or delete the line")
+        if e in seen:
+            raise LocationError(f"{path}:{n}: column 'epc': {e} is already on line {seen[e]}; keep one of them")
+        seen[e] = n
+        b = r.get("block", "")
+        parts = b.rsplit(":", 3)
+        if b and (len(parts) != 4 or not parts[2].isdigit() or not parts[3].isdigit()):
+            raise LocationError(f"{path}:{n}: column 'block': '{b}' is not rack:side:row:column (e.g. R1:front:1:2); "
+                                "fix it or leave it empty")
+    ref = np.array([r.get("reference", "0").lower() in ("1", "true", "yes") for _n, r in rows], dtype=bool)
+    return GroundTruth(np.array([r["epc"].upper() for _n, r in rows]), pos,
+                       np.array([r.get("block", "") for _n, r in rows]), ref)
 
 
 def save_ground_truth(gt, path):
