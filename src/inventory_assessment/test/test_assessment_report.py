@@ -109,7 +109,7 @@ def test_compare_report_decode_subcommands(dataset, capsys):
     assert main(["decode", "3074257BF7194E4000001A85", "E2801160600002054CC2096F", "--json"]) == 0
     lines = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
     assert lines[0]["sku"] == "80614141123458" and lines[1]["kind"] == "not-gs1"
-    assert main(["compare", str(out / "missing.json")]) == 1
+    assert main(["compare", str(out / "missing.json")]) == 2  # bad input: one line on stderr, exit 2
 
 
 def test_merit_table_best_round_is_the_most_accurate(dataset):

@@ -1,7 +1,8 @@
 """The `inventory-assessment` command: assess, report, compare, decode, accuracy.
 
-Offline: no rospy, no ROS master. Exit codes: 0 done, 1 bad input in --strict mode or no usable
-rounds, 2 usage error (argparse).
+Offline: no rospy, no ROS master. Exit codes: 0 done; 1 in --strict mode when an input row or file was left
+out; 2 bad input or options, or nothing to assess, with ONE line on stderr naming the file (line and column
+where there is one) and what to do. Options and input files are checked before any bag or database is read.
 """
 from __future__ import annotations
 
@@ -26,8 +27,19 @@ def _zone_path(text):
     return "", text
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line on stderr (exit 2), like every other bad input."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+class _RefusedError(Exception):
+    """Bad options or input: the one line to print (exit 2)."""
+
+
 def _build_parser():
-    p = argparse.ArgumentParser(prog="inventory-assessment", description=__doc__.split("\n")[0] +
+    p = _Parser(prog="inventory-assessment", description=__doc__.split("\n")[0] +
                                 " Thesis §5.1: baselines, accuracies and figures of merit of RFID inventories.")
     sub = p.add_subparsers(dest="command", required=True)
 
@@ -54,7 +66,6 @@ def _build_parser():
                    help="baseline for speeds, densities and curves (auto: verified, else filtered, else raw)")
     a.add_argument("--table-mode", choices=("best", "mean"), default="best",
                    help="Table 5.6 from each device's best round (as the thesis) or the mean of its rounds")
-    a.add_argument("--msg-dir", help="directory of TagRead.msg (default: found on ROS_PACKAGE_PATH)")
     a.add_argument("--title", default="Inventory assessment")
     a.add_argument("--out", required=True, metavar="DIR", help="output directory")
     a.add_argument("--strict", action="store_true", help="exit 1 if any input row or file was left out")
@@ -97,7 +108,7 @@ def _read_inputs(args, log):
         given["robot"] = f"task database {args.robot_db}"
     for spec in args.robot_bag:
         zone, path = _zone_path(spec)
-        rounds += rd.read_bag(path, log, zone, msg_dir=args.msg_dir)
+        rounds += rd.read_bag(path, log, zone)
         given["robot"] = ", ".join(filter(None, [given.get("robot"), path]))
     for spec in args.robot_csv:
         zone, path = _zone_path(spec)
@@ -136,20 +147,54 @@ def _read_inputs(args, log):
     return rounds, zones, perpetual, verification, layout, gt, given
 
 
+def _check_file(path, option):
+    if os.path.isdir(path):
+        raise _RefusedError(f"{option} {path}: is a folder; give a file")
+    if not os.path.isfile(path):
+        raise _RefusedError(f"{option} {path}: no such file; check the path")
+
+
+def _check_assess_options(args):
+    """Every input file exists and the output folder can be made, before anything is read."""
+    specs = [("--robot-bag", s) for s in args.robot_bag] + [("--robot-csv", s) for s in args.robot_csv] + \
+        [("--handheld", s) for s in args.handheld]
+    if not specs and not args.robot_db:
+        raise _RefusedError("no robot or handheld rounds to assess; give --robot-db, --robot-bag, --robot-csv or "
+                            "--handheld")
+    if args.robot_db:
+        _check_file(args.robot_db, "--robot-db")
+    if args.task and not args.robot_db:
+        raise _RefusedError("--task selects tasks of --robot-db; give --robot-db too")
+    for option, spec in specs:
+        _check_file(_zone_path(spec)[1], option)
+    for option in ("rounds", "zones", "perpetual", "verification", "layout", "ground_truth"):
+        path = getattr(args, option)
+        if path:
+            _check_file(path, "--" + option.replace("_", "-"))
+    if args.robot_bag and not args.robot_db and not args.robot_csv and not args.handheld and not args.zones \
+            and len(args.robot_bag) > 1 and not all(_zone_path(s)[0] for s in args.robot_bag):
+        raise _RefusedError("several --robot-bag without a zone: give each as ZONE=BAG (a bag has no zone column), or "
+                            "--zones")
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise _RefusedError(f"--out {args.out}: is a file; give a folder")
+
+
 def _cmd_assess(args):
+    _check_assess_options(args)
     log = IssueLog()
     try:
         rounds, zones, perpetual, verification, layout, gt, given = _read_inputs(args, log)
     except InputError as exc:
-        print(f"inventory-assessment: {exc}", file=sys.stderr)
-        return 1
+        raise _RefusedError(str(exc)) from exc
     if not rounds:
-        for i in log:
-            print(f"inventory-assessment: {i}", file=sys.stderr)
-        print("inventory-assessment: no robot or handheld rounds to assess; give --robot-db, --robot-bag, "
-              "--robot-csv or --handheld", file=sys.stderr)
-        return 1
+        first = f"; first: {log.issues[0]}" if log.issues else ""
+        raise _RefusedError(f"no robot or handheld rounds to assess: {len(log)} input(s) left out{first}")
     a = assess(rounds, zones, perpetual, verification, layout, gt, args.baseline, log, given)
+    if not a.zones:
+        left = [i for i in a.issues if i.column == "zone"] or list(a.issues)
+        first = f" ({left[0]})" if left else ""
+        raise _RefusedError(f"nothing assessed: every round was left out{first}; give each round a zone (ZONE=PATH, a "
+                            "zone column, or --zones)")
     paths = write_report(a, args.out, args.title, args.table_mode, plots=not args.no_plots)
     for z in sorted(a.zones):
         print(merit_table_text(a.zones[z], args.table_mode))
@@ -161,27 +206,29 @@ def _cmd_assess(args):
 
 
 def _load(path):
+    _check_file(path, "assessment")
     try:
         with open(path, encoding="utf-8") as f:
             return assessment_from_dict(json.load(f))
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        print(f"inventory-assessment: cannot read {path} ({exc}); give an assessment.json written by `assess`",
-              file=sys.stderr)
-        return None
+    except json.JSONDecodeError as exc:
+        raise _RefusedError(f"{path}:{exc.lineno}: column {exc.colno}: not JSON ({exc.msg}); give an assessment.json "
+                            "written by `assess`") from exc
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as exc:
+        raise _RefusedError(f"{path}: not an assessment.json written by `assess` ({type(exc).__name__}: {exc}); "
+                            "run `assess` again") from exc
 
 
 def _cmd_report(args):
     a = _load(args.assessment)
-    if a is None:
-        return 1
     print(f"report: {write_report(a, args.out, args.title, args.table_mode, plots=not args.no_plots)['html']}")
     return 0
 
 
 def _cmd_compare(args):
     a = _load(args.assessment)
-    if a is None:
-        return 1
+    if args.zone and not set(args.zone) & set(a.zones):
+        raise _RefusedError(f"--zone {', '.join(args.zone)}: not in {args.assessment}; it has "
+                            f"{', '.join(sorted(a.zones))}")
     for z in sorted(a.zones):
         if not args.zone or z in args.zone:
             print(merit_table_text(a.zones[z], args.table_mode))
@@ -190,12 +237,20 @@ def _cmd_compare(args):
 
 
 def _cmd_decode(args):
-    epcs = args.epc or [line.strip() for line in sys.stdin if line.strip()]
-    rc = 0
-    for text in epcs:
+    if args.epc:
+        epcs = args.epc
+    else:
+        try:
+            epcs = [line.strip() for line in sys.stdin if line.strip()]
+        except UnicodeDecodeError as exc:
+            raise _RefusedError(f"stdin: byte 0x{exc.object[exc.start]:02x} is not UTF-8 text; give one hex EPC a "
+                                "line") from exc
+    bad = []
+    for n, text in enumerate(epcs, start=1):
         if normalise_epc(text) is None:
-            print(f"{text}: not hexadecimal", file=sys.stderr)
-            rc = 1
+            bad.append((n, text))
+            print(f"{text}\t-\t-\t-\tnot hexadecimal" if not args.json else
+                  json.dumps({"epc": text, "kind": None, "note": "not hexadecimal"}))
             continue
         d = decode_epc(text)
         if args.json:
@@ -203,22 +258,26 @@ def _cmd_decode(args):
                               "note": d.note}))
         else:
             print(f"{d.epc}\t{d.scheme or '-'}\t{d.sku}\t{d.uri or '-'}\t{d.note}")
+    if bad:
+        raise _RefusedError(f"{len(bad)} of {len(epcs)} inputs are not hexadecimal EPCs (the first, number "
+                            f"{bad[0][0]}: '{bad[0][1][:40]}'); give hex digits only")
     if len(epcs) > 1 and not args.json:
         summary = ", ".join(f"{n} {kind}{'/' + scheme if scheme else ''}"
                             for (kind, scheme), n in decode_summary([e for e in epcs if normalise_epc(e)]).items())
         print(f"# {summary}", file=sys.stderr)
-    return rc
+    return 0
 
 
 def _cmd_accuracy(args):
+    _check_file(args.robot_db, "--robot-db")
+    _check_file(args.ground_truth, "--ground-truth")
     try:
         res = task_ground_truth_accuracy(args.robot_db, args.task, args.ground_truth)
     except InputError as exc:
-        print(f"inventory-assessment: {exc}", file=sys.stderr)
-        return 1
+        raise _RefusedError(str(exc)) from exc
     if not res:
-        print(f"inventory-assessment: task {args.task} has no inventory rows in {args.robot_db}", file=sys.stderr)
-        return 1
+        raise _RefusedError(f"task {args.task} has no inventory rows in {args.robot_db}; list the tasks with "
+                            "`sqlite3 DB 'select distinct task_id from inventories'`")
     for zone, g in sorted(res.items()):
         acc = "–" if g.accuracy is None else f"{100 * g.accuracy:.2f} %"
         print(f"task {args.task} zone {zone or '(all)'}: accuracy {acc} ({g.identified}/{g.ground_truth}), "
@@ -227,6 +286,15 @@ def _cmd_accuracy(args):
 
 
 def main(argv=None):
+    """Run one subcommand; bad input is one line on stderr and exit status 2 (see the module docstring)."""
     args = _build_parser().parse_args(argv)
-    return {"assess": _cmd_assess, "report": _cmd_report, "compare": _cmd_compare, "decode": _cmd_decode,
-            "accuracy": _cmd_accuracy}[args.command](args)
+    try:
+        return {"assess": _cmd_assess, "report": _cmd_report, "compare": _cmd_compare, "decode": _cmd_decode,
+                "accuracy": _cmd_accuracy}[args.command](args)
+    except (_RefusedError, InputError) as exc:
+        print(f"inventory-assessment {args.command}: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # e.g. the output folder cannot be written
+        print(f"inventory-assessment {args.command}: {' '.join(str(exc).split())}; check the paths and permissions",
+              file=sys.stderr)
+        return 2

@@ -9,7 +9,6 @@ from __future__ import annotations
 import csv
 import math
 import os
-import re
 import sqlite3
 from collections import defaultdict
 from dataclasses import dataclass, field
@@ -79,14 +78,28 @@ class Layout:
 def read_table(path, log):
     """(header, rows) of a CSV/TSV/semicolon file; header lower-cased and stripped, rows as
     (line number, cells). A missing or unreadable file raises InputError."""
+    if os.path.isdir(path):
+        raise InputError(Issue(str(path), None, None, "is a folder; give a CSV file"))
     try:
         with open(path, newline="", encoding="utf-8-sig") as f:
             text = f.read()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(Issue(str(path), None, None, f"cannot read the file ({exc}); check the path")) from exc
+    except OSError as exc:
+        raise InputError(Issue(str(path), None, None, f"cannot read the file ({exc.strerror or exc}); check the "
+                               "path")) from exc
+    except UnicodeDecodeError as exc:
+        with open(path, "rb") as f:
+            line = f.read(exc.start).count(b"\n") + 1
+        raise InputError(Issue(str(path), line, None, f"byte 0x{exc.object[exc.start]:02x} is not UTF-8 text; save "
+                               "the file as UTF-8 CSV")) from exc
+    if "\x00" in text:
+        raise InputError(Issue(str(path), text[:text.index("\x00")].count("\n") + 1, None,
+                               "a NUL byte: this is not a text CSV file; export it as CSV"))
     first = text.splitlines()[0] if text.strip() else ""
     delimiter = max((",", ";", "\t"), key=first.count) if first else ","
-    lines = list(csv.reader(text.splitlines(), delimiter=delimiter))
+    try:
+        lines = list(csv.reader(text.splitlines(), delimiter=delimiter))
+    except csv.Error as exc:
+        raise InputError(Issue(str(path), None, None, f"not a CSV file ({exc}); export it as CSV")) from exc
     if not lines:
         return [], []
     header = [h.strip().lower() for h in lines[0]]
@@ -106,15 +119,27 @@ def _cell(cells, idx):
     return cells[idx] if idx is not None and idx < len(cells) else ""
 
 
+#: epoch stamps above this many seconds (year 5138) are milliseconds or microseconds given where seconds are expected
+MAX_EPOCH_S = 1e11
+
+
 def parse_time(text):
-    """Seconds from a number [s] or an ISO 8601 date-time (naive = UTC); None when empty; ValueError else."""
+    """Seconds from a number [s] or an ISO 8601 date-time (naive = UTC); None when empty; ValueError else (also
+    for NaN, infinity, and numbers too large to be epoch seconds: milliseconds or microseconds)."""
     t = text.strip()
     if not t:
         return None
     try:
-        return float(t)
+        v = float(t)
     except ValueError:
-        pass
+        v = None
+    if v is not None:
+        if not math.isfinite(v):
+            raise ValueError(f"'{t}' is not a finite number")
+        if abs(v) >= MAX_EPOCH_S:
+            unit = "microseconds" if abs(v) >= 1e14 else "milliseconds"
+            raise ValueError(f"'{t}' looks like epoch {unit}, not seconds; convert the column to seconds")
+        return v
     dt = datetime.fromisoformat(t.replace("Z", "+00:00"))
     if dt.tzinfo is None:
         dt = dt.replace(tzinfo=timezone.utc)
@@ -162,9 +187,12 @@ def read_epc_csv(path, device, log, zone="", name=None):
         if time_col is not None:
             try:
                 stamp = parse_time(_cell(cells, time_col))
-            except ValueError:
-                log.add(path, line, header[time_col], f"'{_cell(cells, time_col)}' is not a time "
-                        "(seconds or ISO 8601); the EPC is kept without a stamp", KEPT)
+            except ValueError as exc:
+                if "looks like" in str(exc):  # a whole column in the wrong unit: every stamp would be wrong
+                    raise InputError(Issue(str(path), line, header[time_col], str(exc))) from exc
+                why = str(exc) if "finite" in str(exc) else \
+                    f"'{_cell(cells, time_col)}' is not a time (seconds or ISO 8601)"
+                log.add(path, line, header[time_col], f"{why}; the EPC is kept without a stamp", KEPT)
         z = _cell(cells, zone_col) or zone
         rnd = _cell(cells, round_col) or stem
         label = rnd if round_col is not None else stem
@@ -489,58 +517,47 @@ def read_task_db(path, log, task_ids=None):
 
 
 # ------------------------------------------------------------------------------------ bags
-def _find_msg_dir(msg_dir=None):
-    candidates = [msg_dir] if msg_dir else []
-    for root in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
-        if root:
-            candidates += [os.path.join(root, "advanrobot_msgs", "msg"), os.path.join(root, "msg")]
-    here = os.path.dirname(os.path.abspath(__file__))
-    candidates.append(os.path.normpath(os.path.join(here, "..", "..", "..", "advanrobot_msgs", "msg")))
-    for c in candidates:
-        if c and os.path.isfile(os.path.join(c, "TagRead.msg")) and os.path.isfile(os.path.join(c, "TagReadArray.msg")):
-            return c
-    return None
+def tag_read_typestore():
+    """A rosbags typestore (ROS 1 Noetic) with this version's advanrobot_msgs/TagRead and TagReadArray (to write
+    bags in tests and tools); bags are READ with their own definitions (read_bag)."""
+    from inventory_assessment.msgdefs import expected_typestore  # imported here: rosbags is slow, only bags need it
+
+    return expected_typestore()
 
 
-def tag_read_typestore(msg_dir=None):
-    """A rosbags typestore (ROS 1 Noetic) with advanrobot_msgs/TagRead and TagReadArray registered from
-    their .msg text (src/advanrobot_msgs/msg); no rospy and no genpy needed."""
-    from rosbags.typesys import Stores, get_types_from_msg, get_typestore  # imported here: slow, and only bags need it
-
-    found = _find_msg_dir(msg_dir)
-    if found is None:
-        raise InputError(Issue("advanrobot_msgs/msg", None, None, "TagRead.msg not found: set ROS_PACKAGE_PATH or "
-                               "pass --msg-dir"))
-    store = get_typestore(Stores.ROS1_NOETIC)
-    types = {}
-    for name in ("TagRead", "TagReadArray"):
-        with open(os.path.join(found, f"{name}.msg"), encoding="utf-8") as f:
-            text = re.sub(r"#.*", "", f.read())
-        types.update(get_types_from_msg(text, f"advanrobot_msgs/msg/{name}"))
-    store.register(types)
-    return store
-
-
-def read_bag(path, log, zone="", topic="/rfid/reads", msg_dir=None):
+def read_bag(path, log, zone="", topic="/rfid/reads"):
     """One robot round from a ROS 1 bag's /rfid/reads (advanrobot_msgs/TagReadArray): each EPC's
-    earliest read stamp; Δt from the bag's first to last message."""
+    earliest read stamp; Δt from the bag's first to last message. Decoded with the definitions stored in the
+    bag (msgdefs.bag_typestore): another TagRead layout is read when it has stamp and epc, else refused."""
     from rosbags.rosbag1 import Reader, ReaderError
 
-    store = tag_read_typestore(msg_dir)
+    from inventory_assessment import msgdefs
+
+    if os.path.isdir(path):
+        raise InputError(Issue(str(path), None, None, "is a folder, not a bag; give the .bag file"))
+    if not os.path.isfile(path):
+        raise InputError(Issue(str(path), None, None, "no such bag; check the path"))
     stem = os.path.splitext(os.path.basename(str(path)))[0]
     r = Round(ROBOT, stem, zone, source=str(path))
+    conns = []
     try:
         with Reader(path) as bag:
             conns = [c for c in bag.connections if c.topic == topic]
             if not conns:
                 raise InputError(Issue(str(path), None, topic, f"the bag has no topic {topic}; topics: "
-                                       f"{', '.join(sorted({c.topic for c in bag.connections}))}"))
+                                       f"{', '.join(sorted({c.topic for c in bag.connections})) or 'none'}"))
+            try:
+                store, notes = msgdefs.bag_typestore(conns, msgdefs.REQUIRED_FIELDS)
+            except msgdefs.DefinitionError as exc:
+                raise InputError(Issue(str(path), None, topic, str(exc))) from exc
+            for note in notes:
+                log.add(path, None, topic, note, KEPT)
             r.start_s, end = bag.start_time * 1e-9, bag.end_time * 1e-9
             r.duration_s = end - r.start_s
             for conn, _t, raw in bag.messages(connections=conns):
                 msg = store.deserialize_ros1(raw, conn.msgtype)
                 for read in msg.reads:
-                    epc = normalise_epc(read.epc)
+                    epc = normalise_epc(read.epc) if isinstance(read.epc, str) else None
                     if epc is None:
                         log.add(path, None, "reads.epc", f"'{read.epc}' is not a hexadecimal EPC")
                         continue
@@ -548,7 +565,14 @@ def read_bag(path, log, zone="", topic="/rfid/reads", msg_dir=None):
                     if epc not in r.first_seen or t < r.first_seen[epc]:
                         r.first_seen[epc] = t
     except ReaderError as exc:
-        raise InputError(Issue(str(path), None, None, f"not a readable ROS 1 bag ({exc})")) from exc
+        raise InputError(Issue(str(path), None, None, f"not a readable ROS 1 bag ({exc}); re-record it or run "
+                               "`rosbag reindex` on a copy")) from exc
+    except (KeyError, ValueError, IndexError, AssertionError, AttributeError, TypeError, UnicodeDecodeError) as exc:
+        if isinstance(exc, InputError):
+            raise
+        digests = ", ".join(sorted({f"{c.msgtype.replace('/msg/', '/')} md5 {c.digest}" for c in conns}))
+        raise InputError(Issue(str(path), None, topic, f"a message could not be decoded ({type(exc).__name__}) with "
+                               f"the definitions stored in the bag ({digests}); the bag may be truncated")) from exc
     return [r]
 
 
