@@ -27,6 +27,11 @@ from inventory_assessment.issues import IssueLog
 JEANS, SHIRTS, DRESSES = ("8412345", "012345"), ("8412345", "012346"), ("8412345", "054321")
 
 
+def _read(path, mode="r"):
+    with open(path, mode) as f:
+        return f.read()
+
+
 def _dataset(d):
     """Valid inputs of `assess`: {name: path} (the data set of conftest.py, written here to mutate it)."""
     j = [sgtin96_hex(*JEANS, i) for i in range(1, 6)]
@@ -162,13 +167,13 @@ def test_assess_fuzz(tmp_path):
     base.mkdir()
     _paths, texts, jeans = _dataset(base)
     good_bag = write_bag(tmp_path / "good.bag", jeans[:3])
-    raw_bag = open(good_bag, "rb").read()
+    raw_bag = _read(good_bag, "rb")
     outcomes = {0: 0, 2: 0}
     for case in range(45):
         d = tmp_path / f"case{case}"
         d.mkdir()
         paths, _t, _j = _dataset(d)
-        target = rng.choice(sorted(paths) + ["bag", "bag"])
+        target = rng.choice([*sorted(paths), "bag", "bag"])
         bag = good_bag
         if target == "bag":
             bag, what = str(d / "cut.bag"), "truncated bag"
@@ -200,14 +205,14 @@ def test_report_compare_decode_accuracy_fuzz(tmp_path):
     paths, _texts, jeans = _dataset(tmp_path)
     out = str(tmp_path / "out")
     assert run_cli(_argv(paths, out))[0] == 0
-    assessment = open(os.path.join(out, "assessment.json")).read()
+    assessment = _read(os.path.join(out, "assessment.json"))
     db = str(tmp_path / "tasks.sqlite")
     con = sqlite3.connect(db)
     con.execute("CREATE TABLE inventories (task_id INTEGER, epc TEXT, first_seen REAL, zone TEXT)")
     con.executemany("INSERT INTO inventories VALUES (?, ?, ?, ?)", [(7, e, 10.0 + k, "A") for k, e in enumerate(jeans)])
     con.commit()
     con.close()
-    gt_text = open(paths["ground_truth.csv"]).read()
+    gt_text = _read(paths["ground_truth.csv"])
     for case in range(30):
         kind = rng.choice(["json", "decode", "accuracy", "accuracy"])
         if kind == "json":
@@ -219,8 +224,8 @@ def test_report_compare_decode_accuracy_fuzz(tmp_path):
                                                       "--no-plots"], ["compare", str(p), "--zone", "Q"]])
             stdin = ""
         elif kind == "decode":
-            words = [rng.choice([jeans[0], "zz", "", "30" * 40, "E280 1160", "\u00e9\u00e9", "3074257BF7194E4000001A85"])
-                     for _ in range(rng.randrange(1, 4))]
+            words = [rng.choice([jeans[0], "zz", "", "30" * 40, "E280 1160", "\u00e9\u00e9",
+                                 "3074257BF7194E4000001A85"]) for _ in range(rng.randrange(1, 4))]
             argv, stdin = (["decode", *[w for w in words if w]] if rng.random() < 0.5 else ["decode"]), "\n".join(words)
         else:
             g = tmp_path / f"gt{case}.csv"

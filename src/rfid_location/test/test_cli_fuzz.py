@@ -24,6 +24,11 @@ T0 = 1510944342382526  # epoch microseconds (Table 6.2)
 EPCS = [f"{1005144591 + k}" for k in range(4)]
 
 
+def _read(path, mode="r"):
+    with open(path, mode) as f:
+        return f.read()
+
+
 def _write(path, header, rows):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
@@ -109,7 +114,7 @@ def test_import_csv_fuzz(tmp_path):
     base = tmp_path / "base"
     base.mkdir()
     files = _thesis_csvs(base)
-    texts = {k: open(p).read() for k, p in files.items()}
+    texts = {k: _read(p) for k, p in files.items()}
     outcomes = {0: 0, 2: 0}
     for case in range(60):
         d = tmp_path / f"case{case}"
@@ -173,8 +178,8 @@ def test_bag_commands_fuzz(synthetic, tmp_path):
     good_model = str(tmp_path / "model.npz")
     assert run_cli(["train", bag, "--ground-truth", gtp, "--model", good_model, "--quiet",
                     "--out-dir", str(tmp_path)])[0] == 0
-    gt_text = open(gtp).read()
-    raw = open(bag, "rb").read()
+    gt_text = _read(gtp)
+    raw = _read(bag, "rb")
     outcomes = {0: 0, 2: 0}
     for case in range(24):
         d = tmp_path / f"case{case}"
@@ -200,7 +205,7 @@ def test_bag_commands_fuzz(synthetic, tmp_path):
             cmd_bag, what = str(d / "nowhere" / "run.bag"), "missing bag folder"
         else:
             what = "bad option"
-        argv = rng.choice(_bag_argvs(cmd_bag, cmd_gt, model if "train" else model, str(d / "out")))
+        argv = rng.choice(_bag_argvs(cmd_bag, cmd_gt, model, str(d / "out")))
         if argv[0] == "train":
             argv[argv.index("--model") + 1] = str(d / "trained.npz")
         if kind == "option":
