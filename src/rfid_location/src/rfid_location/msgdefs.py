@@ -90,7 +90,7 @@ def bag_typestore(connections, required=None):
                                       f"{done[c.msgtype]} on another connection of the same bag; split the bag")
             continue
         expected = ours.generate_msgdef(c.msgtype)[1] if c.msgtype in ours.types else None
-        text = c.msgdef or ""
+        text = getattr(c.msgdef, "data", c.msgdef) or ""  # rosbags >= 0.10.10: a MessageDefinition, else a str
         if not text.strip():
             if expected != c.digest:
                 raise DefinitionError(f"topic {c.topic}: the bag stores no definition of {_short(c.msgtype)} (md5 "
