@@ -223,6 +223,8 @@ def train(reads, positions_by_epc, config=None, tf=None, root_frame="map", progr
             s = slots.get(name, np.zeros(0, dtype=np.int64))
             p, q, ok = tf.lookup(root_frame, name, t0 + (s + 0.5) * cfg.slot_s)
             s, p, q = s[ok], p[ok], q[ok]
+            if len(s) == 0:  # no slot centre of this antenna has a pose (a run shorter than a slot)
+                continue
             for epc, pos in refs:
                 f = grid.index(relative_positions(np.asarray(pos), p, q))
                 read_slots = np.unique(rslot[(r.epc == epc) & (r.antenna == name)])

@@ -326,6 +326,11 @@ def cmd_train(args):
         raise LocationError(f"none of the {len(refs)} reference tags of '{args.ground_truth}' was read in the bag; "
                             "check that the ground truth belongs to this bag")
     model = bayes.train(run.reads, refs, _model_config(args), tf=run.tf, progress=not args.quiet)
+    if model.count.sum() == 0:
+        raise LocationError(f"none of the {int(np.isin(run.reads.epc, list(refs)).sum())} reads of reference tags "
+                            "falls inside the detection model's grid around its antenna: the item positions of "
+                            f"'{args.ground_truth}' and the antenna poses of the bag do not match (frames, units?); "
+                            "no model written")
     os.makedirs(os.path.dirname(os.path.abspath(args.model)), exist_ok=True)
     tmp = args.model + ".part.npz"
     model.save(tmp)

@@ -52,6 +52,15 @@ def _seconds(path, rows, unit):
     return t
 
 
+def _check_pose_rate(path, rows, t):
+    """Robot poses come at most at a few hundred Hz: poses microseconds apart are stamps in a coarser unit."""
+    gaps = np.diff(np.unique(t))
+    if len(gaps) >= 5 and float(np.median(gaps)) < 1e-4:
+        raise LocationError(f"{path}:{rows[0][0]}: column 'timestamp': the poses are {np.median(gaps) * 1e6:.3g} us "
+                            "apart (median), far too close for robot poses: the stamps look like seconds or "
+                            "milliseconds; give --time-unit s or ms")
+
+
 def _unit_quaternions(path, rows, q):
     bad = np.flatnonzero(np.abs(np.linalg.norm(q, axis=1) - 1.0) > 1e-3)
     if len(bad):
@@ -85,6 +94,7 @@ def import_csv(reads_csv, poses_csv, transforms_csv, items_csv, bag_path, gt_pat
     statics = [(t["parent"], t["child"], [number(transforms_csv, n, t, k) for k in "xyz"],
                 [number(transforms_csv, n, t, k) for k in ("qx", "qy", "qz", "qw")]) for n, t in trs]
     pt = _seconds(poses_csv, poses, time_unit)
+    _check_pose_rate(poses_csv, poses, pt)
     pv = np.array([[number(poses_csv, n, p, k) for k in ("x", "y", "z", "qx", "qy", "qz", "qw")] for n, p in poses])
     rt = _seconds(reads_csv, reads, time_unit)
     freq = np.array([number(reads_csv, n, r, "frequency") for n, r in reads])
