@@ -10,8 +10,7 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <buildtool_depend>python3-setuptools</buildtool_depend>
-  <!-- the TagRead/TagReadArray .msg text, read by rosbags to decode /rfid/reads in bags -->
-  <exec_depend>advanrobot_msgs</exec_depend>
+  <!-- no advanrobot_msgs: bags are decoded with the message definitions stored in them (msgdefs.py) -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- epcpy comes from PyPI (requirements-noetic.txt, requirements.txt): it has no rosdep key -->
