@@ -53,7 +53,7 @@ def _ints(text, name="list"):
 
 
 def _words(text):
-    return [v for v in text.split(",") if v]
+    return [v.strip() for v in text.split(",") if v.strip()]
 
 
 def _bag_args(p):
@@ -81,9 +81,9 @@ def _known_epcs(run, gt, gt_path, at_least=1):
     epcs = np.unique(run.reads.epc)
     known = gt.lookup(epcs) >= 0
     if known.sum() < at_least:
+        example = f" (e.g. {epcs[~known][0]} is not in it)" if (~known).any() else ""
         raise LocationError(f"{known.sum()} of the bag's {len(epcs)} tags are in the ground truth '{gt_path}' (needs "
-                            f"{at_least}); check that the ground truth belongs to this bag (e.g. {epcs[0]} is not in "
-                            "it)")
+                            f"{at_least}); check that the ground truth belongs to this bag{example}")
     if not known.all():
         print(f"{int((~known).sum())} of the bag's {len(epcs)} tags are not in the ground truth '{gt_path}': left out")
     return epcs[known]
@@ -136,7 +136,7 @@ def check_options(args):
                         ("likelihoods", bayes.LIKELIHOODS)):
         if opts.get(name) is not None:
             words = [w.strip() for w in opts[name].split(",") if w.strip()]
-            bad = [w for w in words if w not in known and clustering_alias(name, w) not in known]
+            bad = [w for w in words if w not in known and _clustering_alias(name, w) not in known]
             if not words or bad:
                 raise LocationError(f"--{name} '{opts[name]}': {', '.join(bad) or 'empty'} not among "
                                     f"{', '.join(known)}")
@@ -167,7 +167,7 @@ def check_options(args):
         _check_file(args.estimates, "--estimates")
 
 
-def clustering_alias(option, word):
+def _clustering_alias(option, word):
     """The canonical name of a linkage method (ward.D2 -> ward); other words as they are."""
     if option != "methods":
         return word
