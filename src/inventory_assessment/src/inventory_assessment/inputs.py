@@ -140,10 +140,13 @@ def parse_time(text):
             unit = "microseconds" if abs(v) >= 1e14 else "milliseconds"
             raise ValueError(f"'{t}' looks like epoch {unit}, not seconds; convert the column to seconds")
         return v
-    dt = datetime.fromisoformat(t.replace("Z", "+00:00"))
-    if dt.tzinfo is None:
-        dt = dt.replace(tzinfo=timezone.utc)
-    return dt.timestamp()
+    try:
+        dt = datetime.fromisoformat(t.replace("Z", "+00:00"))
+        if dt.tzinfo is None:
+            dt = dt.replace(tzinfo=timezone.utc)
+        return dt.timestamp()
+    except OverflowError as exc:  # e.g. year 1 with a negative offset
+        raise ValueError(f"'{t}' is out of the range of dates") from exc
 
 
 def parse_number(text):
