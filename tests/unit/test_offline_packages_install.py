@@ -7,6 +7,7 @@ with a Python 3.8 (ROS Noetic's), pinned by constraints-py38.txt, when this mach
 """
 import glob
 import os
+import shutil
 import subprocess
 import sys
 
@@ -62,8 +63,11 @@ def test_pip_install_without_ros_and_run(tmp_path, python):
     venv = tmp_path / "venv"
     _run([python, "-m", "venv", str(venv)], env, 120)
     py = str(venv / "bin" / "python")
-    _run([py, "-m", "pip", "install", "-q", "--disable-pip-version-check", os.path.join(TOP, "src",
-          "inventory_assessment"), os.path.join(TOP, "src", "rfid_location"), *constraints], env, 480)
+    # copies: setuptools writes build/ and *.egg-info next to the sources it builds
+    skip = shutil.ignore_patterns("build", "*.egg-info", "__pycache__", "test", "docs")
+    pkgs = [shutil.copytree(os.path.join(TOP, "src", p), str(tmp_path / "src" / p), ignore=skip)
+            for p in ("inventory_assessment", "rfid_location")]
+    _run([py, "-m", "pip", "install", "-q", "--disable-pip-version-check", *pkgs, *constraints], env, 480)
     probe = _run([py, "-c", "import importlib.util as u, sys; print(sys.version_info[:2], [m for m in "
                   "('catkin_pkg', 'rospy', 'genpy', 'advanrobot_msgs') if u.find_spec(m)])"], env, 60)
     assert probe.strip().endswith("[]"), probe  # truly without ROS
