@@ -101,7 +101,7 @@ def test_the_task_database_record_gives_the_same_results_and_the_cli_prints_them
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert [(r["zone"], r["items_raw"], r["items_own"], r["items_other"], r["found"], r["expected"],
              r["accuracy_pct"]) for r in rows] == [("a", 4, 3, 1, 3, 6, 50.0), ("b", 3, 3, 0, 3, 3, 100.0)]
-    assert main(["zones", "--robot-db", str(path), "--task", "5"]) == 1
+    assert main(["zones", "--robot-db", str(path), "--task", "5"]) == 2  # bad input: one line, exit 2
     assert "recorded no zones" in capsys.readouterr().err
 
 
@@ -126,7 +126,7 @@ def test_export_writes_the_store_reports_of_a_task(tmp_path, capsys):
     items = (out / "items.csv").read_text(encoding="utf-8").splitlines()
     assert items[1].split(",")[4] == "2026-12-11T14:40:02+00:00"   # wall_start + 2 s, ISO 8601 UTC
     assert "<svg" in (out / "report.html").read_text(encoding="utf-8")
-    assert main(["export", "--robot-db", str(path), "--task", "5", "--out", str(out)]) == 1
+    assert main(["export", "--robot-db", str(path), "--task", "5", "--out", str(out)]) == 2
 
 
 def test_assess_reads_a_robot_round_per_inventoried_zone_from_the_recorded_zones(tmp_path):
