@@ -369,6 +369,7 @@ def _pct(a):
 def locate(bag, loc_csv, out_dir, max_tags=300):
     """Train the detection model on the reference tags of the bag and locate the others (rfid_location CLI)."""
     model = out_dir / "location" / "model.npz"
+    model.parent.mkdir(parents=True, exist_ok=True)  # the CLI writes into existing folders only
     base = [sys.executable, "-m", "rfid_location.cli"]
     for argv in (["train", str(bag), "--ground-truth", str(loc_csv), "--model", str(model), "--quiet"],
                  ["locate", str(bag), "--ground-truth", str(loc_csv), "--model", str(model), "--out-dir",
