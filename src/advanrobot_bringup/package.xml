@@ -32,8 +32,6 @@
   <exec_depend>move_base</exec_depend>
   <exec_depend>global_planner</exec_depend>
   <exec_depend>dwa_local_planner</exec_depend>
-  <exec_depend>rosbridge_server</exec_depend>
-  <exec_depend>rosapi</exec_depend>
   <exec_depend>twist_mux</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

@@ -5,7 +5,7 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
 
-catkin_install_python(PROGRAMS nodes/hri_server
+catkin_install_python(PROGRAMS nodes/hri_server nodes/set_password
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch web
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

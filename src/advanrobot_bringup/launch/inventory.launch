@@ -11,11 +11,14 @@
   <arg name="configuration" default="C" doc="RFID-driven navigation: A (off), B (stop), C (stop and twist), Table 5.3"/>
   <arg name="th_twist" default="1.0" doc="[items/s]"/>
   <arg name="th_journey" default="0.0" doc="[items/s]"/>
-  <!-- the web interface (advanrobot_hri, thesis 4.4); with sim:=false also the stock rosbridge_server -->
+  <!-- the web interface (advanrobot_hri, thesis 4.4): its own server is the robot's only websocket, behind its
+       logins and per-role allow-list; the stock rosbridge_server and rosapi are NOT started (no authentication,
+       and rosbridge 0.11 binds 0.0.0.0 whatever its ~address says; see the bringup README) -->
   <arg name="hri" default="true" doc="start the web interface's server (false when a test starts its own)"/>
   <arg name="hri_bind_address" default="127.0.0.1" doc="0.0.0.0 to serve the robot's Wi-Fi"/>
   <arg name="hri_port" default="8080"/>
-  <arg name="rosbridge_port" default="9090" doc="stock rosbridge_server (sim:=false)"/>
+  <arg name="hri_allowed_origins" default="" doc="the page's origins on the Wi-Fi, e.g. https://192.168.1.20:8080"/>
+  <arg name="hri_tls_self_signed" default="false" doc="HTTPS with a self-signed certificate made at first start"/>
 
   <include if="$(arg sim)" file="$(find advanrobot_sim)/launch/navigation.launch">
     <arg name="map_file" value="$(arg map_file)"/>
@@ -47,16 +50,9 @@
       <arg name="sim" value="$(arg sim)"/>
       <arg name="bind_address" value="$(arg hri_bind_address)"/>
       <arg name="port" value="$(arg hri_port)"/>
+      <arg name="allowed_origins" value="$(arg hri_allowed_origins)"/>
+      <arg name="tls_self_signed" value="$(arg hri_tls_self_signed)"/>
       <arg name="db_path" value="$(arg db_path)"/>
     </include>
-    <!-- on the robot, the two nodes of the stock rosbridge_server/launch/rosbridge_websocket.launch (an include of
-         that file cannot be resolved where rosbridge_server is not installed, as on the development machines) -->
-    <group unless="$(arg sim)">
-      <node pkg="rosbridge_server" type="rosbridge_websocket" name="rosbridge_websocket" output="screen">
-        <param name="port" value="$(arg rosbridge_port)"/>
-        <param name="address" value="$(arg hri_bind_address)"/>
-      </node>
-      <node pkg="rosapi" type="rosapi_node" name="rosapi"/>
-    </group>
   </group>
 </launch>

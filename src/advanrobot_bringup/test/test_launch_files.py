@@ -127,3 +127,49 @@ def test_move_base_commands_the_mux_not_the_base(sim, name):
     mux, move_base = _mux_and_move_base(config)
     assert not mux, "the stage launch files leave the mux to robot.launch (one per base)"
     assert len(move_base) == 1 and _remaps(move_base[0]) == {"cmd_vel": "/nav/cmd_vel"}, move_base
+
+
+# Packages whose nodes open a network port with no login of their own: none may run on the robot (issue 17, #6;
+# the stock rosbridge 0.11 also binds 0.0.0.0 whatever its ~address says).
+UNAUTHENTICATED_SERVERS = {"rosbridge_server", "rosapi", "web_video_server", "roswww", "tf2_web_republisher"}
+HRI_LAUNCH = os.path.join(os.path.dirname(__file__), "..", "..", "advanrobot_hri", "launch", "hri.launch")
+
+
+def _load_path(path, **args):
+    import roslaunch.config
+    import roslaunch.xmlloader
+
+    config = roslaunch.config.ROSLaunchConfig()
+    loader = roslaunch.xmlloader.XmlLoader(resolve_anon=False)
+    loader.load(path, config, argv=[f"{k}:={v}" for k, v in args.items()], verbose=False)
+    return config
+
+
+@pytest.mark.parametrize("name, args", [
+    ("robot.launch", {}),
+    ("recognition.launch", {"site_dir": "/tmp/site"}),
+    ("inventory.launch", {"site_dir": "/tmp/site", "map_file": "/tmp/m.yaml", "hri_bind_address": "0.0.0.0"}),
+])
+def test_field_launch_opens_no_unauthenticated_port(name, args):
+    """Field (sim:=false) serving the Wi-Fi: no stock rosbridge/rosapi; the one node that listens on
+    hri_bind_address is the interface's own server (logins + per-role allow-list), and it writes no demo users."""
+    config = _load(name, sim="false", **args)
+    nodes = _nodes(config)
+    assert not {pkg for pkg, _, _ in nodes} & UNAUTHENTICATED_SERVERS, sorted(nodes)
+    params = _params(config)
+    binders = sorted(k for k, v in params.items() if k.rsplit("/", 1)[-1] in ("address", "bind_address", "host"))
+    if name != "inventory.launch":
+        assert binders == []
+        return
+    assert binders == ["/hri_server/bind_address"] and params["/hri_server/bind_address"] == "0.0.0.0"
+    assert ("advanrobot_hri", "hri_server", "hri_server") in nodes
+    assert params["/hri_server/create_demo_users"] is False
+    assert params["/hri_server/users_file"] == ""   # the default $ROS_HOME/advanrobot/hri_users.yaml
+
+
+def test_hri_launch_defaults_to_the_field_and_writes_demo_users_only_in_the_demo():
+    field = _params(_load_path(HRI_LAUNCH))
+    assert field["/hri_server/create_demo_users"] is False and field["/hri_server/bind_address"] == "127.0.0.1"
+    assert _params(_load_path(HRI_LAUNCH, sim="true"))["/hri_server/create_demo_users"] is True
+    sim = _params(_load("inventory.launch", sim="true", site_dir="/tmp/site", map_file="/tmp/m.yaml"))
+    assert sim["/hri_server/create_demo_users"] is True

@@ -1,8 +1,8 @@
 <launch>
   <!-- The web interface's server (thesis 4.4): the page, login, REST reports/settings and a rosbridge v2 subset at
-       ws://<bind_address>:<port>/rosbridge. With sim:=false the stock rosbridge_server is expected next to it (the
-       bringup starts it); this server is then still the one that serves the page, the REST API and logins. -->
-  <arg name="sim" default="true"/>
+       ws://<bind_address>:<port>/rosbridge, the robot's only websocket (no stock rosbridge_server). Demo accounts
+       only with sim:=true; on a robot, set the admin password once: rosrun advanrobot_hri set_password admin -->
+  <arg name="sim" default="false" doc="true: demo/simulation, writes the demo users when the users file is missing"/>
   <arg name="bind_address" default="127.0.0.1" doc="0.0.0.0 to serve the robot's Wi-Fi"/>
   <arg name="port" default="8080"/>
   <arg name="users_file" default="" doc="create with: python -m advanrobot_hri.users add NAME --role admin --file FILE;

@@ -35,3 +35,12 @@ def test_addresses():
     assert HriConfig.from_mapping({"bind_address": "0.0.0.0"}).bind_address == "0.0.0.0"
     assert HriConfig.from_mapping({"bind_address": "::1"}).bind_address == "::1"
     assert HriConfig.from_mapping({"bind_address": "localhost"}).bind_address == "localhost"
+
+
+@pytest.mark.parametrize("address, loopback", [
+    ("127.0.0.1", True), ("127.0.1.1", True), ("::1", True), ("localhost", True),
+    ("0.0.0.0", False), ("::", False), ("", False), ("192.168.1.20", False)])
+def test_is_loopback_address(address, loopback):
+    from advanrobot_hri.config import is_loopback_address
+
+    assert is_loopback_address(address) is loopback

@@ -60,3 +60,38 @@ def test_cli_adds_and_replaces_a_user(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr("sys.stdin", io.StringIO("\n"))
     assert users.main(["add", "bob", "--file", path, "--password-stdin"]) == 2
     assert "non-empty" in capsys.readouterr().err
+
+
+def test_set_password_writes_the_admin_into_the_default_users_file(tmp_path, monkeypatch, capsys):
+    """A robot's first start: `rosrun advanrobot_hri set_password admin` with no users file yet makes one, in
+    $ROS_HOME/advanrobot/hri_users.yaml (the node's default), mode 0600, with that admin."""
+    monkeypatch.setenv("ROS_HOME", str(tmp_path))
+    expected = tmp_path / "advanrobot" / "hri_users.yaml"
+    assert users.default_users_file() == str(expected)
+    monkeypatch.setattr("sys.stdin", io.StringIO("a-shop's-own-secret\n"))
+    assert users.set_password_main(["admin", "--password-stdin"]) == 0
+    assert stat.S_IMODE(os.stat(expected).st_mode) == 0o600
+    store = users.UserStore.load(str(expected))
+    assert len(store) == 1 and store.authenticate("admin", "a-shop's-own-secret").is_admin
+    assert users.demo_password_users(store) == []
+
+
+def test_set_password_refuses_the_demo_password(tmp_path, monkeypatch, capsys):
+    path = str(tmp_path / "u.yaml")
+    monkeypatch.setattr("sys.stdin", io.StringIO("admin-demo\n"))
+    assert users.set_password_main(["admin", "--file", path, "--password-stdin"]) == 2
+    assert "demo password" in capsys.readouterr().err
+    assert not os.path.exists(path)
+
+
+def test_demo_password_users_names_the_accounts_left_with_a_demo_password(tmp_path, monkeypatch):
+    path = users.write_demo_users(str(tmp_path / "u.yaml"))
+    assert users.demo_password_users(users.UserStore.load(path)) == ["admin", "operator"]
+    monkeypatch.setattr("sys.stdin", io.StringIO("changed-1\n"))
+    assert users.set_password_main(["admin", "--file", path, "--password-stdin"]) == 0
+    assert users.demo_password_users(users.UserStore.load(path)) == ["operator"]
+
+
+def test_missing_file_names_the_first_start_command(tmp_path):
+    with pytest.raises(users.UsersError, match="rosrun advanrobot_hri set_password admin"):
+        users.UserStore.load(str(tmp_path / "none.yaml"))

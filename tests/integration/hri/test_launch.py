@@ -2,6 +2,7 @@
 and serves logins; a missing users file without demo users makes the node exit with a hint (bad parameters are
 refused the same way: test_config.py)."""
 import json
+import os
 import urllib.request
 
 from tests.harness.master import free_port
@@ -37,6 +38,19 @@ def test_missing_users_file_exits_with_a_hint(spawn, tmp_path):
     wait_for(lambda: not proc.running(), 180, what="hri_server exiting without users")
     assert proc.returncode() != 0
     assert "python -m advanrobot_hri.users add" in proc.log_tail()
+
+
+def test_field_launch_default_writes_no_demo_users_and_names_set_password(spawn, tmp_path, ros_master):
+    """hri.launch's default is the field (sim:=false): at a robot's first start (no users file) no demo user is
+    written, the node exits non-zero and says which one-time command sets the admin password."""
+    proc = spawn(["roslaunch", "advanrobot_hri", "hri.launch", f"port:={free_port()}",
+                  f"db_path:={tmp_path / 'tasks.sqlite'}", f"settings_file:={tmp_path / 'settings.yaml'}"],
+                 name="hri_launch_field")
+    wait_for(lambda: "rosrun advanrobot_hri set_password admin" in proc.log_tail(), 180,
+             what="hri_server refusing to start without a users file")
+    wait_for(lambda: not proc.running(), 180, what="hri.launch ending")
+    assert "wrote the DEMO users" not in proc.log_tail()
+    assert not os.path.exists(ros_master.env()["ROS_HOME"] + "/advanrobot/hri_users.yaml")
 
 
 

@@ -137,6 +137,17 @@ _DEFAULT_PORTS = {"http": 80, "https": 443}
 _LOOPBACK_NAMES = ("127.0.0.1", "localhost")
 
 
+def is_loopback_address(address):
+    """True for an address only this machine reaches (127.0.0.0/8, ::1, localhost); 0.0.0.0 and '' are every
+    interface, the shop's Wi-Fi included."""
+    if address == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(address).is_loopback
+    except ValueError:
+        return False
+
+
 def default_origins(scheme, bind_address, port):
     """What bind_address:port serves: the address itself, plus localhost/127.0.0.1 on a loopback or wildcard bind,
     plus this machine's host name (and its .local mDNS name) on a wildcard bind. A robot reached by its Wi-Fi IP

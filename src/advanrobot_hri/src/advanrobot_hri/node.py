@@ -28,7 +28,7 @@ from std_srvs.srv import SetBool
 from advanrobot_common.shutdown import ShutdownGuard, StopRequest, wake_registration_at_shutdown
 from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_hri import access, bridge, conversions, rostypes, server, sessions, settings, taskdb, tls, users
-from advanrobot_hri.config import ConfigError, HriConfig
+from advanrobot_hri.config import ConfigError, HriConfig, is_loopback_address
 
 SUBSCRIBER_QUEUE = 10
 SUBSCRIBER_BUFFER = 2 ** 24   # bytes; camera images are ~1 MB
@@ -244,6 +244,13 @@ class HriNode:
             except tls.TlsError as exc:
                 rospy.logfatal(f"hri_server: {exc}")
                 return False
+        demo_left = [] if is_loopback_address(cfg.bind_address) else users.demo_password_users(user_store)
+        if demo_left:
+            rospy.logfatal(f"hri_server: {cfg.users_file} still has the demo password of "
+                           f"{demo_left}, which the README prints: refusing to serve "
+                           f"{cfg.bind_address}; set another with 'rosrun advanrobot_hri set_password NAME --file "
+                           f"{cfg.users_file}' (demo users are for a loopback demo only)")
+            return False
         if not len(user_store):
             rospy.logfatal(f"hri_server: {cfg.users_file} has no users; add one with "
                            f"'python -m advanrobot_hri.users add NAME --role admin --file {cfg.users_file}'")

@@ -4,7 +4,8 @@ Passwords are stored as salted scrypt hashes (hashlib.scrypt, a deliberately slo
 "scrypt$<n>$<r>$<p>$<salt b64>$<hash b64>" so that the cost parameters travel with the hash and can be raised later.
 
 Users file (YAML): `users: [{username, role: operator|admin, password_hash}]`.
-CLI: `python -m advanrobot_hri.users add NAME --role admin --file users.yaml [--password-stdin]`.
+CLI: `python -m advanrobot_hri.users add NAME --role admin --file users.yaml [--password-stdin]`; on a robot, the
+first start's `rosrun advanrobot_hri set_password admin` (the same, into the default users file).
 """
 import argparse
 import base64
@@ -88,7 +89,8 @@ class UserStore:
     @classmethod
     def load(cls, path):
         if not os.path.isfile(path):
-            raise UsersError(f"users file {path} does not exist; create it with "
+            raise UsersError(f"users file {path} does not exist (a robot's first start): set the admin's password "
+                             f"with 'rosrun advanrobot_hri set_password admin --file {path}', or "
                              f"'python -m advanrobot_hri.users add NAME --role admin --file {path}' "
                              "(or write_demo_users() for a demo)")
         try:
@@ -159,6 +161,31 @@ def write_demo_users(path):
     return path
 
 
+def default_users_file():
+    """$ROS_HOME/advanrobot/hri_users.yaml, the node's ~users_file when none is given (config.default_data_dir)."""
+    return os.path.join(os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")), "advanrobot", "hri_users.yaml")
+
+
+def demo_password_users(store):
+    """Names of the users whose password is still a demo one (DEMO_USERS): such a file must not serve a network,
+    since those passwords are printed in the README."""
+    return sorted(name for name, password, _ in DEMO_USERS if store.authenticate(name, password) is not None)
+
+
+def set_password_main(argv=None):
+    """`rosrun advanrobot_hri set_password NAME`: a robot's first start (no users file yet) sets the admin's
+    password here; also changes one later. Role admin unless --role says otherwise."""
+    parser = argparse.ArgumentParser(prog="rosrun advanrobot_hri set_password",
+                                     description="set a user's password in the interface's users file")
+    parser.add_argument("username")
+    parser.add_argument("--role", choices=ROLES, default="admin")
+    parser.add_argument("--file", default=None, help=f"users file (default {default_users_file()})")
+    parser.add_argument("--password-stdin", action="store_true", help="read the password from stdin (one line)")
+    args = parser.parse_args(argv)
+    forwarded = ["add", args.username, "--role", args.role, "--file", args.file or default_users_file()]
+    return main(forwarded + (["--password-stdin"] if args.password_stdin else []))
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m advanrobot_hri.users", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -182,6 +209,9 @@ def main(argv=None):
             if password != getpass.getpass("again: "):
                 print("the two passwords differ; nothing written", file=sys.stderr)
                 return 2
+        if (args.username, password) in {(n, p) for n, p, _ in DEMO_USERS}:
+            print("error: that is the demo password, printed in the README; choose another", file=sys.stderr)
+            return 2
         user = add_user(args.file, args.username, args.role, password)
     except UsersError as exc:
         print(f"error: {exc}", file=sys.stderr)
