@@ -59,8 +59,10 @@ def served(tmp_path):
     from advanrobot_hri import mock, server
 
     task = _database(tmp_path / "tasks.sqlite")
-    services = mock.make_services(str(tmp_path), web_dir=str(WEB))
     port = free_port()
+    # the page's origin and Host: the server answers only the hosts of its allowed origins (issue 17)
+    services = mock.make_services(str(tmp_path), web_dir=str(WEB), port=port,
+                                  allowed_origins=[f"http://127.0.0.1:{port}"])
     srv = uvicorn.Server(uvicorn.Config(server.create_app(services), host="127.0.0.1", port=port, log_level="warning"))
     thread = threading.Thread(target=srv.run, daemon=True)
     thread.start()

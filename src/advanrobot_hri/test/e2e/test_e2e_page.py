@@ -32,7 +32,7 @@ def test_operator_runs_an_inventory_and_opens_its_report(ui, hri_stack):
     # Home: battery from the simulated base, network latency, e-stop from the task manager, current task idle
     page.wait_for_function("() => /\\d+ %/.test(document.querySelector('[data-test=battery]').textContent)")
     page.wait_for_selector("[data-test=estop].good")
-    assert "idle" in page.inner_text("[data-test=task]")
+    assert "free" in page.inner_text("[data-test=task]")   # plain words: no IDLE
     ui.shot("01-home-phone")
 
     ui.go("inventory")
@@ -64,16 +64,16 @@ def test_operator_runs_an_inventory_and_opens_its_report(ui, hri_stack):
     status = page.inner_text("[data-test=mission-status]")
     items = int(page.inner_text("[data-test=items]"))
     ui.shot("05-inventory-done")
-    assert status == "SUCCEEDED", page.inner_text("#view-inventory")
+    assert status == "done", page.inner_text("#view-inventory")   # plain words for SUCCEEDED
     row = hri_stack.query("SELECT * FROM tasks WHERE type = 'INVENTORY' ORDER BY id DESC LIMIT 1")[0]
     assert row["status"] == "SUCCEEDED" and row["items"] == items > 0
     assert row["requested_by"] == "operator"
 
     page.click("[data-test=open-report]")
     report = page.wait_for_selector("[data-test=task-report]")
-    assert f"Task {row['id']}: INVENTORY" in report.inner_text()
+    assert f"Task {row['id']}: inventory" in report.inner_text()
     assert page.inner_text("[data-field=items]") == str(items)
-    assert page.inner_text("[data-field=status]") == "SUCCEEDED"
+    assert page.inner_text("[data-field=status]") == "done"
     assert "zone_1" in page.inner_text("#view-reports")
     ui.shot("06-report-task")
     ui.go("reports/tasks")

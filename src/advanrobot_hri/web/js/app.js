@@ -4,6 +4,7 @@ import {fill, h, notice} from './dom.js';
 import {icon} from './icons.js';
 import {RosLink} from './ros.js';
 import {TaskTracker, TaskTypeName} from './task.js';
+import {latencyClass, latencyText, plainWords} from './words.js';
 import * as validate from './validate.js';
 import * as admin from './views/admin.js';
 import * as guidelines from './views/guidelines.js';
@@ -231,16 +232,17 @@ class App {
     const bar = document.getElementById('statusbar');
     const pct = s.battery && Number.isFinite(s.battery.fraction) ? Math.round(100 * s.battery.fraction) : null;
     const low = s.summary && s.summary.task && s.summary.task.battery_low;
-    const net = {connected: s.latencyMs === null ? 'connected' : `${s.latencyMs} ms`, connecting: 'connecting…',
+    const net = {connected: latencyText(s.latencyMs), connecting: 'connecting…',
       reconnecting: 'reconnecting…', unauthorized: 'logged out', stopped: 'offline', idle: 'offline'}[s.link];
     const task = s.summary && s.summary.task;
-    const taskText = task && task.state !== 'IDLE' ? `${task.task_type || ''} ${task.state.toLowerCase()}`.trim()
-      : task ? 'idle' : '–';
+    const taskText = task && task.state !== 'IDLE' ? `${plainWords(task.task_type)} ${plainWords(task.state)}`.trim()
+      : task ? 'free' : '–';
     fill(bar,
       h(`span.icon.battery.${pct === null ? 'unknown' : low || pct < 20 ? 'bad' : pct < 40 ? 'warn' : 'good'}`,
         {title: 'Battery', dataset: {test: 'battery'}}, icon('battery'), pct === null ? '–' : `${pct} %`,
         s.battery && s.battery.charging ? ' ⚡' : ''),
-      h(`span.icon.network.${s.link === 'connected' ? 'good' : 'bad'}`, {title: 'Network', dataset: {test: 'network'}},
+      h(`span.icon.network.${s.link === 'connected' ? latencyClass(s.latencyMs) : 'bad'}`,
+        {title: 'Network: round trip to the robot (green < 0.5 s, amber < 2 s, red above)', dataset: {test: 'network'}},
         icon('network'), net),
       h(`span.icon.estop.${s.estop === true ? 'bad' : s.estop === false ? 'good' : 'unknown'}`,
         {title: 'Emergency stop', dataset: {test: 'estop'}}, icon('estop'),

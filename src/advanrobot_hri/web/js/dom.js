@@ -44,9 +44,28 @@ export function fmtDuration(seconds) {
   return hh ? `${hh} h ${String(mm).padStart(2, '0')} min` : mm ? `${mm} min ${String(ss).padStart(2, '0')} s` : `${ss} s`;
 }
 
-/** Unix seconds (or ISO text) -> local date and time. */
+/** A sideways-scrolling box (a table on a phone) says so when its content is wider than it: no hidden overflow. */
+export function scrollHint(wrap) {
+  const check = () => {
+    const wide = wrap.scrollWidth > wrap.clientWidth + 1;
+    let hint = wrap.previousElementSibling && wrap.previousElementSibling.classList.contains('scroll-hint')
+      ? wrap.previousElementSibling : null;
+    if (wide && !hint && wrap.parentNode) {
+      hint = h('p.scroll-hint.muted', {dataset: {test: 'scroll-hint'}}, 'Swipe sideways for more columns →');
+      wrap.parentNode.insertBefore(hint, wrap);
+    } else if (!wide && hint) {
+      hint.remove();
+    }
+  };
+  requestAnimationFrame(check);
+  return check;
+}
+
+/** Unix seconds (or ISO text) -> local date and time. A date before 2001 is a simulated clock's seconds since its
+ * start (a task recorded without its wall-clock start), not a date: shown as unknown, never as 1970. */
 export function fmtDate(value) {
   if (value === null || value === undefined || value === '') return '–';
   const d = typeof value === 'number' ? new Date(value * 1000) : new Date(value);
-  return Number.isNaN(d.getTime()) ? String(value) : d.toLocaleString();
+  if (Number.isNaN(d.getTime())) return String(value);
+  return d.getUTCFullYear() < 2001 ? 'date unknown' : d.toLocaleString();
 }

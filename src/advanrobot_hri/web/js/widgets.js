@@ -14,10 +14,41 @@ export class ZoneDetector {
     this.button = h('button.primary', {type: 'button', dataset: {test: 'detect-zone'}, onclick: () => this.detect()},
       label);
     this.out = h('div.detect-out', {'aria-live': 'polite'});
+    this.drive = h('div.drive-out');
+    this.pad = null;
     this.el = h('section.card.detector', {}, h('h3', {}, 'Zone'),
       h('p.muted', {}, 'Place the robot in front of the zone\'s QR code, inside the red mark of the camera.'),
-      this.button, this.out);
+      this.button, this.out, this.drive);
   }
+
+  /** Guided "drive to the zone's QR code": an operator left away from a code drives the robot there with the pad
+   * (/teleop/cmd_vel, within the access list's limits), step by step, then detects again. */
+  offerDrive(status) {
+    if (this.pad) return;
+    const first = status === 'OFF_CENTRE' ? 'The code is in view but off centre: turn a little towards it.'
+      : 'Look around the robot for the zone\'s QR code (a square code on a sign at the start of the zone).';
+    const open = h('button.primary', {type: 'button', dataset: {test: 'drive-to-code'}, onclick: () => {
+      this.pad = new ControlPad(this.app);
+      fill(this.drive, h('section.guided-drive', {dataset: {test: 'guided-drive'}},
+        h('h4', {}, 'Drive to the zone\'s QR code'),
+        h('ol', {}, h('li', {}, first),
+          h('li', {}, 'Hold ◀ or ▶ to turn the robot until its front faces the code.'),
+          h('li', {}, 'Hold ▲ to drive slowly towards it; stop about one metre in front of it.'),
+          h('li', {}, 'Press Detect zone again. If the code is off centre, turn a little and detect again.')),
+        h('p.muted', {}, 'Keep people and carts out of the way; release the button to stop at once. The emergency ' +
+          'stop on the robot always works.'), this.pad.el,
+        h('button', {type: 'button', onclick: () => this.closeDrive()}, 'Close the pad')));
+    }}, 'Drive the robot to the QR code');
+    fill(this.drive, h('div.row', {}, open));
+  }
+
+  closeDrive() {
+    if (this.pad) this.pad.close();
+    this.pad = null;
+    fill(this.drive);
+  }
+
+  close() { this.closeDrive(); }
 
   async detect() {
     this.button.disabled = true;
@@ -29,6 +60,7 @@ export class ZoneDetector {
       const r = await this.app.ros.callService('/detect_zone', 'advanrobot_msgs/DetectZone', {}, 20000);
       const status = DETECT_STATUS[r.status] || String(r.status);
       if (status === 'OK') {
+        this.closeDrive();
         this.zone = r.zone.name;
         this.callbacks.onDetected(this.zone);
         fill(this.out, notice('ok', `Detected zone ${r.zone.name}. ${r.message || ''}`),
@@ -43,6 +75,7 @@ export class ZoneDetector {
           UNKNOWN_PAYLOAD: 'This code names no zone of the site: check you are at one of this site\'s codes.',
           NO_IMAGE: 'No camera image: check the camera (Administration → Diagnostics).'}[status] || '';
         fill(this.out, notice('warn', `${r.message || status}`), hint ? h('p.muted', {}, hint) : null);
+        if (status === 'NO_CODE' || status === 'OFF_CENTRE') this.offerDrive(status);
       }
     } catch (err) {
       fill(this.out, notice('error', `Zone detection failed: ${err.message}`));

@@ -70,3 +70,38 @@ test('a task started elsewhere is adopted from the summary; a missed result is r
   assert.equal(tracker.current.result.outcome, 'SUCCEEDED');
   assert.equal(tracker.current.result.items, 5);
 });
+
+test('internal codes become plain words; other text is kept', async () => {
+  const {plainWords, isFailure} = await import('../js/words.js');
+  for (const code of ['DISPATCH', 'CROSS', 'SWITCH_MAP', 'LOCALISE', 'SUCCEEDED', 'ABORTED', 'IDLE', 'TELEOP']) {
+    const words = plainWords(code);
+    assert.ok(words && !/[A-Z_]{4,}/.test(words), `${code} -> ${words}`);
+  }
+  assert.equal(plainWords('CROSS'), 'passing through (zone not counted)');
+  assert.equal(plainWords('Mission running'), 'Mission running');
+  assert.equal(plainWords(null), '');
+  assert.ok(isFailure('FAILED') && isFailure('aborted') && !isFailure('SUCCEEDED') && !isFailure('CANCELLED'));
+});
+
+test('latency colours: green below 0.5 s, amber below 2 s, red above', async () => {
+  const {latencyClass, latencyText} = await import('../js/words.js');
+  assert.equal(latencyClass(null), 'good');
+  assert.equal(latencyClass(120), 'good');
+  assert.equal(latencyClass(499), 'good');
+  assert.equal(latencyClass(500), 'warn');
+  assert.equal(latencyClass(1999), 'warn');
+  assert.equal(latencyClass(2000), 'bad');
+  assert.equal(latencyClass(2900), 'bad');
+  assert.equal(latencyClass(Number.NaN), 'bad');
+  assert.equal(latencyText(2900), '2.9 s');
+  assert.equal(latencyText(87), '87 ms');
+});
+
+test('a simulated clock\'s seconds are no date (never 1970); a wall-clock date is shown', async () => {
+  const {fmtDate} = await import('../js/dom.js');
+  assert.equal(fmtDate(722.5), 'date unknown');
+  assert.equal(fmtDate('1970-01-01T00:12:02+00:00'), 'date unknown');
+  assert.notEqual(fmtDate('2026-12-19T10:00:00+00:00'), 'date unknown');
+  assert.match(fmtDate(1766138400), /2025/);
+  assert.equal(fmtDate(null), '–');
+});

@@ -114,6 +114,7 @@ function drivenTask(app, body, {type, title, needsZone, steps}) {
     }}, `Start ${title.toLowerCase()}`);
     const detector = needsZone ? new ZoneDetector(app, {onDetected: () => refresh(),
       onReset: () => { zone = null; refresh(); }, onConfirmed: (z) => { zone = z; refresh(); }}) : null;
+    if (detector) cleanups.push(() => detector.close());
     const refresh = () => {
       const zoneOk = !needsZone || zone;
       startBtn.disabled = !(zoneOk && estop.clear);
@@ -246,7 +247,7 @@ function operation(app, body) {
     const num = (name, label, value, hint) => [h('label', {for: `o-${name}`}, label),
       h('input', {id: `o-${name}`, name, value: String(value ?? ''), inputmode: 'decimal'}), h('p.muted', {}, hint)];
     fill(form, h('h3', {}, 'Operation parameters'),
-      h('label', {for: 'o-configuration'}, 'RFID-driven navigation (Table 5.3)'),
+      h('label', {for: 'o-configuration'}, 'How the robot reacts to new items (RFID-driven navigation)'),
       h('select', {id: 'o-configuration', name: 'configuration'},
         [['A', 'A: off, navigation never interrupted'], ['B', 'B: stop while new items appear'],
           ['C', 'C: stop and twist while new items appear']].map(([v, t]) =>

@@ -1,5 +1,6 @@
 // Home (thesis Fig. 4.11): status icons explained, and the main menu.
 import {fill, fmtDate, h} from '../dom.js';
+import {latencyClass, latencyText, plainWords} from '../words.js';
 
 export function mount(app, root) {
   const grid = h('div.status-grid');
@@ -24,13 +25,15 @@ export function mount(app, root) {
       card('Battery', pct === null ? '–' : `${pct} %`, pct === null ? '' : task && task.battery_low ? 'bad' : 'good',
         task && task.battery_low ? 'Low: tasks stop; take the robot to its charger.'
           : s.battery && s.battery.charging ? 'Charging.' : 'Charge of the robot.'),
-      card('Network', s.link === 'connected' ? (s.latencyMs === null ? 'connected' : `${s.latencyMs} ms`)
-        : s.link, s.link === 'connected' ? 'good' : 'bad',
-      s.link === 'connected' ? 'Link to the robot and its round-trip time.' : 'Reconnecting: stay within Wi-Fi range.'),
+      card('Network', s.link === 'connected' ? latencyText(s.latencyMs) : s.link,
+        s.link === 'connected' ? latencyClass(s.latencyMs) : 'bad',
+        s.link !== 'connected' ? 'Reconnecting: stay within Wi-Fi range.'
+          : latencyClass(s.latencyMs) === 'good' ? 'Link to the robot and its round-trip time.'
+            : 'Slow link: the robot answers late; come closer to the Wi-Fi or the robot.'),
       card('Emergency stop', s.estop === true ? 'PRESSED' : s.estop === false ? 'released' : '?',
         s.estop === true ? 'bad' : s.estop === false ? 'good' : '',
         s.estop === true ? 'Release the red button to run tasks.' : 'Robot can move when released.'),
-      card('Current task', task && task.state !== 'IDLE' ? `${task.task_type || 'task'} ${task.state.toLowerCase()}`
+      card('Current task', task && task.state !== 'IDLE' ? `${plainWords(task.task_type) || 'task'} ${plainWords(task.state)}`
         : task ? 'none' : '–', task && task.state !== 'IDLE' ? 'warn' : '',
       task && task.state !== 'IDLE' ? `${task.message || ''} ${task.items ? `· ${task.items} items` : ''}`
         : 'The robot is free.'));

@@ -6,6 +6,7 @@ import {GuidePanel} from '../guide.js';
 import {TaskType} from '../task.js';
 import * as validate from '../validate.js';
 import {busyNotice, EstopCheck, ZoneDetector} from '../widgets.js';
+import {isFailure, plainWords} from '../words.js';
 
 const STEPS = [
   {title: 'Place the robot in front of a zone\'s QR code', hint: 'Put the robot so its camera faces the QR code at ' +
@@ -67,6 +68,7 @@ export function mount(app, root) {
         refresh();
       },
     });
+    cleanups.push(() => detector.close());   // the guided drive's pad stops and unadvertises
     startBtn.addEventListener('click', () => {
       const v = validate.inventoryZones(selected(), app.status.site && app.status.site.zones);
       if (!v.ok) { fill(startOut, notice('error', v.error)); return; }
@@ -119,7 +121,7 @@ export function mount(app, root) {
           h('dt', {}, 'Started in'), h('dd', {}, run.start_zone),
           h('dt', {}, 'Duration'), h('dd', {}, fmtDuration(elapsed)),
           h('dt', {}, 'Status'), h('dd', {dataset: {test: 'mission-status'}},
-            run.result ? run.result.outcome : fb ? fb.message || fb.state : run.status)));
+            plainWords(run.result ? run.result.outcome : fb ? fb.message || fb.state : run.status))));
       const m = run.mission;
       if (m && map.label !== m.zone) { map.label = m.zone; map.draw(); }
       fill(areaBlock.lastChild, m ? h('dl.kv', {},
@@ -127,14 +129,19 @@ export function mount(app, root) {
         h('dt', {}, 'Doing'), h('dd', {}, m.selected ? 'inventory' : 'crossing (not selected)'),
         h('dt', {}, 'Items first read here'), h('dd', {}, String(m.zone_items)),
         h('dt', {}, 'Waypoints'), h('dd', {}, `${m.waypoints_done} of ${m.waypoints_total}`),
-        h('dt', {}, 'Stage'), h('dd', {}, m.stage)) : h('p.muted', {}, 'Waiting for the first zone…'));
+        h('dt', {}, 'Now'), h('dd', {dataset: {test: 'stage'}}, plainWords(m.stage))) : h('p.muted', {}, 'Waiting for the first zone…'));
       drawCurve(curve, run.curve, {xLabel: 'time since start [s]', yLabel: 'items'});
       if (run.result) {
         const r = run.result;
         const good = r.outcome === 'SUCCEEDED';
-        fill(out, notice(good ? 'ok' : 'warn', `Inventory ${r.outcome.toLowerCase()}: ${r.message}`),
-          h('p', {}, `${r.items} items read in ${fmtDuration(r.duration)}, ${Number(r.distance).toFixed(1)} m travelled; ` +
-            'the report gives each zone\'s own items and the other zones\' items read from it.'),
+        const failed = isFailure(r.outcome);
+        fill(out, notice(good ? 'ok' : failed ? 'error' : 'warn', failed
+          ? `The inventory failed: ${r.message || 'no reason was recorded'}`
+          : `Inventory ${plainWords(r.outcome)}${r.message ? `: ${r.message}` : ''}`),
+          failed ? h('p', {dataset: {test: 'failure-hint'}}, 'Fix the cause above, then start the inventory again; ' +
+            'the Guidelines give the procedure for each problem.')
+            : h('p', {}, `${r.items} items read in ${fmtDuration(r.duration)}, ${Number(r.distance).toFixed(1)} m ` +
+            'travelled; the report gives each zone\'s own items and the other zones\' items read from it.'),
           h('div.row', {},
             r.task_id ? h('a', {href: `#/reports/task/${r.task_id}`, dataset: {test: 'open-report'}},
               'Open the report') : null,
@@ -160,7 +167,7 @@ export function mount(app, root) {
       const task = app.status.summary && app.status.summary.task;
       renderSetup();
       if (task && task.state !== 'IDLE') {
-        work.prepend(notice('warn', `The robot is busy with a ${task.task_type} task (${task.message}); ` +
+        work.prepend(notice('warn', `The robot is busy with a ${plainWords(task.task_type)} task (${task.message}); ` +
           'a new task will be refused until it ends.'));
       }
     }

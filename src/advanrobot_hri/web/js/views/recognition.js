@@ -48,6 +48,7 @@ export function mount(app, root) {
     cleanups.push(() => estop.close());
     const detector = new ZoneDetector(app, {onDetected: () => refresh(), onReset: () => { zone = null; refresh(); },
       onConfirmed: (z) => { zone = z; refresh(); }});
+    cleanups.push(() => detector.close());
     const refresh = () => {
       startBtn.disabled = !(zone && estop.clear);
       guide.set(!zone ? (detector.zone ? 1 : 0) : !estop.clear ? 2 : 3);

@@ -1,17 +1,20 @@
 // Reports (thesis §4.4.2, Fig. 4.14): tasks history with columns that can be switched on and off, a task's
 // details with its items-over-time curve, and the maps information (zones, map date, remapping suggestion).
 import {drawCurve} from '../canvas.js';
-import {fill, fmtDate, fmtDuration, h, notice} from '../dom.js';
+import {fill, fmtDate, fmtDuration, h, notice, scrollHint} from '../dom.js';
+import {isFailure, plainWords} from '../words.js';
 
 const COLUMNS = [
   {key: 'id', label: 'Task', on: true},
-  {key: 'type', label: 'Type', on: true},
+  {key: 'type', label: 'Type', on: true, fmt: plainWords},
   {key: 'start_zone', label: 'Start zone', on: false},
   {key: 'zones', label: 'Zones', on: true, fmt: (v) => (Array.isArray(v) ? v.join(', ') : v ?? '')},
   {key: 'requested_by', label: 'Requested by', on: false},
   {key: 'started_at', label: 'Start', on: true, fmt: fmtDate},
   {key: 'ended_at', label: 'End', on: false, fmt: fmtDate},
-  {key: 'status', label: 'Status', on: true},
+  // a failed task says why in its status (its result), not only that it failed
+  {key: 'status', label: 'Status', on: true,
+    fmt: (v, row) => (isFailure(v) && row.result ? `${plainWords(v)}: ${row.result}` : plainWords(v) || '–')},
   {key: 'result', label: 'Result', on: false},
   {key: 'duration', label: 'Duration', on: true, fmt: fmtDuration},
   {key: 'distance', label: 'Distance', on: false, fmt: (v) => (v === null || v === undefined ? '–' : `${Number(v).toFixed(1)} m`)},
@@ -30,7 +33,7 @@ function visibleColumns() {
 
 function cell(col, row) {
   const v = row[col.key];
-  return col.fmt ? col.fmt(v) : v === null || v === undefined ? '–' : String(v);
+  return col.fmt ? col.fmt(v, row) : v === null || v === undefined ? '–' : String(v);
 }
 
 export function mount(app, root, [sub = 'tasks', id] = []) {
@@ -65,6 +68,7 @@ function history(app, body) {
         onclick: () => { location.hash = `#/reports/task/${r.id}`; },
         onkeydown: (e) => { if (e.key === 'Enter') location.hash = `#/reports/task/${r.id}`; }},
       cols.map((c) => h('td', {}, cell(c, r))))))));
+    scrollHint(table);
   };
   const load = async (offset) => {
     fill(out, notice('info', 'Loading…'));
@@ -106,10 +110,12 @@ function zoneTable(t, byZone) {
         h('table', {}, h('tbody', {}, byZone.map(([z, n]) => h('tr', {}, h('td', {}, z), h('td', {}, String(n))))))]
       : h('p.muted', {}, 'No items recorded for this task.');
   }
-  return [h('div.table-wrap', {}, h('table', {},
+  const wrap = h('div.table-wrap', {}, h('table', {},
     h('thead', {}, h('tr', {}, ZONE_COLUMNS.map(([label]) => h('th', {scope: 'col'}, label)))),
     h('tbody', {}, rows.map((z) => h('tr', {dataset: {zone: z.zone}},
-      ZONE_COLUMNS.map(([, get]) => { const v = get(z); return h('td', {}, v === null || v === undefined ? '—' : String(v)); })))))),
+      ZONE_COLUMNS.map(([, get]) => { const v = get(z); return h('td', {}, v === null || v === undefined ? '—' : String(v)); }))))));
+  scrollHint(wrap);
+  return [wrap,
   ...rows.filter((z) => z.note).map((z) => h('p.muted', {dataset: {note: z.zone}}, `${z.zone}: ${z.note}`))];
 }
 
@@ -120,9 +126,18 @@ async function task(app, body, id) {
     const t = await app.api.get(`/api/tasks/${id}`);
     const curve = h('canvas.curve', {'aria-label': 'items identified over time'});
     const byZone = Object.entries(t.items_by_zone || {});
-    fill(body, h('section.card', {dataset: {test: 'task-report'}}, h('h3', {}, `Task ${t.id}: ${t.type}`),
+    const failed = isFailure(t.status);
+    const head = h('section.card', {dataset: {test: 'task-report'}}, h('h3', {}, `Task ${t.id}: ${plainWords(t.type)}`),
       h('dl.kv', {}, COLUMNS.filter((c) => c.key !== 'id').map((c) => [h('dt', {}, c.label),
-        h('dd', {dataset: {field: c.key}}, cell(c, t))]))),
+        h('dd', {dataset: {field: c.key}}, cell(c, t))])));
+    if (failed) {   // why it failed, and what to do: not a list of whatever was read before it stopped
+      fill(body, head, h('section.card', {dataset: {test: 'failure-reason'}}, h('h3', {}, 'Why it failed'),
+        notice('error', t.result || 'No reason was recorded for this task.'),
+        h('p.muted', {}, 'Fix the cause, then run the task again; the Guidelines give the procedure for each ' +
+          'problem.')), h('a', {href: '#/reports/tasks'}, '← Tasks history'));
+      return;
+    }
+    fill(body, head,
     h('section.card', {dataset: {test: 'zone-results'}}, h('h3', {}, 'Items per zone'), zoneTable(t, byZone)),
     h('section.card', {dataset: {test: 'task-exports'}}, h('h3', {}, 'Exports'), h('ul', {}, EXPORTS.map(([name, label]) =>
       h('li', {}, h('a', {href: `/api/tasks/${t.id}/${name}`, download: name === 'report.html' ? null : ''}, label))))),
