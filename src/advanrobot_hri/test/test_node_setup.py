@@ -8,7 +8,7 @@ from advanrobot_hri.config import HriConfig
 
 
 class _NoSocket:
-    bound = []
+    bound: "list"   # the addresses binds were asked for, set per test by the fixture
 
     def __init__(self, *args, **kwargs):
         pass
