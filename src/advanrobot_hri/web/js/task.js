@@ -1,6 +1,8 @@
 // Tasks of the task manager (advanrobot_msgs/TaskAction on `task_manager`), the one entry point for user tasks.
 // The tracker lives as long as the page, so a task's progress survives moving between views and reconnections.
 
+import {plainWords} from './words.js';
+
 export const TaskType = {RECOGNITION: 0, INVENTORY: 1, MANUAL_INVENTORY: 2, TELEOP: 3, HALT: 4, REBOOT: 5, DIAGNOSE: 6};
 export const TaskTypeName = Object.fromEntries(Object.entries(TaskType).map(([k, v]) => [v, k]));
 /** Where the page shows a running task of each type. */
@@ -35,7 +37,7 @@ export class TaskTracker extends EventTarget {
   /** Send a goal; throws (with a message for the user) when not connected or a task of ours still runs. */
   start(type, {start_zone = '', zones = []} = {}, requestedBy = '') {
     if (this.current && !this.current.result) {
-      throw new Error(`a ${TaskTypeName[this.current.type]} task is still running; finish or cancel it first`);
+      throw new Error(`a ${plainWords(TaskTypeName[this.current.type])} task is still running; finish or cancel it first`);
     }
     const run = this._newRun(type, start_zone, zones);
     run.goal = this.client.sendGoal({type, start_zone, zones: [...zones], requested_by: requestedBy}, {

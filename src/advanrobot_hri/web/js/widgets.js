@@ -1,6 +1,7 @@
 // Pieces shared by the procedures: zone detection with confirmation, the emergency-stop check, the control pad.
 import {fill, h, notice} from './dom.js';
 import {TaskTypeName, TaskView} from './task.js';
+import {plainWords} from './words.js';
 
 const DETECT_STATUS = {0: 'OK', 1: 'NO_CODE', 2: 'UNKNOWN_PAYLOAD', 3: 'OFF_CENTRE', 4: 'NO_IMAGE'};
 
@@ -190,6 +191,6 @@ export class ControlPad {
 export function busyNotice(app) {
   const run = app.tasks.current;
   const type = run ? run.type : null;
-  return h('div', {}, notice('warn', `A ${TaskTypeName[type] || ''} task is running; wait until it ends, or stop it ` +
+  return h('div', {}, notice('warn', `A ${plainWords(TaskTypeName[type]) || ''} task is running; wait until it ends, or stop it ` +
     'from its view.'), TaskView[type] ? h('a', {href: TaskView[type]}, 'Open the running task') : null);
 }
