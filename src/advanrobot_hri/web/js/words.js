@@ -21,11 +21,13 @@ const TASK_TYPES = {
   TELEOP: 'remote driving', HALT: 'shutdown', REBOOT: 'restart', DIAGNOSE: 'check-up',
 };
 
-/** An internal code (a stage, state or task type, any case) as plain words; other text unchanged. */
+/** An internal code (a stage, state or task type, any case) as plain words; in other text (the task manager's
+ * "DISPATCH zone_1 (1/3)"), each stage code is replaced by its words and the rest kept. */
 export function plainWords(code) {
   if (code === null || code === undefined || code === '') return '';
   const key = String(code).trim().toUpperCase();
-  return STAGES[key] || STATES[key] || TASK_TYPES[key] || String(code);
+  return STAGES[key] || STATES[key] || TASK_TYPES[key]
+    || String(code).replace(/\b(LOCALISE|SWITCH_MAP|CROSS|DISPATCH)\b/g, (m) => STAGES[m]);
 }
 
 /** True for the states a task ends in without doing its work: the report then says why, not what it read. */

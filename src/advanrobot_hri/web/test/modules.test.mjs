@@ -79,6 +79,8 @@ test('internal codes become plain words; other text is kept', async () => {
   }
   assert.equal(plainWords('CROSS'), 'passing through (zone not counted)');
   assert.equal(plainWords('Mission running'), 'Mission running');
+  assert.equal(plainWords('DISPATCH zone_1 (1/3)'), 'reading the shelves zone_1 (1/3)');
+  assert.equal(plainWords('SWITCH_MAP zone_2 (2/3)'), 'loading the map of the next zone zone_2 (2/3)');
   assert.equal(plainWords(null), '');
   assert.ok(isFailure('FAILED') && isFailure('aborted') && !isFailure('SUCCEEDED') && !isFailure('CANCELLED'));
 });

@@ -6,6 +6,7 @@ import {GuidePanel} from '../guide.js';
 import {TaskType} from '../task.js';
 import * as validate from '../validate.js';
 import {busyNotice, ControlPad, EstopCheck, ZoneDetector} from '../widgets.js';
+import {plainWords} from '../words.js';
 
 const SECTIONS = [
   ['manual', 'Manual inventory'], ['teleop', 'Teleoperation'], ['power', 'Halt / Reboot'],
@@ -90,7 +91,7 @@ function drivenTask(app, body, {type, title, needsZone, steps}) {
           pad.release();
           guide.set(steps.length - 1, 'Ended.');
         } else {
-          fill(info, h('p', {}, `${r.feedback ? r.feedback.message || r.feedback.state : r.status}` +
+          fill(info, h('p', {}, `${plainWords(r.feedback ? r.feedback.message || r.feedback.state : r.status)}` +
             (type === TaskType.MANUAL_INVENTORY ? ` · ${r.feedback ? r.feedback.items : 0} items` : '')));
           guide.set(steps.length - 1);
         }

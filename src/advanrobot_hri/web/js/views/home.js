@@ -35,7 +35,7 @@ export function mount(app, root) {
         s.estop === true ? 'Release the red button to run tasks.' : 'Robot can move when released.'),
       card('Current task', task && task.state !== 'IDLE' ? `${plainWords(task.task_type) || 'task'} ${plainWords(task.state)}`
         : task ? 'none' : '–', task && task.state !== 'IDLE' ? 'warn' : '',
-      task && task.state !== 'IDLE' ? `${task.message || ''} ${task.items ? `· ${task.items} items` : ''}`
+      task && task.state !== 'IDLE' ? `${plainWords(task.message)} ${task.items ? `· ${task.items} items` : ''}`
         : 'The robot is free.'));
     const due = s.summary && s.summary.next_schedule;
     fill(next, due ? `Next scheduled inventory: ${due.zones.join(', ')} from ${due.start_zone}, ` +

@@ -167,7 +167,7 @@ export function mount(app, root) {
       const task = app.status.summary && app.status.summary.task;
       renderSetup();
       if (task && task.state !== 'IDLE') {
-        work.prepend(notice('warn', `The robot is busy with a ${plainWords(task.task_type)} task (${task.message}); ` +
+        work.prepend(notice('warn', `The robot is busy with a ${plainWords(task.task_type)} task (${plainWords(task.message)}); ` +
           'a new task will be refused until it ends.'));
       }
     }
