@@ -62,8 +62,28 @@ def test_nobody_publishes_goals_velocities_emergency_stop_or_the_site(node, role
     publishers = _graph()[0]
     for topic, _type, _msg in PUBLISHES:
         assert "/hri_server" not in publishers.get(topic, set()), topic
-    status, site, _headers = node.request("GET", "/api/site", token=node.login("operator"))
-    assert status != 200 or "forged" not in json.dumps(site)
+
+
+def test_the_site_served_to_every_user_cannot_be_forged(node, ros_client):
+    """Finding 1: a spoofed mission_manager/site was then served by GET /api/site to every user. The robot's own
+    site is published; an admin's forged one is refused and the robot's stays served."""
+    from std_msgs.msg import String
+
+    real = {"site": "robot_store", "zones": [{"name": "zone_1"}]}
+    pub = ros_client.Publisher("/mission_manager/site", String, queue_size=1, latch=True)
+    try:
+        pub.publish(String(data=json.dumps(real)))
+        token = node.login("operator")
+        wait_for(lambda: node.request("GET", "/api/site", token=token)[:2] == (200, real), 30, period_s=0.2,
+                 what="the robot's site served by GET /api/site")
+        with open_socket(node, node.login("admin")) as ws:
+            _advertise_and_publish(ws, "/mission_manager/site", "std_msgs/String",
+                                   {"data": json.dumps({"site": "forged", "zones": []})}, "forge")
+            # the socket still works after the refusals: a later op is answered, so the forgery was handled
+            assert_refused(ws, {"op": "call_service", "id": "after", "service": "/nothing_here"})
+        assert node.request("GET", "/api/site", token=token)[:2] == (200, real)
+    finally:
+        pub.unregister()
 
 
 def test_operator_cannot_subscribe_the_camera_nor_unlisted_topics(node):
