@@ -16,6 +16,7 @@ import shutil
 import sqlite3
 import subprocess
 import sys
+import threading
 
 import pytest
 import yaml
@@ -212,3 +213,47 @@ def ui(browser, hri_stack, request):
     with contextlib.suppress(Exception):  # the last state of the page, also when the test failed
         helper.shot(f"{request.node.name}-last")
     context.close()
+
+
+@pytest.fixture(scope="session")
+def require_browser():
+    """Skips the test, saying what to install, when chromium, the page's roslib or Playwright is missing."""
+    missing = _missing()
+    if missing:
+        pytest.skip(missing)
+
+
+@contextlib.contextmanager
+def _serving(make_services):
+    """The interface's app with fakes on uvicorn in a thread, on a free loopback port; yields (origin, services).
+
+    `make_services(port, origin)` builds the HriServices: the server answers only the Host of its allowed origins
+    (issue 17), so they must name the port it listens on.
+    """
+    import socket
+
+    import uvicorn
+
+    from advanrobot_hri import server
+
+    sock = socket.socket()
+    sock.bind(("127.0.0.1", 0))
+    port = sock.getsockname()[1]
+    origin = f"http://127.0.0.1:{port}"
+    services = make_services(port, origin)
+    srv = uvicorn.Server(server.uvicorn_config(server.create_app(services), services.config))
+    thread = threading.Thread(target=srv.run, kwargs={"sockets": [sock]}, daemon=True)
+    thread.start()
+    wait_for(lambda: srv.started, 30, what="the HRI server up")
+    try:
+        yield origin, services
+    finally:
+        srv.should_exit = True
+        thread.join(10)
+        sock.close()
+
+
+@pytest.fixture(scope="session")
+def serve_fakes(require_browser):
+    """A context manager factory: `with serve_fakes(make_services) as (origin, services):` (see _serving)."""
+    return _serving

@@ -3,30 +3,13 @@ results of zone_result, a zone without a filter said so, wall-clock dates, and t
 which download as CSV with the page's session (issue 18)."""
 import contextlib
 import pathlib
-import shutil
-import threading
 
 import pytest
-
-from tests.harness.master import free_port
-from tests.harness.plugin import wait_for
 
 ROOT = pathlib.Path(__file__).resolve().parents[4]
 WEB = ROOT / "src/advanrobot_hri/web"
 CHROMIUM = "/usr/bin/chromium"
 WALL = 1_797_000_000.0
-
-
-def _missing():
-    if not shutil.which(CHROMIUM):
-        return f"{CHROMIUM} is not installed (Debian's chromium, installed by make setup)"
-    if not (WEB / "node_modules/roslib/build/roslib.min.js").is_file():
-        return "roslib is not installed for the page: run npm ci --prefix src/advanrobot_hri/web"
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        return "Playwright for Python is not installed"
-    return None
 
 
 def _database(path):
@@ -50,28 +33,13 @@ def _database(path):
 
 
 @pytest.fixture
-def served(tmp_path):
-    missing = _missing()
-    if missing:
-        pytest.skip(missing)
-    import uvicorn
-
-    from advanrobot_hri import mock, server
+def served(tmp_path, serve_fakes):
+    from advanrobot_hri import mock
 
     task = _database(tmp_path / "tasks.sqlite")
-    port = free_port()
-    # the page's origin and Host: the server answers only the hosts of its allowed origins (issue 17)
-    services = mock.make_services(str(tmp_path), web_dir=str(WEB), port=port,
-                                  allowed_origins=[f"http://127.0.0.1:{port}"])
-    srv = uvicorn.Server(uvicorn.Config(server.create_app(services), host="127.0.0.1", port=port, log_level="warning"))
-    thread = threading.Thread(target=srv.run, daemon=True)
-    thread.start()
-    wait_for(lambda: srv.started, 30, what="the HRI server up")
-    try:
-        yield f"http://127.0.0.1:{port}", task
-    finally:
-        srv.should_exit = True
-        thread.join(10)
+    with serve_fakes(lambda port, origin: mock.make_services(str(tmp_path), web_dir=str(WEB), port=port,
+                                                             allowed_origins=[origin])) as (origin, _services):
+        yield origin, task
 
 
 def test_the_task_page_shows_the_zone_results_and_links_the_exports(served):

@@ -4,9 +4,6 @@ menu wraps, a wide table says it scrolls), plain words instead of internal codes
 to the zone's QR code when detection finds no code, and a failed task showing why instead of an item list."""
 import contextlib
 import pathlib
-import shutil
-import socket
-import threading
 
 import pytest
 
@@ -19,18 +16,6 @@ WALL = 1_797_000_000.0   # 2026-12-10, a wall-clock start
 SIZES = {"phone": {"width": 390, "height": 844}, "desktop": {"width": 1280, "height": 800}}
 INTERNAL = ("DISPATCH", "CROSS", "SWITCH_MAP", "Table 5.3", "SUCCEEDED", "ABORTED")
 FAILURE = "localisation lost in zone_1: the robot could not find where it is"
-
-
-def _missing():
-    if not shutil.which(CHROMIUM):
-        return f"{CHROMIUM} is not installed (Debian's chromium, installed by make setup)"
-    if not (WEB / "node_modules/roslib/build/roslib.min.js").is_file():
-        return "roslib is not installed for the page: run npm ci --prefix src/advanrobot_hri/web"
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        return "Playwright for Python is not installed"
-    return None
 
 
 def _database(path):
@@ -61,32 +46,15 @@ def _detect_no_code(_request):
 
 
 @pytest.fixture(scope="module")
-def served(tmp_path_factory):
-    missing = _missing()
-    if missing:
-        pytest.skip(missing)
-    import uvicorn
-
-    from advanrobot_hri import mock, server
+def served(tmp_path_factory, serve_fakes):
+    from advanrobot_hri import mock
 
     work = tmp_path_factory.mktemp("hri_operator_e2e")
     tasks = _database(work / "tasks.sqlite")
-    sock = socket.socket()
-    sock.bind(("127.0.0.1", 0))
-    port = sock.getsockname()[1]
-    origin = f"http://127.0.0.1:{port}"
     backend = mock.FakeBackend(services={"/detect_zone": ("advanrobot_msgs/DetectZone", _detect_no_code)})
-    services = mock.make_services(str(work), web_dir=str(WEB), backend=backend, port=port, allowed_origins=[origin])
-    srv = uvicorn.Server(server.uvicorn_config(server.create_app(services), services.config))
-    thread = threading.Thread(target=srv.run, kwargs={"sockets": [sock]}, daemon=True)
-    thread.start()
-    wait_for(lambda: srv.started, 30, what="the HRI server up")
-    try:
+    with serve_fakes(lambda port, origin: mock.make_services(str(work), web_dir=str(WEB), backend=backend, port=port,
+                                                             allowed_origins=[origin])) as (origin, _services):
         yield origin, tasks, backend
-    finally:
-        srv.should_exit = True
-        thread.join(10)
-        sock.close()
 
 
 @pytest.fixture(scope="module")
