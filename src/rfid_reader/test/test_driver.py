@@ -174,12 +174,16 @@ def test_shutdown_of_a_stalled_handshake_closes_the_connection_in_time(emulator)
     assert DELETE_ACCESSSPEC not in after_add  # nothing sent into the pending handshake
 
 
-def test_unreachable_reader_fails_setup_and_says_why():
+def _driver_of_an_unreachable_reader():
     with socket.socket() as probe:  # a port nobody listens on
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
-    driver = LlrpDriver(config_from_params({"host": "127.0.0.1", "port": port, "reconnect_initial_s": 0.05}),
-                        lambda reads: None, now_s=time.time)
+    return LlrpDriver(config_from_params({"host": "127.0.0.1", "port": port, "reconnect_initial_s": 0.05}),
+                      lambda reads: None, now_s=time.time)
+
+
+def test_unreachable_reader_fails_setup_and_says_why():
+    driver = _driver_of_an_unreachable_reader()
     try:
         assert not driver.setup(0.5)
         assert "cannot connect" in driver.stats()["last_error"]
@@ -190,11 +194,7 @@ def test_unreachable_reader_fails_setup_and_says_why():
 
 def test_shutdown_ends_a_setup_still_waiting_for_the_reader():
     """Ctrl-C while connecting (the node's shutdown hook calls shutdown()) must not wait out connect_timeout_s."""
-    with socket.socket() as probe:  # a port nobody listens on
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
-    driver = LlrpDriver(config_from_params({"host": "127.0.0.1", "port": port, "reconnect_initial_s": 0.05}),
-                        lambda reads: None, now_s=time.time)
+    driver = _driver_of_an_unreachable_reader()
     outcome = []
     waiter = threading.Thread(target=lambda: outcome.append(driver.setup(60.0)), daemon=True)
     waiter.start()
