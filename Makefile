@@ -46,7 +46,7 @@ clean: ## remove build products (build/, devel/, out/test-results); keeps .venv
 # Package-specific targets (benchmarks, experiments) live in mk/<package>.mk.
 -include mk/*.mk
 
-bench: $(STAMP) ## every benchmark (simulator, its readers vs Table 5.4, navigation control, QR, location, assessment, web interface), then docs/benchmarks.md
-	$(MAKE) bench-sim bench-nav bench-qr bench-location bench-assessment-quick bench-hri
+bench: $(STAMP) ## every benchmark (the demo, simulator, its readers vs Table 5.4, navigation control, QR, location, assessment, web interface), then docs/benchmarks.md
+	$(MAKE) bench-sim bench-nav bench-qr bench-location bench-assessment-quick bench-hri bench-demo
 	@$(RUN) python bench/sim_rfid.py --runs 3
 	@$(RUN) python tools/benchmarks.py

@@ -6,6 +6,9 @@
 set -uo pipefail
 what=${1:-all}; shift || true
 mkdir -p out/test-results
+# no test may change a tracked file (issue 20): the state of the tracked files now, compared at the end
+tracked_state() { git status --porcelain --untracked-files=no 2>/dev/null; git diff HEAD 2>/dev/null | sha256sum; }
+tracked_before=$(tracked_state)
 lint_rc=0
 py38_rc=0
 if [ "$what" = all ]; then bash tools/lint.sh; lint_rc=$?; fi
@@ -39,7 +42,12 @@ if [ "$what" = all ] || [ "$what" = integration ]; then
   [ $rostest_rc -eq 0 ] || rostest_line="FAILED (${rostest_line:-exit $rostest_rc})"
 fi
 echo
+tracked_rc=0
+if [ "$(tracked_state)" != "$tracked_before" ]; then
+  echo; echo "==> tracked files changed while the tests ran (a test wrote into the repository):"
+  git status --short --untracked-files=no; tracked_rc=1
+fi
 py38_line=$(case $py38_rc in 0) echo ok ;; 3) echo SKIPPED ;; *) echo FAILED ;; esac)
 [ "$what" = all ] || py38_line="not run"
-echo "==> summary: lint $([ $lint_rc = 0 ] && echo ok || echo FAILED), python 3.8 layer ${py38_line}, pytest exit $py_rc, rostest ${rostest_line}"
-[ $lint_rc -eq 0 ] && { [ $py38_rc -eq 0 ] || [ $py38_rc -eq 3 ]; } && { [ $py_rc -eq 0 ] || [ $py_rc -eq 5 ]; } && [ $rostest_rc -eq 0 ]
+echo "==> summary: lint $([ $lint_rc = 0 ] && echo ok || echo FAILED), python 3.8 layer ${py38_line}, pytest exit $py_rc, rostest ${rostest_line}$([ $tracked_rc = 0 ] || echo ", TRACKED FILES CHANGED")"
+[ $lint_rc -eq 0 ] && { [ $py38_rc -eq 0 ] || [ $py38_rc -eq 3 ]; } && { [ $py_rc -eq 0 ] || [ $py_rc -eq 5 ]; } && [ $rostest_rc -eq 0 ] && [ $tracked_rc -eq 0 ]

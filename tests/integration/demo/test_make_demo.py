@@ -26,15 +26,26 @@ def _demo_processes(out_dir):
     return found
 
 
+def _tracked_state():
+    """`git status` of the tracked files and a hash of their diff: equal before and after means nothing changed."""
+    top = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+    run = [subprocess.run(cmd, cwd=top, capture_output=True, text=True, check=True).stdout
+           for cmd in (["git", "status", "--porcelain", "--untracked-files=no"], ["git", "diff", "HEAD"])]
+    return run[0], hash(run[1])
+
+
 @pytest.mark.skipif(shutil.which("chromium") is None, reason="Debian's chromium is installed by make setup")
 def test_make_demo_end_to_end(tmp_path):
     out = tmp_path / "demo"
     env = {k: v for k, v in os.environ.items() if not k.startswith("ROS_MASTER")}
-    # --bench-json= : a test run must not overwrite the committed benchmark result out/bench/demo.json
-    proc = subprocess.run([sys.executable, "-m", "advanrobot_bringup.demo", "--out", str(out), "--bench-json="],
+    tracked = _tracked_state()
+    # the demo's defaults, as `make demo` runs it: nothing may be written outside --out (issue 20: a user's clone
+    # stays clean after the main command; out/bench/demo.json is `make bench-demo`'s)
+    proc = subprocess.run([sys.executable, "-m", "advanrobot_bringup.demo", "--out", str(out)],
                           env=env, capture_output=True, text=True, timeout=1500)
     log = proc.stdout[-4000:] + proc.stderr[-4000:]
     assert proc.returncode == 0, log
+    assert _tracked_state() == tracked, f"the demo changed tracked files: {_tracked_state()[0]}"
     assert "== advanrobot demo on demo_store: summary" in proc.stdout
     assert not _demo_processes(out), _demo_processes(out)
     summary = json.loads((out / "summary.json").read_text())

@@ -49,8 +49,9 @@ def parse_args(argv):
     p.add_argument("--hri", action="store_true", help="run the web interface during the inventory and keep the "
                                                       "stack up at the end until Ctrl-C (prints address, logins)")
     p.add_argument("--hri-port", type=int, default=8080, help="port of the web interface on 127.0.0.1")
-    p.add_argument("--bench-json", default=str(ROOT / "out" / "bench" / "demo.json"),
-                   help="also write the summary here, for docs/benchmarks.md ('' = do not; tests pass '')")
+    p.add_argument("--bench-json", default="",
+                   help="also write the summary here (`make bench-demo`: out/bench/demo.json, for docs/benchmarks.md);"
+                        " by default nothing outside --out is written, so a clone stays clean after `make demo`")
     p.add_argument("--timeout", type=float, default=540.0, help="wall-clock budget of the whole run [s]")
     args = p.parse_args(argv)
     if args.rtf <= 0:
