@@ -102,6 +102,7 @@ NODES = (
 )
 
 NOT_NODES = {
+    "advanrobot_hri/set_password": "command-line tool setting a password in the users file (first start); no rospy",
     "advanrobot_sim/world_to_map": "command-line tool writing map files (advanrobot_sim.map_io.main); no rospy",
     "mission_manager/tuning_report": "command-line report over a site's tuning records, without a master; no rospy",
     "rfid_location/rfid_location": "command-line tool (rfid_location.cli) over bags and CSV files; no rospy",
