@@ -30,7 +30,7 @@ class _NoSocket:
 @pytest.fixture
 def no_socket(monkeypatch):
     _NoSocket.bound = []
-    monkeypatch.setattr(node.socket, "socket", _NoSocket)
+    monkeypatch.setattr(node, "_server_socket", _NoSocket)  # only the server's socket, not the process's
     return _NoSocket
 
 

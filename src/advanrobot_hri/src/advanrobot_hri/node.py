@@ -36,6 +36,11 @@ LEVELS = {DiagnosticStatus.OK: "OK", DiagnosticStatus.WARN: "WARN", DiagnosticSt
           DiagnosticStatus.STALE: "STALE"}
 
 
+def _server_socket(family):
+    """The listening socket's constructor, one place (tests replace it, not the process-wide socket.socket)."""
+    return socket.socket(family, socket.SOCK_STREAM)
+
+
 def read_config():
     """Every HriConfig parameter from the private namespace (defaults where unset), validated."""
     values = {name: rospy.get_param("~" + name) for name in HriConfig.names() if rospy.has_param("~" + name)}
@@ -257,7 +262,7 @@ class HriNode:
             return False
         try:
             family = socket.AF_INET6 if ":" in cfg.bind_address else socket.AF_INET
-            self._socket = socket.socket(family, socket.SOCK_STREAM)
+            self._socket = _server_socket(family)
             self._socket.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
             if cfg.socket_send_buffer_bytes:   # inherited by the accepted client sockets
                 self._socket.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, cfg.socket_send_buffer_bytes)
