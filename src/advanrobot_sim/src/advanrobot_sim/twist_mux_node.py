@@ -43,24 +43,24 @@ class TwistMuxNode:
         self._updater.setHardwareID("none")
         self._updater.add("Twist mux status", self._diagnose)
         for topic in self.mux.config.topics:
-            self._subscribers.append(rospy.Subscriber(topic.topic, Twist, self._on_twist, callback_args=topic.name,
-                                                      queue_size=1))
-            rospy.loginfo("twist_mux: topic handler '%s' subscribed to '%s': timeout = %s, priority = %d",
-                          topic.name, rospy.resolve_name(topic.topic),
-                          f"{topic.timeout_s:g}s" if topic.timeout_s else "None", topic.priority)
+            self._subscribe("topic", topic, Twist, self._on_twist)
             if topic.priority == 0:
                 rospy.logwarn("twist_mux: topic '%s' has priority 0 and can never win (as in the stock node)",
                               topic.name)
         for lock in self.mux.config.locks:
-            self._subscribers.append(rospy.Subscriber(lock.topic, Bool, self._on_lock, callback_args=lock.name,
-                                                      queue_size=1))
-            rospy.loginfo("twist_mux: lock handler '%s' subscribed to '%s': timeout = %s, priority = %d",
-                          lock.name, rospy.resolve_name(lock.topic),
-                          f"{lock.timeout_s:g}s" if lock.timeout_s else "None", lock.priority)
+            self._subscribe("lock", lock, Bool, self._on_lock)
         if not self.mux.config.topics:
             rospy.logwarn("twist_mux: '~topics' is empty: nothing will ever be published on cmd_vel_out")
         self._timer = rospy.Timer(rospy.Duration(DIAGNOSTICS_PERIOD_S), self._on_diagnostics)
         rospy.on_shutdown(self.close)
+
+    def _subscribe(self, kind, handle, msg_type, callback):
+        """One input of the config (a topic or a lock), logged as the stock node does."""
+        self._subscribers.append(rospy.Subscriber(handle.topic, msg_type, callback, callback_args=handle.name,
+                                                  queue_size=1))
+        rospy.loginfo("twist_mux: %s handler '%s' subscribed to '%s': timeout = %s, priority = %d", kind,
+                      handle.name, rospy.resolve_name(handle.topic),
+                      f"{handle.timeout_s:g}s" if handle.timeout_s else "None", handle.priority)
 
     def close(self):
         """At shutdown: no more publishing, timer stopped (a callback may still be running: it sees _closed)."""

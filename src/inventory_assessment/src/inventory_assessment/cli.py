@@ -101,8 +101,7 @@ def _build_parser():
     g = sub.add_parser("accuracy", help="accuracy of a task of the task database against a ground truth",
                        description="Accuracy of the robot inventory of a task (per zone) against the true items "
                        "(simulation: the world's items), as the task manager attaches it.")
-    g.add_argument("--robot-db", required=True, metavar="PATH")
-    g.add_argument("--task", type=int, required=True, metavar="ID")
+    _task_of_a_database(g)
     g.add_argument("--ground-truth", required=True, metavar="CSV")
 
     z = sub.add_parser("zones", help="what each zone of a task found: the numbers every tool shows",
@@ -110,8 +109,7 @@ def _build_parser():
                        "items (by the site's product filter or expected list), the items of other zones seen from "
                        "there, and the accuracy against the expected list or --ground-truth "
                        "(inventory_assessment.zone_result).")
-    z.add_argument("--robot-db", required=True, metavar="PATH")
-    z.add_argument("--task", type=int, required=True, metavar="ID")
+    _task_of_a_database(z)
     z.add_argument("--ground-truth", metavar="CSV", help="true items (epc, zone): each zone's reference instead of "
                    "the site's expected list")
     z.add_argument("--json", action="store_true", help="one JSON object per zone, one per line")
@@ -121,10 +119,15 @@ def _build_parser():
                        "missing.csv (against each zone's expected list, else its previous inventory), "
                        "wrong_zone.csv (items read only outside their zone) and report.html with its plots "
                        "(inventory_assessment.store_report). UTF-8 CSV with a header row, ISO 8601 UTC dates.")
-    x.add_argument("--robot-db", required=True, metavar="PATH")
-    x.add_argument("--task", type=int, required=True, metavar="ID")
+    _task_of_a_database(x)
     x.add_argument("--out", required=True, metavar="DIR", help="output directory")
     return p
+
+
+def _task_of_a_database(parser):
+    """The options naming one task of the task manager's database (accuracy, zones, export)."""
+    parser.add_argument("--robot-db", required=True, metavar="PATH")
+    parser.add_argument("--task", type=int, required=True, metavar="ID")
 
 
 def _read_inputs(args, log):
