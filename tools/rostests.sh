@@ -43,6 +43,10 @@ for file in "${files[@]}"; do
     [ $rc -eq 124 ] && why="timed out after ${per_test_s} s" || why="exit $rc"
     printf 'rostest %-40s FAILED, %s (%d s); the last lines of %s:\n' "$pkg/$name.test" "$why" "$took" "${log#"$top"/}"
     tail -40 "$log" | sed 's/^/    /'
+    # the nodes' own logs live in the private ROS_HOME, removed at exit: keep them, and show their warnings
+    cp -r "$ROS_LOG_DIR" "$logs/${pkg}_${name}.nodes" 2>/dev/null
+    echo "    the nodes' warnings and errors (all logs in ${logs#"$top"/}/${pkg}_${name}.nodes/):"
+    grep -rhE '\[(WARN|WARNING|ERROR|FATAL)\]' "$ROS_LOG_DIR" 2>/dev/null | sort -u | tail -25 | cut -c1-300 | sed 's/^/    /'
   fi
   [ -n "$killed" ] && echo "    teardown: $killed"
 done

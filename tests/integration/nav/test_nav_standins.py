@@ -65,3 +65,50 @@ def test_a_bad_parameter_stops_the_node_with_its_name(ros_client, spawn):
     wait_for(lambda: not node.running(), 30, what="move_base stand-in to refuse the parameter")
     assert node.returncode() != 0
     assert "max_vel_x" in node.log_tail()
+
+
+def test_amcl_resends_its_last_map_to_odom_while_odom_is_missing(ros_client, spawn):
+    """Like amcl, which re-sends its last map→odom at every scan it does not update on: a stand-in that stopped
+    sending while odom→base lagged let map→odom age out of the listeners' 10 s buffers (the task manager then
+    stored reads without a pose; a clean-clone CI run of mission.test failed on it)."""
+    import tf2_ros
+    from geometry_msgs.msg import TransformStamped
+    from nav_msgs.msg import Odometry
+    from tf2_msgs.msg import TFMessage
+
+    amcl = spawn(["rosrun", "advanrobot_sim", "amcl", "_tf_publish_rate:=50.0"], name="amcl")
+    stamps = []
+
+    def on_tf(msg):
+        stamps.extend(t.header.stamp.to_sec() for t in msg.transforms if t.child_frame_id == "odom")
+
+    sub = ros_client.Subscriber("/tf", TFMessage, on_tf, queue_size=50)
+    broadcaster = tf2_ros.TransformBroadcaster()
+    odom = TransformStamped()
+    odom.header.frame_id, odom.child_frame_id = "odom", "base_footprint"
+    odom.transform.rotation.w = 1.0
+    truth = Odometry()
+    truth.header.frame_id, truth.child_frame_id = "map", "base_footprint"
+    truth.pose.pose.position.x, truth.pose.pose.orientation.w = 1.5, 1.0
+    pub = ros_client.Publisher("/sim/ground_truth", Odometry, queue_size=5)
+
+    def send_truth(stamp):
+        truth.header.stamp = stamp
+        pub.publish(truth)
+
+    # odom→base and ground truth at the same stamps until the stand-in's first map→odom
+    def send_both():
+        stamp = ros_client.Time.now()
+        odom.header.stamp = stamp
+        broadcaster.sendTransform(odom)
+        send_truth(stamp)
+        return stamps and stamp
+
+    first = wait_for(send_both, 30, what=lambda: f"a first map→odom from the amcl stand-in\n{amcl.log_tail()}")
+    # then 15 s of ground truth without any odom→base at those stamps
+    for k in range(1, 151):
+        send_truth(first + ros_client.Duration(0.1 * k))
+    wait_for(lambda: max(stamps) >= first.to_sec() + 14.0, 30,
+             what=lambda: f"map→odom re-sent with the ground truth's stamps (the last {max(stamps) - first.to_sec():.1f} s "
+                          f"after the first)\n{amcl.log_tail()}")
+    sub.unregister()

@@ -179,6 +179,7 @@ class AmclNode:
         self._truth = None
         self._truth_stamp = None
         self._last_tf = None
+        self._last_m2o = None   # the last map→odom sent (x, y, yaw)
         self._last_pose_pub = None
         self._pending_initial = None
 
@@ -235,9 +236,14 @@ class AmclNode:
         if due_tf and self.tf_broadcast:
             odom_to_base = self._odom_to_base(stamp)
             if odom_to_base is not None:
-                m2o = LocalizationStandin.map_to_odom(pose, odom_to_base)
+                self._last_m2o = LocalizationStandin.map_to_odom(pose, odom_to_base)
+            if self._last_m2o is not None:
+                # Without odom→base at this stamp, the last map→odom is sent again with the new stamp, as amcl
+                # re-sends its last transform at every scan it does not update on. Stopping instead would let
+                # map→odom age out of every listener's buffer (10 s: one wall second at rtf 10 under load), and
+                # their lookups of map→base_footprint would fail.
                 # future-dated like amcl's transform_tolerance, so lookups at scan time succeed
-                self.tf_pub.sendTransform(conv.transform_msg(m2o, self.global_frame, self.odom_frame,
+                self.tf_pub.sendTransform(conv.transform_msg(self._last_m2o, self.global_frame, self.odom_frame,
                                                              stamp + rospy.Duration(self.tf_tolerance)))
                 self._last_tf = now_s
         if due_pose:
