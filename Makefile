@@ -37,8 +37,8 @@ test-integration: $(STAMP) ## integration tests only (private ROS master, simula
 test-py38: $(STAMP) ## unit tests and node imports on Python 3.8 (ROS Noetic's), with constraints-py38.txt
 	@$(RUN) bash tools/test_py38.sh $(PYTEST_ARGS)
 
-demo: $(STAMP) ## the main job: a whole simulated store inventory and location study
-	@$(RUN) bash tools/demo.sh
+demo: $(STAMP) ## the main job: a whole simulated store inventory and location study (NAV=real: the real navigation nodes)
+	@ADVANROBOT_CALLER_PREFIX_PATH="$${CMAKE_PREFIX_PATH:-}" $(RUN) bash tools/demo.sh
 
 clean: ## remove build products (build/, devel/, out/test-results); keeps .venv
 	rm -rf build devel build.log out/test-results

@@ -19,6 +19,8 @@
   <arg name="hri_port" default="8080"/>
   <arg name="hri_allowed_origins" default="" doc="the page's origins on the Wi-Fi, e.g. https://192.168.1.20:8080"/>
   <arg name="hri_tls_self_signed" default="false" doc="HTTPS with a self-signed certificate made at first start"/>
+  <arg name="hri_demo_users" default="$(arg sim)"
+       doc="write the demo logins when the users file is missing (make demo NAV=real: simulated robot, real nodes)"/>
 
   <include if="$(arg sim)" file="$(find advanrobot_sim)/launch/navigation.launch">
     <arg name="map_file" value="$(arg map_file)"/>
@@ -47,7 +49,7 @@
 
   <group if="$(arg hri)">
     <include file="$(find advanrobot_hri)/launch/hri.launch">
-      <arg name="sim" value="$(arg sim)"/>
+      <arg name="sim" value="$(arg hri_demo_users)"/>
       <arg name="bind_address" value="$(arg hri_bind_address)"/>
       <arg name="port" value="$(arg hri_port)"/>
       <arg name="allowed_origins" value="$(arg hri_allowed_origins)"/>

@@ -23,8 +23,11 @@ import signal
 import sqlite3
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
+
+from advanrobot_bringup import navstack, navtrace
 
 ROOT = Path(__file__).resolve().parents[4]
 RECOGNITION, INVENTORY = 0, 1
@@ -53,6 +56,9 @@ def parse_args(argv):
                    help="also write the summary here (`make bench-demo`: out/bench/demo.json, for docs/benchmarks.md);"
                         " by default nothing outside --out is written, so a clone stays clean after `make demo`")
     p.add_argument("--timeout", type=float, default=540.0, help="wall-clock budget of the whole run [s]")
+    p.add_argument("--nav", choices=navstack.NAV_CHOICES, default="standins",
+                   help="navigation nodes: the simulator's stand-ins (default), or the real gmapping, amcl, "
+                        "map_server and move_base where they are installed (`make demo NAV=real`)")
     args = p.parse_args(argv)
     if args.rtf <= 0:
         p.error("--rtf must be positive")
@@ -213,15 +219,17 @@ def _sim_clock(rospy):
     return lambda: rospy.get_time()
 
 
-def recognition(rospy, stack, world, site, zones, op, args):
+def recognition(rospy, stack, world, site, zones, op, args, recorder=None):
     from advanrobot_msgs.msg import TaskGoal
     from advanrobot_sim.operator import zone_route
 
-    stack.launch("recognition", "advanrobot_bringup", "recognition.launch", "sim:=true", f"site_dir:={site}",
-                 f"db_path:={args.out_dir / 'tasks.sqlite'}", f"bag_dir:={args.out_dir / 'bags'}")
+    stack.launch("recognition", "advanrobot_bringup", "recognition.launch", f"sim:={navstack.launch_sim_arg(args.nav)}",
+                 f"site_dir:={site}", f"db_path:={args.out_dir / 'tasks.sqlite'}", f"bag_dir:={args.out_dir / 'bags'}")
     client = _task_client(rospy, stack)
     _wait_mission_manager(rospy, stack, "recognition")
     rospy.wait_for_service("/goal_profiler/recording", timeout=180)
+    if recorder is not None:   # the robot still stands where the mapping started
+        recorder.measure_origin(stack)
     clock = _sim_clock(rospy)
     for i, zone in enumerate(zones):
         say(f"recognition of {zone}: the operator drives it (task RECOGNITION)")
@@ -265,12 +273,16 @@ def _wait_state(client, rospy, what, predicate, timeout_s):
     raise DemoError(f"timed out waiting for {what}")
 
 
-def inventory(rospy, stack, site, start_zone, zones, args):
+def inventory(rospy, stack, site, start_zone, zones, args, recorder=None):
     import actionlib
 
     from advanrobot_msgs.msg import TaskGoal
 
-    stack.launch("inventory", "advanrobot_bringup", "inventory.launch", "sim:=true", f"site_dir:={site}",
+    if recorder is not None:
+        recorder.recording = True
+    # the demo's logins are written whichever navigation nodes run (hri_demo_users), as in every simulated run
+    stack.launch("inventory", "advanrobot_bringup", "inventory.launch", f"sim:={navstack.launch_sim_arg(args.nav)}",
+                 "hri_demo_users:=true", f"site_dir:={site}",
                  f"map_file:={site / 'zones' / start_zone / 'map.yaml'}", f"db_path:={args.out_dir / 'tasks.sqlite'}",
                  f"bag_dir:={args.out_dir / 'bags'}", f"store_dir:={args.out_dir / 'live_inventory'}",
                  f"hri:={'true' if args.hri else 'false'}", f"hri_port:={args.hri_port}")
@@ -460,6 +472,11 @@ def run(args):
     unknown = sorted(set(selected) - set(zones))
     if unknown:
         raise DemoError(f"unknown zones {unknown}; the zones of {world.name} are {zones}")
+    if args.nav == "real":   # before anything starts: say plainly what is missing
+        try:
+            navstack.check_real_nodes(_has_package, _has_executable)
+        except navstack.NavChoiceError as e:
+            raise DemoError(str(e)) from None
     out = args.out_dir
     if out.exists():
         shutil.rmtree(out)
@@ -467,9 +484,11 @@ def run(args):
     shutil.copy(site_src, out / "site" / "site.yaml")
     t_start = time.monotonic()
     stack = Stack(out)
+    recorder = None
     try:
         say(f"private ROS master and the simulator on {world.name} ({len(world.items)} tagged items, "
-            f"{len(zones)} zones), {args.rtf:g}x real time")
+            f"{len(zones)} zones), {args.rtf:g}x real time, navigation: "
+            f"{'the real nodes' if args.nav == 'real' else 'the simulator stand-ins'}")
         stack.start()
         import rospy
 
@@ -477,6 +496,7 @@ def run(args):
 
         rospy.init_node("demo", disable_signals=True)
         SubscriptionRepair.for_node(rospy).start()
+        recorder = NavRecorder(rospy)
         stack.launch("robot", "advanrobot_bringup", "robot.launch", "sim:=true", f"world:={world.name}",
                      f"rtf:={args.rtf}", f"seed:={args.seed}", "laser_rate:=10", "camera_rate:=2")
         deadline = time.monotonic() + 180
@@ -487,19 +507,133 @@ def run(args):
             time.sleep(0.1)
         op = Operator(rospy, world)
         t_rec = time.monotonic()
-        recognition(rospy, stack, world, out / "site", zones, op, args)
+        recognition(rospy, stack, world, out / "site", zones, op, args, recorder)
         recognition_wall_s = time.monotonic() - t_rec
         start_zone = world.zone(zones[0])
-        result = inventory(rospy, stack, out / "site", start_zone.name, selected, args)
+        result = inventory(rospy, stack, out / "site", start_zone.name, selected, args, recorder)
         stack.check()
+        nav = recorder.save(out, args.nav)
         if not args.hri:
             _close(stack)
-        summary = assess_and_report(args, world, out, result, selected, t_start, recognition_wall_s)
+        summary = assess_and_report(args, world, out, result, selected, t_start, recognition_wall_s, nav)
         if args.hri:
             keep_up(stack, args)
         return summary
     finally:
+        if recorder is not None and not (out / "nav.json").exists():
+            recorder.save(out, args.nav)   # a failed run's zones and localisation are what to look at
         _close(stack)
+
+
+def _has_package(pkg):
+    import rospkg
+
+    try:
+        rospkg.RosPack().get_path(pkg)
+        return True
+    except rospkg.ResourceNotFound:
+        return False
+
+
+def _has_executable(pkg, exe):
+    import roslib.packages
+
+    return bool(roslib.packages.find_node(pkg, exe))
+
+
+class NavRecorder:
+    """What the comparison of the stand-ins with the real nodes needs (bench/nav/compare_nav.py), recorded the
+    same way whichever nodes run: the map frame's pose in the world when the recognition starts, each amcl pose of
+    the inventory with the ground truth at its stamp (nav_trace.csv), and the mission's per-zone result
+    (nav.json: outcomes, waypoints reached / passed / skipped)."""
+
+    def __init__(self, rospy):
+        import tf2_ros
+        from geometry_msgs.msg import PoseWithCovarianceStamped
+        from nav_msgs.msg import Odometry
+
+        from advanrobot_msgs.msg import MissionActionResult
+
+        self.rospy, self.tf2_ros = rospy, tf2_ros
+        self.truth = navtrace.TruthBuffer()
+        self.rows = []
+        self.recording = False
+        self.origin = None
+        self.mission = None
+        self._lock = threading.Lock()
+        self.buffer = tf2_ros.Buffer()
+        self.listener = tf2_ros.TransformListener(self.buffer)
+        self._subs = [rospy.Subscriber("/sim/ground_truth", Odometry, self._on_truth, queue_size=50),
+                      rospy.Subscriber("/amcl_pose", PoseWithCovarianceStamped, self._on_amcl, queue_size=20),
+                      rospy.Subscriber("/mission/result", MissionActionResult, self._on_result, queue_size=2)]
+
+    @staticmethod
+    def _pose(p):
+        return (p.position.x, p.position.y, navtrace.yaw_of(p.orientation.z, p.orientation.w,
+                                                             p.orientation.x, p.orientation.y))
+
+    def _on_truth(self, msg):
+        with self._lock:
+            self.truth.add(msg.header.stamp.to_sec(), self._pose(msg.pose.pose))
+
+    def _on_amcl(self, msg):
+        t = msg.header.stamp.to_sec()
+        with self._lock:
+            if not self.recording:
+                return
+            truth = self.truth.nearest(t, 0.1)
+            if truth is None:
+                return
+            est = self._pose(msg.pose.pose)
+            self.rows.append({"t": t, "amcl_x": est[0], "amcl_y": est[1], "amcl_yaw": est[2],
+                              "truth_x": truth[0], "truth_y": truth[1], "truth_yaw": truth[2]})
+
+    def _on_result(self, msg):
+        r = msg.result
+        with self._lock:
+            self.mission = {
+                "status": msg.status.status, "message": r.message, "items": r.items, "duration_s": r.duration,
+                "distance_m": r.distance,
+                "zones": [{"zone": z.zone, "selected": z.selected, "status": z.status, "items": z.items,
+                           "items_raw": z.items_raw, "waypoints_total": z.waypoints_total,
+                           "waypoints_reached": z.waypoints_reached, "waypoints_passed": z.waypoints_passed,
+                           "waypoints_skipped": z.waypoints_skipped, "duration_s": z.duration,
+                           "distance_m": z.distance, "message": z.message} for z in r.zones]}
+
+    def measure_origin(self, stack, timeout_s=60.0):
+        """The map frame's pose in the world: ground truth and tf map->base_footprint at the same stamp."""
+        deadline = time.monotonic() + timeout_s
+        last = "no tf map -> base_footprint yet"
+        while time.monotonic() < deadline:
+            stack.check()
+            try:
+                t = self.buffer.lookup_transform("map", "base_footprint", self.rospy.Time(0))
+            except (self.tf2_ros.LookupException, self.tf2_ros.ConnectivityException,
+                    self.tf2_ros.ExtrapolationException) as e:
+                last = str(e)
+                time.sleep(0.1)
+                continue
+            tr, q = t.transform.translation, t.transform.rotation
+            with self._lock:
+                truth = self.truth.nearest(t.header.stamp.to_sec(), 0.1)
+            if truth is not None:
+                self.origin = navtrace.map_in_world(truth, (tr.x, tr.y, navtrace.yaw_of(q.z, q.w, q.x, q.y)))
+                say("  the map frame's origin in the world: ({:.2f}, {:.2f}, {:.2f} rad)".format(*self.origin))
+                return self.origin
+            last = "no ground truth at the stamp of tf map -> base_footprint"
+            time.sleep(0.1)
+        say(f"warning: the map frame's origin could not be measured ({last}): no localisation error reported")
+        return None
+
+    def save(self, out, nav):
+        """Write nav_trace.csv and nav.json under out; returns nav.json's content."""
+        with self._lock:
+            rows, mission, origin = list(self.rows), self.mission, self.origin
+        navtrace.write_trace(out / "nav_trace.csv", rows)
+        stats = navtrace.error_stats(rows, origin) if origin is not None else {"n": 0}
+        nav_json = {"nav": nav, "map_in_world": origin, "localization_error": stats, "mission": mission}
+        (out / "nav.json").write_text(json.dumps(nav_json, indent=1))
+        return nav_json
 
 
 HRI_LOGINS = "login operator / operator-demo, or admin / admin-demo for Administration"
@@ -527,7 +661,7 @@ def _close(stack):
         say(f"warning: {len(left)} processes outlived the stack and were killed")
 
 
-def assess_and_report(args, world, out, result, selected, t_start, recognition_wall_s):
+def assess_and_report(args, world, out, result, selected, t_start, recognition_wall_s, nav=None):
     """Accuracy against the world's ground truth, location from the bag, the report and the summary."""
     say("assessing the inventory against the world's ground truth")
     zone_csv, loc_csv, refs = ground_truth_files(world, out, 0.1, args.seed)
@@ -552,7 +686,8 @@ def assess_and_report(args, world, out, result, selected, t_start, recognition_w
                "duration_sim_s": result.duration, "distance_m": result.distance, "effective_speed_mps": v_eff,
                "accuracy": {z: a.accuracy for z, a in accuracy.items()}, "accuracy_total": acc_total,
                "location": {k: location.get(k) for k in ("tags", "error_mean", "error_map")},
-               "wall_s": durations["total_wall_s"]}
+               "wall_s": durations["total_wall_s"], "nav": args.nav,
+               "localization_error": (nav or {}).get("localization_error")}
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
     if args.bench_json:   # for docs/benchmarks.md
         bench_json = Path(args.bench_json)
@@ -567,6 +702,10 @@ def assess_and_report(args, world, out, result, selected, t_start, recognition_w
     print(f"duration {result.duration:.0f} s (sim), distance {result.distance:.1f} m, effective speed {v_eff:.3f} m/s")
     if em.get("n"):
         print(f"location of {location['tags']} items: mean error {em['mean_m']:.2f} m, p95 {em['p95_m']:.2f} m")
+    le = (nav or {}).get("localization_error") or {}
+    if le.get("n"):
+        print(f"localisation ({args.nav}) vs ground truth over {le['n']} amcl poses: mean {le['mean_m']:.3f} m, "
+              f"p95 {le['p95_m']:.3f} m, yaw p95 {le['yaw_p95_rad']:.3f} rad")
     print(f"wall time {durations['total_wall_s']:.0f} s; report: {report}")
     return summary
 
