@@ -311,6 +311,8 @@ def inventory(rospy, stack, site, start_zone, zones, args, recorder=None):
             client.cancel_goal()
             raise DemoError("the inventory mission did not finish within the demo's time budget")
     result = client.get_result()
+    if recorder is not None:   # the mission's result reaches the task manager first, and this node just after
+        recorder.wait_mission(5.0)
     if client.get_state() != actionlib.GoalStatus.SUCCEEDED or result.outcome != "SUCCEEDED":
         raise DemoError(f"the inventory task ended {getattr(result, 'outcome', '?')}: "
                         f"{getattr(result, 'message', '')}")
@@ -624,6 +626,15 @@ class NavRecorder:
             time.sleep(0.1)
         say(f"warning: the map frame's origin could not be measured ({last}): no localisation error reported")
         return None
+
+    def wait_mission(self, timeout_s):
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            with self._lock:
+                if self.mission is not None:
+                    return True
+            time.sleep(0.05)
+        return False
 
     def save(self, out, nav):
         """Write nav_trace.csv and nav.json under out; returns nav.json's content."""
