@@ -563,8 +563,7 @@ class NavRecorder:
         self.origin = None
         self.mission = None
         self._lock = threading.Lock()
-        self.buffer = tf2_ros.Buffer()
-        self.listener = tf2_ros.TransformListener(self.buffer)
+        self.buffer = self.listener = None   # tf only while the origin is measured (/tf is the busiest topic)
         self._subs = [rospy.Subscriber("/sim/ground_truth", Odometry, self._on_truth, queue_size=50),
                       rospy.Subscriber("/amcl_pose", PoseWithCovarianceStamped, self._on_amcl, queue_size=20),
                       rospy.Subscriber("/mission/result", MissionActionResult, self._on_result, queue_size=2)]
@@ -604,6 +603,15 @@ class NavRecorder:
 
     def measure_origin(self, stack, timeout_s=60.0):
         """The map frame's pose in the world: ground truth and tf map->base_footprint at the same stamp."""
+        self.buffer = self.tf2_ros.Buffer()
+        self.listener = self.tf2_ros.TransformListener(self.buffer)
+        try:
+            return self._measure_origin(stack, timeout_s)
+        finally:
+            self.listener.unregister()
+            self.buffer = self.listener = None
+
+    def _measure_origin(self, stack, timeout_s):
         deadline = time.monotonic() + timeout_s
         last = "no tf map -> base_footprint yet"
         while time.monotonic() < deadline:
