@@ -1,13 +1,10 @@
-"""amcl and gmapping stand-ins: initial-pose convergence, jumps, noise; the mapping grid update."""
+"""amcl stand-in: initial-pose convergence, jumps, noise; pose history (gmapping stand-in: test_mapping_standin.py)."""
 import math
 
 import numpy as np
 import pytest
 
 from advanrobot_sim.localization_standin import LocalizationConfig, LocalizationStandin
-from advanrobot_sim.map_io import agreement, map_from_world
-from advanrobot_sim.mapping_standin import MapperConfig, OccupancyMapper
-from advanrobot_sim.mock import rack_room_world, raycast
 from advanrobot_sim.se2 import compose, distance
 
 
@@ -91,43 +88,6 @@ def test_map_to_odom_composes_back_to_the_estimate():
 def test_bad_localization_parameter_is_named():
     with pytest.raises(ValueError, match="convergence_time"):
         LocalizationConfig(convergence_time=0).validate()
-
-
-def _scan_from(world, pose, n=541, fov=4.71238898, range_max=10.0):
-    angles = pose[2] - fov / 2 + fov / (n - 1) * np.arange(n)
-    return raycast(world.segments(), pose[0], pose[1], angles, range_max), -fov / 2, fov / (n - 1), range_max
-
-
-def test_mapping_grid_marks_hits_occupied_and_beams_free():
-    world = rack_room_world()
-    mapper = OccupancyMapper(MapperConfig(xmin=0, ymin=0, xmax=2, ymax=2))  # too small: must grow
-    pose = (1.5, 2.2, 0.0)
-    ranges, amin, ainc, rmax = _scan_from(world, pose)
-    mapper.update(pose, pose, ranges, amin, ainc, rmax)
-    m = mapper.to_map()
-    r, c = m.world_to_cell(3.0, 2.2)   # between robot and rack: free
-    assert m.grid[r, c] == 0
-    r, c = m.world_to_cell(3.71, 2.2)  # the rack's face: occupied
-    assert m.grid[r, c] == 100
-    r, c = m.world_to_cell(5.0, 2.2)   # behind the rack: never seen
-    assert m.grid[r, c] == -1
-    assert m.origin[0] < 0 and m.width * m.resolution > 8  # grew to hold the room
-
-
-def test_mapping_from_a_few_poses_agrees_with_the_world():
-    world = rack_room_world()
-    mapper = OccupancyMapper(MapperConfig(xmin=-0.5, ymin=-0.5, xmax=8.5, ymax=5.5))
-    for pose in ((1.0, 2.5, 0.0), (4.0, 4.3, 0.0), (7.0, 2.5, math.pi), (4.0, 0.3, math.pi / 2)):
-        assert mapper.wants_scan(pose)
-        ranges, amin, ainc, rmax = _scan_from(world, pose)
-        mapper.update(pose, pose, ranges, amin, ainc, rmax)
-    assert not mapper.wants_scan((4.0, 0.35, math.pi / 2))
-    built = mapper.to_map()
-    truth = map_from_world(world, resolution=0.05, margin=0.5)
-    assert built.grid.shape == truth.grid.shape
-    known = built.grid >= 0
-    assert known.mean() > 0.6
-    assert agreement(built, truth) > 0.95
 
 
 def test_pose_history_interpolates_at_a_stamp():

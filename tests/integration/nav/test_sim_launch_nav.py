@@ -22,8 +22,9 @@ def sim_nav(ros_client, spawn):
 
     made = []
 
-    def _start(nav):
-        launch = spawn(["roslaunch", "advanrobot_sim", "sim.launch", f"nav:={nav}", *SIM_ARGS], name=f"sim_{nav}")
+    def _start(nav, *extra):
+        launch = spawn(["roslaunch", "advanrobot_sim", "sim.launch", f"nav:={nav}", *SIM_ARGS, *extra],
+                       name=f"sim_{nav}")
         gt = GroundTruth(ros_client)
         made.append(gt)
         wait_for(lambda: gt.pose is not None or not launch.running(), 60, what="/sim/ground_truth")
@@ -157,27 +158,60 @@ def test_demo_store_initial_pose_jump_and_change_map(ros_client, sim_nav):
 
 
 def test_demo_store_mapping_run_and_map_saver(ros_client, sim_nav, spawn, tmp_path):
+    """gmapping's frames and map: the map frame is the odom frame at the first scan (the robot's start pose here,
+    away from the world origin and turned), map→odom the identity at first; /map's metadata as slam_gmapping's
+    (origin xmin, ymin; whole 32-cell patches; no map_load_time); map_saver's YAML with `image:` as given."""
     import actionlib
+    import tf2_ros
+    from nav_msgs.msg import MapMetaData
 
     from advanrobot_sim.map_io import load_map, map_from_world
+    from advanrobot_sim.se2 import compose, inverse
     from advanrobot_sim.world import load_world
 
-    gt, launch = sim_nav("mapping")
+    start = (0.6, 1.1, 0.4)   # the odometry's origin: the base starts there
+    meta = []
+    meta_sub = ros_client.Subscriber("/map_metadata", MapMetaData, meta.append, queue_size=5)
+    gt, launch = sim_nav("mapping", f"start_pose:=[{start[0]}, {start[1]}, {start[2]}]")
+    buffer = tf2_ros.Buffer()
+    tf2_ros.TransformListener(buffer)
+
+    def map_pose():
+        t = buffer.lookup_transform("map", "base_footprint", ros_client.Time(0), ros_client.Duration(0.5))
+        q = t.transform.rotation
+        return t.transform.translation.x, t.transform.translation.y, 2 * math.atan2(q.z, q.w)
+
+    wait_for(lambda: meta, 60, what="the first /map_metadata")
+    first = meta[0]
+    assert (first.origin.position.x, first.origin.position.y) == pytest.approx((-10.0, -10.0))  # xmin, ymin
+    assert (first.width, first.height) == (384, 384)   # 20 m / 0.05 = 400 cells, 12 whole patches of 32
+    assert first.origin.orientation.w == 1.0 and first.map_load_time.is_zero()
+    assert map_pose() == pytest.approx((0.0, 0.0, 0.0), abs=0.02)   # the robot stands at the map's origin
     client = _client(ros_client, launch)
-    for x, y, yaw in ((8.1, 2.7, math.pi), (0.6, 4.3, 0.0)):  # zone 1 and zone 2 of the demo
-        client.send_goal(_goal(x, y, yaw))
+    to_map = inverse(start)
+    for world_goal in ((8.1, 2.7, math.pi), (0.6, 4.3, 0.0)):  # zone 1 and zone 2 of the demo, in the map frame
+        client.send_goal(_goal(*compose(to_map, world_goal)))
         assert client.wait_for_result(ros_client.Duration(150)), f"no result:\n{launch.log_tail(40)}"
         assert client.get_state() == actionlib.GoalStatus.SUCCEEDED, client.get_goal_status_text()
-    gt.settled(2.5)  # one map_update_interval
+    truth = gt.settled(2.5)  # one map_update_interval
+    assert map_pose()[:2] == pytest.approx(compose(to_map, truth)[:2], abs=0.05)
+    meta_sub.unregister()
     basename = str(tmp_path / "demo_store_mapped")
     saver = spawn(["rosrun", "advanrobot_sim", "map_saver", "-f", basename], name="map_saver")
     wait_for(lambda: not saver.running(), 30, what="map_saver to finish")
     assert saver.returncode() == 0, saver.log_tail()
+    text = (tmp_path / "demo_store_mapped.yaml").read_text()
+    assert text.startswith(f"image: {basename}.pgm\n") and "mode" not in text   # map_saver.cpp's YAML
     built = load_map(basename + ".yaml")
+    assert built.width % 32 == 0 and built.height % 32 == 0
     truth = map_from_world(load_world("demo_store"))
     rows, cols = np.mgrid[0:truth.height, 0:truth.width]
-    x, y = truth.cell_to_world(rows, cols)
-    r, c = built.world_to_cell(x, y)
+    wx, wy = truth.cell_to_world(rows, cols)
+    c, s = math.cos(to_map[2]), math.sin(to_map[2])
+    x, y = to_map[0] + c * wx - s * wy, to_map[1] + s * wx + c * wy
+    # gmapping's cell i is centred on origin + i * resolution
+    r = np.floor((y - built.origin[1]) / built.resolution + 0.5).astype(int)
+    c = np.floor((x - built.origin[0]) / built.resolution + 0.5).astype(int)
     inside = (r >= 0) & (r < built.height) & (c >= 0) & (c < built.width)
     values = np.full(truth.grid.shape, -1)
     values[inside] = built.grid[r[inside], c[inside]]
@@ -185,7 +219,7 @@ def test_demo_store_mapping_run_and_map_saver(ros_client, sim_nav, spawn, tmp_pa
     floor = truth.grid == 0
     agree = ((values[seen] >= 50) == (truth.grid[seen] >= 50)).mean()
     # with one cell of tolerance both ways: a laser hit on a surface lying on a cell border lands in either cell,
-    # and a beam grazing a rack's edge carves the partly covered border cell free
+    # a beam grazing a rack's edge carves the partly covered border cell free, and the turned grid resamples
     from scipy import ndimage
 
     near_occ = ndimage.binary_dilation(truth.grid >= 50)

@@ -33,10 +33,10 @@ from advanrobot_sim.costmap import CostmapConfig
 from advanrobot_sim.follower import FollowerConfig
 from advanrobot_sim.localization_standin import LocalizationConfig, LocalizationStandin
 from advanrobot_sim.map_io import MapError, load_map, save_map
-from advanrobot_sim.mapping_standin import MapperConfig, OccupancyMapper
+from advanrobot_sim.mapping_standin import GmappingFrame, MapperConfig, OccupancyMapper, beam_angles
 from advanrobot_sim.move_base_standin import ABORTED, SUCCEEDED, MoveBaseConfig, MoveBaseCore
 from advanrobot_sim.planner import PlanningError
-from advanrobot_sim.se2 import PoseHistory, compose, inverse
+from advanrobot_sim.se2 import PoseHistory, compose
 
 TF_LOOKUP_S = 0.2  # [s] how long a tf lookup may wait for data
 
@@ -551,32 +551,37 @@ def move_base_main():
 
 # ====================================================================== slam_gmapping
 class SlamGmappingNode:
-    """gmapping stand-in: /map from /scan at the true pose, dynamic_map, tf map→odom."""
+    """gmapping stand-in: /map from /scan at the true pose, in gmapping's map frame (the odom frame at the first used
+    scan); map→odom (identity until then), dynamic_map. The rules are mapping_standin's."""
 
     # gmapping's parameter names for the snake_case fields of MapperConfig
-    PARAM_NAMES = (("max_urange", "maxUrange"), ("linear_update", "linearUpdate"), ("angular_update", "angularUpdate"))
+    PARAM_NAMES = (("max_range", "maxRange"), ("max_urange", "maxUrange"), ("linear_update", "linearUpdate"),
+                   ("angular_update", "angularUpdate"), ("temporal_update", "temporalUpdate"))
 
     def __init__(self):
         self._lock = threading.Lock()
         self._truth = None
         self._truth_stamp = None
         self._base_to_laser = {}
-        self._dirty = False
         self._map_msg = None
         self._history = PoseHistory()
+        self.frame = GmappingFrame()
 
     def setup(self):
         self._guard = ShutdownGuard.for_node(rospy)  # callbacks racing the shutdown stay quiet
         p = rospy.get_param
         self.map_frame = p("~map_frame", "map")
         self.odom_frame = p("~odom_frame", "odom")
-        self.base_frame = p("~base_frame", "base_footprint")
+        self.base_frame = p("~base_frame", "base_link")
         self.truth_topic = p("~ground_truth_topic", "/sim/ground_truth")
         interval = float(p("~map_update_interval", 5.0))
         tf_period = float(p("~transform_publish_period", 0.05))
+        self.tf_delay = float(p("~tf_delay", tf_period))
         if interval <= 0:
             raise ValueError("parameter '~map_update_interval' must be positive [s]")
-        self.mapper = OccupancyMapper(_config_from_params(MapperConfig, names=dict(self.PARAM_NAMES)))
+        if tf_period < 0 or self.tf_delay < 0:
+            raise ValueError("parameters '~transform_publish_period' and '~tf_delay' must not be negative [s]")
+        self.mapper = OccupancyMapper(_config_from_params(MapperConfig, names=dict(self.PARAM_NAMES)), interval)
         self.diag = _Diagnostics("slam_gmapping_standin", "slam_gmapping stand-in: mapping", "/scan", 1.0)
         rospy.Timer(rospy.Duration(1.0), self._guard(lambda _e: self.diag.update()))
         self.tf_buffer = tf2_ros.Buffer()
@@ -588,8 +593,7 @@ class SlamGmappingNode:
         rospy.Subscriber(self.truth_topic, Odometry, self._guard(self._on_truth), queue_size=5)
         rospy.Subscriber("scan", LaserScan, self._guard(self._on_scan), queue_size=1, buff_size=2 ** 20)
         rospy.Service("dynamic_map", GetMap, self._guard(self._on_dynamic_map))
-        rospy.Timer(rospy.Duration(interval), self._guard(self._publish_map))
-        if tf_period > 0:
+        if tf_period > 0:   # slam_gmapping publishes map→odom from the start (the identity before the first scan)
             rospy.Timer(rospy.Duration(tf_period), self._guard(self._publish_tf))
 
     def _on_truth(self, msg):
@@ -609,6 +613,14 @@ class SlamGmappingNode:
                 return pose
             time.sleep(0.005)
 
+    def _lookup(self, target, source, stamp):
+        try:
+            return conv.transform_to_tuple(self.tf_buffer.lookup_transform(target, source, stamp,
+                                                                           rospy.Duration(TF_LOOKUP_S)))
+        except tf2_ros.TransformException as e:
+            rospy.logwarn_throttle(5.0, f"slam_gmapping stand-in: no tf {target}→{source}: {e}; scan skipped")
+            return None
+
     def _on_scan(self, msg):
         truth = self._truth_at(msg.header.stamp.to_sec())
         if truth is None:
@@ -616,30 +628,32 @@ class SlamGmappingNode:
                                         "scan ignored")
             return
         self.diag.last_input = msg.header.stamp
-        if not self.mapper.wants_scan(truth):
-            return
         frame = msg.header.frame_id
         if frame not in self._base_to_laser:
-            try:
-                t = self.tf_buffer.lookup_transform(self.base_frame, frame, rospy.Time(0), rospy.Duration(0.5))
-            except tf2_ros.TransformException as e:
-                rospy.logwarn_throttle(5.0, f"slam_gmapping stand-in: no tf {self.base_frame}→{frame}: {e}")
+            base_to_laser = self._lookup(self.base_frame, frame, rospy.Time(0))
+            if base_to_laser is None:
                 return
-            self._base_to_laser[frame] = conv.transform_to_tuple(t)
-        laser = compose(truth, self._base_to_laser[frame])
-        self.mapper.update(truth, laser, msg.ranges, msg.angle_min, msg.angle_increment, msg.range_max)
-        with self._lock:
-            self._dirty = True
-            first = self._map_msg is None
-        if first:
-            self._publish_map(None)
+            self._base_to_laser[frame] = base_to_laser
+        if not self.frame.fixed:   # gmapping's initMapper: the particles start at the laser's odom pose
+            odom = self._lookup(self.odom_frame, self.base_frame, msg.header.stamp)
+            if odom is None:
+                return
+            with self._lock:
+                self.frame.fix(truth, odom)
+            rospy.loginfo("slam_gmapping stand-in: map frame = the odom frame now (robot at %.2f, %.2f, %.2f in it)",
+                          *odom)
+        laser = compose(self.frame.robot_in_map(truth), self._base_to_laser[frame])
+        stamp_s = msg.header.stamp.to_sec()
+        if not self.mapper.wants_scan(laser, stamp_s):
+            return
+        angles = beam_angles(msg.angle_min, msg.angle_increment, len(msg.ranges))
+        self.mapper.update(laser, angles, msg.ranges, stamp_s, msg.range_min, msg.range_max)
+        if self.mapper.map_due(stamp_s):
+            self._publish_map()
 
-    def _publish_map(self, _event):
-        with self._lock:
-            if not self._dirty:
-                return
-            self._dirty = False
+    def _publish_map(self):
         msg = conv.occupancy_grid_msg(self.mapper.to_map(), self.map_frame, rospy.Time.now())
+        msg.info.map_load_time = rospy.Time()   # slam_gmapping never sets it
         with self._lock:
             self._map_msg = msg
         self.meta_pub.publish(msg.info)
@@ -647,20 +661,23 @@ class SlamGmappingNode:
 
     def _publish_tf(self, _event):
         with self._lock:
-            truth, stamp = self._truth, self._truth_stamp
-        if truth is None:
-            return
-        try:
-            odom = conv.transform_to_tuple(self.tf_buffer.lookup_transform(self.odom_frame, self.base_frame, stamp))
-        except tf2_ros.TransformException:
+            truth, stamp, fixed = self._truth, self._truth_stamp, self.frame.fixed
+        m2o = (0.0, 0.0, 0.0)
+        if fixed and truth is not None:
             try:
                 odom = conv.transform_to_tuple(self.tf_buffer.lookup_transform(self.odom_frame, self.base_frame,
-                                                                               rospy.Time(0)))
-            except tf2_ros.TransformException as e:
-                rospy.logwarn_throttle(5.0, f"slam_gmapping stand-in: no tf {self.odom_frame}→{self.base_frame}: {e}")
-                return
-        m2o = compose(truth, inverse(odom))
-        out_stamp = rospy.Time.now() + rospy.Duration(0.1)
+                                                                               stamp))
+            except tf2_ros.TransformException:
+                try:
+                    odom = conv.transform_to_tuple(self.tf_buffer.lookup_transform(self.odom_frame, self.base_frame,
+                                                                                   rospy.Time(0)))
+                except tf2_ros.TransformException as e:
+                    rospy.logwarn_throttle(5.0, f"slam_gmapping stand-in: no tf {self.odom_frame}→{self.base_frame}:"
+                                                f" {e}")
+                    return
+            with self._lock:
+                m2o = self.frame.map_to_odom(truth, odom)
+        out_stamp = rospy.Time.now() + rospy.Duration(self.tf_delay)
         if self._last_tf_stamp is not None and out_stamp <= self._last_tf_stamp:
             return  # the timer ran faster than /clock advanced: a repeated stamp makes tf2 complain
         self._last_tf_stamp = out_stamp
@@ -687,7 +704,7 @@ def slam_gmapping_main():
 
 # ====================================================================== map_saver
 def map_saver_main():
-    """`map_saver -f <basename>`: waits for one /map, writes <basename>.pgm/.yaml, exits 0."""
+    """`map_saver -f <basename>`: waits for one /map, writes <basename>.pgm/.yaml as map_saver does, exits 0."""
     parser = argparse.ArgumentParser(prog="map_saver", description="map_saver stand-in of advanrobot_sim")
     parser.add_argument("-f", dest="basename", default="map", help="output base name (default: map)")
     parser.add_argument("--occ", type=int, default=65, help="occupied threshold 0..100 (default 65)")
@@ -726,6 +743,12 @@ def map_saver_main():
     occ.grid = np.where(grid < 0, -1, np.where(grid >= args.occ, 100, np.where(grid <= args.free, 0, 50)))
     try:
         path = save_map(occ, args.basename)
+        # map_saver.cpp's own YAML: `image:` is the -f argument + ".pgm" as given (an absolute path when -f is
+        # one; relative to the working directory otherwise), no `mode`
+        with open(path, "w") as f:
+            f.write(f"image: {args.basename}.pgm\nresolution: {occ.resolution:f}\n"
+                    f"origin: [{occ.origin[0]:f}, {occ.origin[1]:f}, {occ.origin[2]:f}]\n"
+                    "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n\n")
     except (MapError, OSError) as e:
         rospy.logfatal(f"map_saver stand-in: cannot write '{args.basename}': {e}")
         sys.exit(1)
