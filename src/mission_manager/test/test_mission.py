@@ -2,8 +2,10 @@
 import datetime
 import math
 import os
+import shutil
 
 import pytest
+import yaml
 
 from mission_manager.mission import (
     PREEMPTED,
@@ -15,8 +17,9 @@ from mission_manager.mission import (
     RecognitionRunner,
     plan_mission,
 )
+from mission_manager.mock import write_map
 from mission_manager.qr import Detection, DetectStatus
-from mission_manager.site import Site
+from mission_manager.site import Pose2D, Site
 
 WHEN = datetime.datetime(2026, 12, 13, 20, 0, tzinfo=datetime.timezone.utc)
 
@@ -201,11 +204,22 @@ def test_laser_disagreeing_with_the_map_suggests_remapping(site_dir):
     assert not Site.load(str(site_dir)).zone("zone_2").state.remap_suggested
 
 
+#: robot poses from tf during a recognition, in gmapping's map frame: it starts where the odometry started, so the zone
+#: start is near its origin, whatever site.yaml says (the fixture's site.yaml puts zone_1 at (0, 0) .. (4, 0))
+MAP_START, MAP_END = Pose2D(0.0, 0.0, 0.0), Pose2D(3.8, -0.6, 2.9)
+
+
 class FakeRecognitionPorts(FakePorts):
-    def __init__(self, site, closing_after, save_ok=True):
+    def __init__(self, site, closing_after, save_ok=True, poses=(MAP_START, MAP_END)):
         super().__init__()
         self.site, self.closing_after, self.save_ok = site, closing_after, save_ok
         self.polls = 0
+        self.poses = list(poses)
+
+    def robot_pose(self):
+        self.calls.append(("pose",))
+        pose = self.poses.pop(0) if self.poses else None
+        return pose, "" if pose is not None else "no tf map -> base_footprint"
 
     def start_recording(self, zone):
         self.calls.append(("start", zone))
@@ -220,6 +234,13 @@ class FakeRecognitionPorts(FakePorts):
 
     def save_map(self, basename):
         self.calls.append(("save_map", basename.split("/")[-2]))
+        if self.save_ok:   # as map_saver -f <absolute basename>: `image:` is that absolute path
+            write_map(basename)
+            with open(basename + ".yaml") as f:
+                meta = yaml.safe_load(f)
+            meta["image"] = basename + ".pgm"
+            with open(basename + ".yaml", "w") as f:
+                yaml.safe_dump(meta, f)
         return self.save_ok, "" if self.save_ok else "no /map"
 
     def stop_recording(self, path):
@@ -233,9 +254,68 @@ def test_recognition_ends_at_the_next_zone_code_and_marks_the_zone(unmapped_site
     outcome = RecognitionRunner(site, ports, poll_s=0.5).run("zone_1")
     assert outcome.success and outcome.status == SUCCEEDED, outcome.message
     assert ports.polls == 4  # its own code (poll 1) does not end it
-    assert ports.calls == [("start", "zone_1"), ("save_map", "zone_1"), ("stop", "zone_1")]
+    assert ports.calls == [("pose",), ("start", "zone_1"), ("pose",), ("save_map", "zone_1"), ("stop", "zone_1")]
     assert outcome.waypoints == 7 and "reached the code of the next zone zone_2" in outcome.message
     assert Site.load(str(unmapped_site_dir)).zone("zone_1").state.mapped_at == WHEN
+
+
+def test_recognition_records_the_zone_poses_in_its_map_frame_over_site_yaml(unmapped_site_dir):
+    site = Site.load(str(unmapped_site_dir))
+    assert site.zone("zone_1").start == Pose2D(0.0, 0.0, 0.0) and site.zone("zone_1").end == Pose2D(4.0, 0.0, 0.0)
+    start, end = Pose2D(0.0, 0.0, 0.0), Pose2D(3.8, -0.6, 2.9)
+    outcome = RecognitionRunner(site, FakeRecognitionPorts(site, closing_after=3, poses=(start, end))).run("zone_1")
+    assert outcome.success, outcome.message
+    saved = yaml.safe_load((unmapped_site_dir / "zones" / "zone_1" / "poses.yaml").read_text())
+    assert saved["zone"] == "zone_1" and saved["frame_id"] == "map" and saved["map"] == "map.yaml"
+    assert saved["start"] == [0.0, 0.0, 0.0] and saved["end"] == [3.8, -0.6, 2.9]
+    (unmapped_site_dir / "zones" / "zone_1" / "waypoints.yaml").write_text(yaml.safe_dump(   # the profiler's
+        {"zone": "zone_1", "frame_id": "map", "waypoints": [{"x": 1.0, "y": 0.0, "yaw": 0.0}]}))
+    again = Site.load(str(unmapped_site_dir)).zone("zone_1")
+    assert (again.start, again.end) == (start, end) and again.mapped
+    # the mission uses them through that zone's map: /initialpose at its start, move_base to its end
+    ports = FakePorts()
+    outcome = MissionRunner(Site.load(str(unmapped_site_dir)), MissionSettings(), ports).run("zone_1", ["zone_1"])
+    assert outcome.status == SUCCEEDED, outcome.message
+    assert ("initialpose", 0.0) in ports.calls and ("move_base", 3.8) in ports.calls
+
+
+def test_recognition_writes_a_relative_image_so_the_site_folder_can_move(unmapped_site_dir, tmp_path):
+    site = Site.load(str(unmapped_site_dir))
+    assert RecognitionRunner(site, FakeRecognitionPorts(site, closing_after=3)).run("zone_1").success
+    meta = yaml.safe_load((unmapped_site_dir / "zones" / "zone_1" / "map.yaml").read_text())
+    assert meta["image"] == "map.pgm" and meta["resolution"] == 0.05
+    moved = tmp_path / "another_robot" / "site"
+    shutil.copytree(unmapped_site_dir, moved)
+    shutil.rmtree(unmapped_site_dir / "zones")
+    assert Site.load(str(moved)).zone("zone_1").map_error() == ""
+
+
+def test_a_moved_site_whose_map_names_an_absolute_image_is_refused_clearly(site_dir, tmp_path):
+    map_yaml = site_dir / "zones" / "zone_1" / "map.yaml"
+    meta = yaml.safe_load(map_yaml.read_text())
+    meta["image"] = "/home/robot/old_site/zones/zone_1/map.pgm"   # as map_saver wrote it on the first robot
+    map_yaml.write_text(yaml.safe_dump(meta))
+    why = Site.load(str(site_dir)).zone("zone_1").map_error()
+    assert "image '/home/robot/old_site/zones/zone_1/map.pgm' does not exist" in why
+    assert "set 'image: map.pgm'" in why
+    with pytest.raises(MissionError, match="zone zone_1: .*does not exist"):
+        plan_mission(Site.load(str(site_dir)), "zone_1", ["zone_1"])
+
+
+def test_recognition_without_a_pose_at_the_start_records_nothing(unmapped_site_dir):
+    site = Site.load(str(unmapped_site_dir))
+    ports = FakeRecognitionPorts(site, closing_after=3, poses=())
+    outcome = RecognitionRunner(site, ports).run("zone_1")
+    assert outcome.status == "ABORTED" and not outcome.success
+    assert "no robot pose at the zone start: no tf map -> base_footprint" in outcome.message
+    assert ports.calls == [("pose",)]
+
+
+def test_recognition_without_a_pose_at_the_end_is_not_mapped(unmapped_site_dir):
+    site = Site.load(str(unmapped_site_dir))
+    outcome = RecognitionRunner(site, FakeRecognitionPorts(site, closing_after=3, poses=(MAP_START,))).run("zone_1")
+    assert not outcome.success and "no robot pose at the zone end" in outcome.message
+    assert not (unmapped_site_dir / "zones" / "zone_1" / "poses.yaml").exists()
 
 
 def test_recognition_preempted_still_saves(unmapped_site_dir):

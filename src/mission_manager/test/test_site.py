@@ -5,6 +5,8 @@ import yaml
 
 from mission_manager.site import Site, SiteError, load_waypoints
 
+WHEN = datetime.datetime(2026, 12, 13, 20, 0, tzinfo=datetime.timezone.utc)
+
 
 def _write(tmp_path, data):
     (tmp_path / "site.yaml").write_text(yaml.safe_dump(data) if not isinstance(data, str) else data)
@@ -112,3 +114,34 @@ def test_a_zone_s_products_and_expected_list_are_checked_at_load(site_dir):
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     with pytest.raises(SiteError, match=r"site.yaml: zones\[1\]: products\[0\]: .*quoted"):
         Site.load(str(site_dir))
+
+
+def test_a_site_written_before_any_map_has_no_poses_until_its_recognition(tmp_path):
+    from mission_manager.mock import write_map
+    from mission_manager.site import Pose2D, save_zone_poses
+
+    _write(tmp_path, {"site": "s", "zones": [{"name": n, "qr_payload": f"P:{n}"} for n in ("z1", "z2")]})
+    site = Site.load(str(tmp_path))
+    zone = site.zone("z1")
+    assert zone.start is None and zone.end is None and not zone.mapped
+    (tmp_path / "zones" / "z1").mkdir(parents=True)
+    write_map(str(tmp_path / "zones" / "z1" / "map"))
+    (tmp_path / "zones" / "z1" / "waypoints.yaml").write_text(yaml.safe_dump({"zone": "z1", "waypoints": []}))
+    assert not Site.load(str(tmp_path)).zone("z1").mapped   # map and waypoints, but no poses yet
+    save_zone_poses(zone, Pose2D(0.0, 0.0, 0.0), Pose2D(5.0, 1.0, 3.14), WHEN)
+    again = Site.load(str(tmp_path))
+    assert again.zone("z1").mapped and again.zone("z1").end == Pose2D(5.0, 1.0, 3.14)
+    assert again.zone("z2").start is None   # each zone its own poses, in its own map: none shared
+
+
+@pytest.mark.parametrize(("poses", "expected"), [
+    ({"zone": "other", "start": [0, 0, 0], "end": [1, 0, 0]}, "key 'zone' is 'other'"),
+    ({"zone": "z1", "frame_id": "world", "start": [0, 0, 0], "end": [1, 0, 0]}, "key 'frame_id' must be 'map'"),
+    ({"zone": "z1", "start": [0, 0], "end": [1, 0, 0]}, "poses.yaml: key 'start' must be a list"),
+])
+def test_bad_zone_poses_files_are_refused_naming_file_and_key(tmp_path, poses, expected):
+    _write(tmp_path, {"site": "s", "zones": [_zone()]})
+    (tmp_path / "zones" / "z1").mkdir(parents=True)
+    (tmp_path / "zones" / "z1" / "poses.yaml").write_text(yaml.safe_dump(poses))
+    with pytest.raises(SiteError, match=expected):
+        Site.load(str(tmp_path))

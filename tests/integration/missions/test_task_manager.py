@@ -100,7 +100,8 @@ def test_recognition_task_maps_the_zone(ros_client, stack):
     from advanrobot_msgs.msg import TaskGoal
 
     site = stack.site(mapped=False)
-    stack.spawn([*_fake("goal_profiler")], name="fake_profiler")
+    # the mapping's robot pose (tf map -> base_footprint): gmapping's map frame, not site.yaml's (zone_1 from (0, 0))
+    stack.spawn([*_fake("goal_profiler"), "_pose:=[1.5, -0.5, 0.3]"], name="fake_profiler")
     stack.spawn([*_fake("camera"), "_payload:=ADVANROBOT:test_store:zone_2", "_delay_s:=2.0"], name="fake_camera")
     stack.mission_manager(f"_map_saver_cmd:={sys.executable} -m mission_manager.mock map_saver -f",
                           "_recognition_poll_s:=0.2")
@@ -113,7 +114,10 @@ def test_recognition_task_maps_the_zone(ros_client, stack):
     assert "zone_1: 3 waypoints" in result.message
     zone_dir = site / "zones" / "zone_1"
     assert (zone_dir / "map.yaml").is_file() and (zone_dir / "map.pgm").is_file()
+    assert yaml.safe_load((zone_dir / "map.yaml").read_text())["image"] == "map.pgm"   # relative: the site can move
     assert yaml.safe_load((zone_dir / "waypoints.yaml").read_text())["zone"] == "zone_1"
+    poses = yaml.safe_load((zone_dir / "poses.yaml").read_text())
+    assert poses["start"] == [1.5, -0.5, 0.3] and poses["end"] == [1.5, -0.5, 0.3] and poses["frame_id"] == "map"
     state = yaml.safe_load((site / "site_state.yaml").read_text())
     assert state["zones"]["zone_1"]["mapped_at"] and not state["zones"]["zone_2"]["mapped_at"]
     assert stack.query("SELECT status FROM tasks")[0]["status"] == "SUCCEEDED"

@@ -71,6 +71,11 @@ def pose_to_pose2d(pose):
     return Pose2D(pose.position.x, pose.position.y, quaternion_to_yaw(pose.orientation))
 
 
+def transform_to_pose2d(transform):
+    """geometry_msgs/Transform (a tf lookup) -> Pose2D."""
+    return Pose2D(transform.translation.x, transform.translation.y, quaternion_to_yaw(transform.rotation))
+
+
 def pose2d_to_pose_stamped(pose, stamp, frame_id="map"):
     from geometry_msgs.msg import PoseStamped
 
@@ -100,8 +105,9 @@ def zone_to_msg(zone):
 
     from advanrobot_msgs.msg import Zone
 
-    msg = Zone(name=zone.name, qr_payload=zone.qr_payload, start_pose=pose2d_to_pose(zone.start),
-               end_pose=pose2d_to_pose(zone.end), mapped=zone.mapped)
+    unknown = Pose2D(0.0, 0.0, 0.0)   # a zone not recognised yet has no poses (mapped false)
+    msg = Zone(name=zone.name, qr_payload=zone.qr_payload, start_pose=pose2d_to_pose(zone.start or unknown),
+               end_pose=pose2d_to_pose(zone.end or unknown), mapped=zone.mapped)
     if zone.mapped:
         msg.map_file, msg.waypoints_file = zone.map_file, zone.waypoints_file
         msg.mapped_at = rospy.Time.from_sec(zone.mapped_at.timestamp())

@@ -15,7 +15,7 @@ import os
 
 from inventory_assessment.zone_result import ZoneInput, zone_results
 from mission_manager.qr import DetectStatus
-from mission_manager.site import SiteError, load_waypoints
+from mission_manager.site import SiteError, load_waypoints, relative_map_image, save_zone_poses
 from mission_manager.tuning import TunerSettings, TuningError, TuningHistory, ZoneTuner
 
 # Outcome codes of a zone and of a run; the zone codes are those of advanrobot_msgs/ZoneSummary.
@@ -127,7 +127,12 @@ def plan_mission(site, start_zone, selected):
     plan = [(site.zones[i], site.zones[i].name in chosen) for i in range(start, max(indices) + 1)]
     unmapped = [z.name for z, _ in plan if not z.mapped]
     if unmapped:
-        raise MissionError(f"zones {unmapped} have no map and waypoints yet; run the recognition of them first")
+        raise MissionError(f"zones {unmapped} have no map, waypoints and start/end poses yet; run the recognition of "
+                           "them first")
+    for zone, _ in plan:
+        why = zone.map_error()
+        if why:
+            raise MissionError(f"zone {zone.name}: {why}")
     return plan
 
 
@@ -354,6 +359,11 @@ class RecognitionRunner:
         closing = self._site.next_zone(zone_name)
         ports = self._ports
         t0, d0 = ports.now(), ports.distance()
+        # every pose from tf in the mapping's frame, the frame of the map saved at the end (gmapping's starts where
+        # the odometry started, not where the building's plan does)
+        start, why = ports.robot_pose()
+        if start is None:
+            return RecognitionOutcome(ABORTED, False, message=f"no robot pose at the zone start: {why}")
         ok, why = ports.start_recording(zone.name)
         if not ok:
             return RecognitionOutcome(ABORTED, False, message=f"goal_profiler would not start recording: {why}")
@@ -371,14 +381,22 @@ class RecognitionRunner:
             if not ports.sleep(self._poll_s):
                 status, reason = ABORTED, "shutting down"
                 break
+        end, why_end = ports.robot_pose()
         ports.publish_feedback(stage="SAVING", distance=ports.distance() - d0)
         os.makedirs(zone.directory, exist_ok=True)
         ok_map, why_map = ports.save_map(zone.map_basename)
+        if ok_map:   # map_saver wrote the absolute image path it was given: a moved site folder would lose it
+            why_map = relative_map_image(zone.map_file)
+            ok_map = not why_map
         ok_wp, why_wp, count, _ = ports.stop_recording(zone.waypoints_file)
-        outcome = RecognitionOutcome(status, ok_map and ok_wp, map_file=zone.map_file if ok_map else "",
+        ok_poses = end is not None and ok_map and ok_wp
+        if ok_poses:
+            save_zone_poses(zone, start, end, ports.wall_time())
+        outcome = RecognitionOutcome(status, ok_poses, map_file=zone.map_file if ok_map else "",
                                      waypoints_file=zone.waypoints_file if ok_wp else "", waypoints=count,
                                      distance=ports.distance() - d0, duration=ports.now() - t0)
-        problems = ([] if ok_map else [f"map not saved: {why_map}"]) + ([] if ok_wp else [f"waypoints: {why_wp}"])
+        problems = ([] if ok_map else [f"map not saved: {why_map}"]) + ([] if ok_wp else [f"waypoints: {why_wp}"]) \
+            + ([] if end is not None else [f"no robot pose at the zone end: {why_end}"])
         if outcome.success:
             self._site.mark_mapped(zone.name, ports.wall_time())
             outcome.message = f"zone {zone.name} mapped ({reason}): {count} waypoints"

@@ -11,9 +11,11 @@
   ~same_tags true the same EPCs for the same zone and waypoint in every mission, as a store's shelves);
 - the fake robot pose as tf map->base_footprint, /odom and /amcl_pose;
 - `fake_nav/events` (std_srvs/Trigger): message = JSON list of the calls received, in order.
-`python -m mission_manager.mock goal_profiler` fakes `goal_profiler/recording` (writes 3 waypoints);
+`python -m mission_manager.mock goal_profiler [_pose:=[x, y, yaw]]` fakes `goal_profiler/recording` (writes 3
+waypoints) and the mapping node's robot pose: tf map->base_footprint at ~pose (static, default the origin);
 `python -m mission_manager.mock camera _payload:=P _delay_s:=D` publishes a blank image, then P's QR code;
-`python -m mission_manager.mock map_saver -f BASENAME` writes a 10 x 10 map_server map.
+`python -m mission_manager.mock map_saver -f BASENAME` writes a 10 x 10 map_server map; its `image:` is BASENAME.pgm
+as given (absolute when BASENAME is), as map_saver writes it.
 """
 import json
 import math
@@ -295,10 +297,19 @@ def _reconfigure_server(callback):
 
 def _fake_goal_profiler():
     import rospy
+    import tf2_ros
+    from geometry_msgs.msg import TransformStamped
 
     from advanrobot_msgs.srv import SetRecording, SetRecordingResponse
 
     state = {"zone": None}
+    x, y, yaw = (float(v) for v in rospy.get_param("~pose", [0.0, 0.0, 0.0]))
+    pose = TransformStamped()
+    pose.header.stamp, pose.header.frame_id, pose.child_frame_id = rospy.Time.now(), "map", "base_footprint"
+    pose.transform.translation.x, pose.transform.translation.y = x, y
+    pose.transform.rotation.z, pose.transform.rotation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+    state["tf"] = tf2_ros.StaticTransformBroadcaster()
+    state["tf"].sendTransform(pose)
 
     def on_recording(req):
         if req.start:
@@ -342,6 +353,11 @@ def main(argv=None):
         if len(argv) < 3 or argv[1] != "-f":
             sys.exit("usage: python -m mission_manager.mock map_saver -f BASENAME")
         write_map(argv[2])
+        with open(argv[2] + ".yaml") as f:
+            meta = yaml.safe_load(f)
+        meta["image"] = argv[2] + ".pgm"
+        with open(argv[2] + ".yaml", "w") as f:
+            yaml.safe_dump(meta, f)
         return
     import rospy
 

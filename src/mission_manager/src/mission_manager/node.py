@@ -231,7 +231,22 @@ class _RosPorts:
     def detect(self):
         return self._node.detect_latest(thorough=False)   # polled: the quick pass, the next frame comes soon
 
+    def robot_pose(self):
+        """The robot's pose in the mapping's frame (tf map → base_footprint, the latest), waited for up to
+        ~server_timeout_s of wall time: (Pose2D, '') or (None, why)."""
+        deadline = time.monotonic() + self._cfg.server_timeout_s
+        while True:
+            try:
+                t = self._node.tf_buffer.lookup_transform("map", "base_footprint", rospy.Time(0))
+                return conversions.transform_to_pose2d(t.transform), ""
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as err:
+                if time.monotonic() > deadline or rospy.is_shutdown():
+                    return None, (f"no tf map -> base_footprint within {self._cfg.server_timeout_s} s ({err}); "
+                                  "is the mapping node (gmapping) running?")
+            time.sleep(0.05)
+
     def save_map(self, basename):
+        basename = os.path.abspath(basename)   # map_saver writes `image:` relative to its working directory else
         argv = [*self._cfg.map_saver_cmd, basename]
         try:
             done = subprocess.run(argv, capture_output=True, text=True, timeout=self._cfg.map_saver_timeout_s,
@@ -289,6 +304,10 @@ class MissionManagerNode:
         self.recognition_server.start()
         for server in (self.mission_server, self.recognition_server):
             stop_action_status_at_shutdown(rospy, server)
+        for zone in self.site.zones:
+            why = zone.map_error() if zone.mapped else ""
+            if why:   # the zone is refused by missions with the same message
+                rospy.logerr(f"mission_manager: zone {zone.name}: {why}")
         self.publish_site()
         rospy.loginfo(f"mission_manager: site {self.site.name} with zones {self.site.zone_names()} "
                       f"({sum(z.mapped for z in self.site.zones)} mapped)")
@@ -363,7 +382,7 @@ class MissionManagerNode:
         resp = DetectZoneResponse(status=int(detection.status), message=detection.message, payload=detection.payload)
         if detection.zone is not None:
             resp.zone = conversions.zone_to_msg(detection.zone)
-        if detection.status == DetectStatus.OK:
+        if detection.status == DetectStatus.OK and detection.zone.start is not None:
             resp.pose = conversions.initial_pose(detection.zone.start, rospy.Time.now(),
                                                  self.cfg.initial_pose_std_xy_m, self.cfg.initial_pose_std_yaw_rad)
         return resp

@@ -1,9 +1,12 @@
 """Site model: the ordered, linked zones of a site and the files of each zone (thesis section 4.3.3).
 
-A site is a folder: `site.yaml` (zone order, QR payloads, start/end poses; format in
-docs/ARCHITECTURE.md "File formats"), `zones/<zone>/map.yaml|pgm` and `zones/<zone>/waypoints.yaml`.
-What the recognition and the missions learn about a zone (mapped date, remapping suggestion) is kept in
-`<site>/site_state.yaml`, written by this package only.
+A site is a folder: `site.yaml` (zone order, QR payloads, filters; written by hand before any map; format in
+docs/ARCHITECTURE.md "File formats"), and per zone what its recognition recorded: `zones/<zone>/map.yaml|pgm`,
+`zones/<zone>/waypoints.yaml` and `zones/<zone>/poses.yaml` (the zone's start and end, in the frame of that zone's
+own map: gmapping's map frame starts where the odometry started, and zones mapped in separate runs each have their
+own). Older site.yaml files giving `start`/`end` are still read: those poses are taken to be in the zone's map frame
+and a poses.yaml recorded with the map wins over them. What the recognition and the missions learn about a zone
+(mapped date, remapping suggestion) is kept in `<site>/site_state.yaml`, written by this package only.
 """
 import dataclasses
 import datetime
@@ -19,6 +22,7 @@ from rfid_driven_nav.config import ConfigError, NavConfig
 from rfid_driven_nav.reconfigure import RECONFIGURABLE
 
 STATE_FILE = "site_state.yaml"
+POSES_FILE = "poses.yaml"
 
 #: rfid_driven_nav parameters a zone may set for itself (`rfid_nav:` in site.yaml): that node's dynamic_reconfigure
 #: parameters, in its units. §5.2.3: the best thresholds change from place to place.
@@ -50,13 +54,14 @@ class ZoneState:
 
 @dataclasses.dataclass
 class Zone:
-    """One zone: its QR payload, start and end poses, and paths of its map and waypoint files."""
+    """One zone: its QR payload, start and end poses (in its map's frame; None until known), and paths of its
+    map, waypoint and pose files."""
 
     name: str
     qr_payload: str
-    start: Pose2D
-    end: Pose2D
-    marker: Optional[Pose2D]
+    start: Optional[Pose2D]
+    end: Optional[Pose2D]
+    marker: Optional[Pose2D]   # where the code hangs, an old site.yaml's key: read, never used
     directory: str
     state: ZoneState = dataclasses.field(default_factory=ZoneState)
     rfid_nav: dict = dataclasses.field(default_factory=dict)   # this zone's rfid_driven_nav settings, if any
@@ -78,9 +83,18 @@ class Zone:
         return os.path.join(self.directory, "waypoints.yaml")
 
     @property
+    def poses_file(self):
+        return os.path.join(self.directory, POSES_FILE)
+
+    @property
     def mapped(self):
-        """Mapped once a recognition saved both the map and the waypoints."""
-        return os.path.isfile(self.map_file) and os.path.isfile(self.waypoints_file)
+        """Mapped once a recognition saved the map and the waypoints, and the zone's start and end are known."""
+        return (os.path.isfile(self.map_file) and os.path.isfile(self.waypoints_file)
+                and self.start is not None and self.end is not None)
+
+    def map_error(self):
+        """Why the zone's saved map cannot be loaded (its YAML or the image it names), or '' when it can."""
+        return map_file_error(self.map_file, self.name)
 
     @property
     def mapped_at(self):
@@ -150,8 +164,9 @@ class Site:
             payload = raw.get("qr_payload")
             if not isinstance(payload, str) or not payload:
                 raise SiteError(f"{where}: key 'qr_payload' must be a non-empty string, got {payload!r}")
-            zones.append(Zone(name=zone_name, qr_payload=payload, start=_pose(raw.get("start"), where, "start"),
-                              end=_pose(raw.get("end"), where, "end"),
+            zones.append(Zone(name=zone_name, qr_payload=payload,
+                              start=_pose(raw.get("start"), where, "start", required=False),
+                              end=_pose(raw.get("end"), where, "end", required=False),
                               marker=_pose(raw.get("marker"), where, "marker", required=False),
                               directory=os.path.join(site_dir, "zones", zone_name),
                               rfid_nav=_rfid_nav(raw.get("rfid_nav"), where),
@@ -165,6 +180,9 @@ class Site:
                     raise SiteError(f"{path}: zones[{i}]: key '{key}' value {value!r} is used by an earlier zone; "
                                     "each zone needs its own")
                 seen.add(value)
+        for zone in zones:
+            if os.path.isfile(zone.poses_file):   # recorded with the zone's map: wins over site.yaml's poses
+                zone.start, zone.end = load_zone_poses(zone.poses_file, zone.name)
         site = cls(site_dir, name, zones)
         site._load_state()
         return site
@@ -296,6 +314,90 @@ def _tune_thresholds(raw, where):
         raise SiteError(f"{where}: 'tune_thresholds: true' chooses th_twist and th_journey per mission; remove them "
                         "from 'rfid_nav' (or set tune_thresholds false to keep the fixed pair)")
     return value
+
+
+def _pose_list(pose):
+    return [round(pose.x, 4), round(pose.y, 4), round(pose.yaw, 4)]
+
+
+def save_zone_poses(zone, start, end, when):
+    """Write `zones/<zone>/poses.yaml` atomically (what a recognition recorded, in the frame of the map it saved) and
+    take the poses for the zone. `when`: aware datetime."""
+    data = {"zone": zone.name, "frame_id": "map", "map": "map.yaml", "recorded_at": when.isoformat(),
+            "start": _pose_list(start), "end": _pose_list(end)}
+    os.makedirs(zone.directory, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=zone.directory, prefix=".poses.", suffix=".yaml")
+    with os.fdopen(fd, "w") as f:
+        f.write("# Written by mission_manager's recognition: robot poses in the frame of map.yaml beside it\n")
+        yaml.safe_dump(data, f, sort_keys=False, default_flow_style=None)
+    os.replace(tmp, zone.poses_file)
+    zone.start, zone.end = start, end
+
+
+def load_zone_poses(path, zone_name):
+    """(start, end) of a zone's poses.yaml; SiteError naming the file and key otherwise."""
+    data = _read_yaml(path, "zone poses file")
+    if not isinstance(data, dict):
+        raise SiteError(f"{path}: expected a mapping with zone, frame_id, start, end; re-run the recognition of "
+                        f"{zone_name}")
+    if data.get("zone") != zone_name:
+        raise SiteError(f"{path}: key 'zone' is {data.get('zone')!r}, but the file is in zone {zone_name!r}'s folder; "
+                        "a zone folder copied from another zone? re-run the recognition")
+    frame = data.get("frame_id", "map")
+    if frame != "map":
+        raise SiteError(f"{path}: key 'frame_id' must be 'map' (the frame of the zone's map.yaml), got {frame!r}")
+    return _pose(data.get("start"), path, "start"), _pose(data.get("end"), path, "end")
+
+
+def map_file_error(map_yaml, zone_name):
+    """Why a zone's map_server YAML cannot be served (missing, unreadable, or its image missing), or ''.
+
+    map_server resolves a relative `image:` against the YAML's folder; the real map_saver writes the path it was given,
+    absolute, so a site folder moved or copied to another robot keeps pointing at the old place."""
+    if not os.path.isfile(map_yaml):
+        return f"{map_yaml}: no map; run the recognition of {zone_name}"
+    try:
+        with open(map_yaml) as f:
+            meta = yaml.safe_load(f)
+    except (OSError, yaml.YAMLError) as err:
+        return f"{map_yaml}: not a readable map_server YAML file ({err}); re-run the recognition of {zone_name}"
+    image = meta.get("image") if isinstance(meta, dict) else None
+    if not isinstance(image, str) or not image:
+        return f"{map_yaml}: key 'image' must name the map's image file; re-run the recognition of {zone_name}"
+    folder = os.path.dirname(os.path.abspath(map_yaml))
+    path = image if os.path.isabs(image) else os.path.join(folder, image)
+    if os.path.isfile(path):
+        return ""
+    hint = ""
+    beside = os.path.join(folder, os.path.basename(image))
+    if os.path.isabs(image) and os.path.isfile(beside):
+        hint = (f" (an absolute path written by map_saver where the site was recognised; the site folder has moved: "
+                f"set 'image: {os.path.basename(image)}', the file beside it)")
+    return f"{map_yaml}: its image '{image}' does not exist{hint}; or re-run the recognition of {zone_name}"
+
+
+def relative_map_image(map_yaml):
+    """Rewrite a saved map's `image:` to a path relative to its YAML's folder (map_saver writes the absolute path it
+    was given), so that the site folder can be moved or copied to another robot. Returns '' or why it could not."""
+    try:
+        with open(map_yaml) as f:
+            meta = yaml.safe_load(f)
+    except (OSError, yaml.YAMLError) as err:
+        return f"{map_yaml}: cannot be read ({err})"
+    image = meta.get("image") if isinstance(meta, dict) else None
+    if not isinstance(image, str) or not image:
+        return f"{map_yaml}: key 'image' is missing"
+    folder = os.path.dirname(os.path.abspath(map_yaml))
+    if not os.path.isabs(image):
+        return "" if os.path.isfile(os.path.join(folder, image)) else f"{map_yaml}: image '{image}' not found"
+    if not os.path.isfile(image):
+        return f"{map_yaml}: image '{image}' not found"
+    meta["image"] = os.path.relpath(image, folder)
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".map.", suffix=".yaml")
+    with os.fdopen(fd, "w") as f:
+        yaml.safe_dump(meta, f, sort_keys=False, default_flow_style=None)
+    os.replace(tmp, map_yaml)
+    return ""
 
 
 def load_waypoints(path):
