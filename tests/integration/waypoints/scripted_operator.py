@@ -1,5 +1,6 @@
 """A scripted operator for recognition runs: drives /teleop/cmd_vel (the twist_mux's teleop input) along a
-route, reading the pose from tf.
+route, watching the robot in the shop: the simulator's ground truth (/sim/ground_truth, world frame), as a person
+sees the world and not the robot's map (gmapping's map frame starts where the odometry started).
 
 Plays the person who steers the robot with the control interface during recognition (thesis §4.3.1).
 Run as a node on the simulator's clock:
@@ -8,7 +9,7 @@ Run as a node on the simulator's clock:
 
 Route steps: [x, y] drive there (turning towards it first); [x, y, yaw] drive there, then face yaw;
 [dwell, s] stand still for s seconds. Exits 0 when the route is done, 1 when a step takes longer
-than `_step_timeout_s` (sim seconds) or tf never comes.
+than `_step_timeout_s` (sim seconds). Route coordinates are in the world frame.
 """
 import math
 import sys
@@ -19,22 +20,21 @@ from advanrobot_sim.operator import steer as command  # the simulated operator's
 
 def main():
     import rospy
-    import tf2_ros
     from geometry_msgs.msg import Twist
+    from nav_msgs.msg import Odometry
 
     rospy.init_node("scripted_operator")
     route = rospy.get_param("~route")
     step_timeout_s = float(rospy.get_param("~step_timeout_s", 120.0))
-    buffer = tf2_ros.Buffer()
-    tf2_ros.TransformListener(buffer)
+    seen = {}
+
+    def on_truth(msg):
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        seen["pose"] = (p.x, p.y, math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)))
+
+    rospy.Subscriber("/sim/ground_truth", Odometry, on_truth, queue_size=1)
     pub = rospy.Publisher("/teleop/cmd_vel", Twist, queue_size=1)
     rate = rospy.Rate(10.0)
-
-    def pose():
-        t = buffer.lookup_transform("map", "base_footprint", rospy.Time(0), rospy.Duration(0.5))
-        q = t.transform.rotation
-        yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-        return t.transform.translation.x, t.transform.translation.y, yaw
 
     while not rospy.is_shutdown() and rospy.Time.now().is_zero():
         time.sleep(0.01)  # no /clock yet: step timeouts would count from zero
@@ -52,14 +52,13 @@ def main():
                              last_pose)
                 pub.publish(Twist())
                 return 1
-            try:
-                last_pose = pose()
-                linear, angular, done = command(last_pose, step)
-                rospy.loginfo_throttle(5.0, "scripted_operator: step %s pose (%.2f, %.2f, %.2f) cmd %.2f %.2f", step,
-                                       *last_pose, linear, angular)
-            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+            last_pose = seen.get("pose")
+            if last_pose is None:
                 rate.sleep()
                 continue
+            linear, angular, done = command(last_pose, step)
+            rospy.loginfo_throttle(5.0, "scripted_operator: step %s pose (%.2f, %.2f, %.2f) cmd %.2f %.2f", step,
+                                   *last_pose, linear, angular)
             twist = Twist()
             twist.linear.x, twist.angular.z = linear, angular
             pub.publish(twist)

@@ -114,34 +114,35 @@ class Stack:
 # ------------------------------------------------------------------------------------------- operator
 class Operator:
     """The scripted person with the control pad: drives /teleop/cmd_vel (the twist_mux's teleop input) along
-    routes, watching tf."""
+    routes, watching the robot in the shop. A person sees the world, not the robot's map: the pose is the simulator's
+    ground truth (/sim/ground_truth, world frame), so the routes (planned on the World) hold whatever frame the
+    mapping or localization puts its map in (gmapping's starts where the odometry started)."""
 
     def __init__(self, rospy, world):
-        import tf2_ros
         from geometry_msgs.msg import Twist
+        from nav_msgs.msg import Odometry
 
         self.rospy, self.world, self.Twist = rospy, world, Twist
-        self.tf2_ros = tf2_ros
-        self.buffer = tf2_ros.Buffer()
-        self.listener = tf2_ros.TransformListener(self.buffer)
+        self._seen = None
+        self._sub = rospy.Subscriber("/sim/ground_truth", Odometry, self._on_truth, queue_size=1)
         self.pub = rospy.Publisher("/teleop/cmd_vel", Twist, queue_size=1)
 
-    def pose(self):
-        t = self.buffer.lookup_transform("map", "base_footprint", self.rospy.Time(0), self.rospy.Duration(0.5))
-        q = t.transform.rotation
+    def _on_truth(self, msg):
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
         yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-        return t.transform.translation.x, t.transform.translation.y, yaw
+        self._seen = (p.x, p.y, yaw)
+
+    def pose(self):
+        """The robot's pose in the world (x, y, yaw), or None before the simulator's first ground truth."""
+        return self._seen
 
     def pose_when_ready(self, timeout_s=30.0):
         deadline = time.monotonic() + timeout_s
-        while True:
-            try:
-                return self.pose()
-            except (self.tf2_ros.LookupException, self.tf2_ros.ConnectivityException,
-                    self.tf2_ros.ExtrapolationException) as e:
-                if time.monotonic() > deadline:
-                    raise DemoError(f"no robot pose (tf map -> base_footprint) within {timeout_s} s: {e}") from e
-                time.sleep(0.05)
+        while self._seen is None:
+            if time.monotonic() > deadline:
+                raise DemoError(f"no robot pose (/sim/ground_truth) within {timeout_s} s")
+            time.sleep(0.05)
+        return self._seen
 
     def drive(self, route, sim_clock, step_timeout_s=240.0, stall_s=20.0):
         from advanrobot_sim.operator import steer
@@ -158,16 +159,14 @@ class Operator:
                     self.pub.publish(self.Twist())
                     raise DemoError(f"the robot has not moved for {stall_s:.0f} s at {progress[1]} on the way to "
                                     f"{step} (a collision? see the simulator's log under out/demo/ros)")
-                try:
-                    pose = self.pose()
-                    if progress[1] is None or math.dist(pose[:2], progress[1][:2]) > 0.01 or \
-                            abs(pose[2] - progress[1][2]) > 0.02:
-                        progress = (now, tuple(round(v, 2) for v in pose))
-                    linear, angular, done = steer(pose, step)
-                except (self.tf2_ros.LookupException, self.tf2_ros.ConnectivityException,
-                        self.tf2_ros.ExtrapolationException):
+                pose = self.pose()
+                if pose is None:
                     time.sleep(0.02)
                     continue
+                if progress[1] is None or math.dist(pose[:2], progress[1][:2]) > 0.01 or \
+                        abs(pose[2] - progress[1][2]) > 0.02:
+                    progress = (now, tuple(round(v, 2) for v in pose))
+                linear, angular, done = steer(pose, step)
                 cmd = self.Twist()
                 cmd.linear.x, cmd.angular.z = linear, angular
                 self.pub.publish(cmd)
@@ -214,7 +213,7 @@ def _sim_clock(rospy):
 
 
 def recognition(rospy, stack, world, site, zones, op, args):
-    from advanrobot_msgs.msg import TaskGoal
+    from advanrobot_msgs.msg import RecognitionActionFeedback, TaskGoal
     from advanrobot_sim.operator import zone_route
 
     stack.launch("recognition", "advanrobot_bringup", "recognition.launch", "sim:=true", f"site_dir:={site}",
@@ -225,9 +224,13 @@ def recognition(rospy, stack, world, site, zones, op, args):
     clock = _sim_clock(rospy)
     for i, zone in enumerate(zones):
         say(f"recognition of {zone}: the operator drives it (task RECOGNITION)")
+        stages = []
+        sub = rospy.Subscriber("/recognition/feedback", RecognitionActionFeedback,
+                               lambda m, seen=stages: seen.append(m.feedback.stage), queue_size=10)
         client.send_goal(TaskGoal(type=RECOGNITION, start_zone=zone, zones=[zone], requested_by="demo operator"))
-        _wait_state(client, rospy, "recognition running", lambda c: c.get_state() == 1, 60)  # ACTIVE
-        time.sleep(1.0)
+        # the operator drives once the page says the zone is being mapped: the zone's start pose is recorded by then
+        _wait_state(client, rospy, "the recognition mapping", lambda _c, seen=stages: "MAPPING" in seen, 60)
+        sub.unregister()
         op.drive(zone_route(world, zone), clock)
         last = i == len(zones) - 1
         if last:  # no next zone's code to close the last zone: the operator finishes it
@@ -445,6 +448,19 @@ summary.json.</p></body></html>"""
 
 
 # ------------------------------------------------------------------------------------------------ main
+def write_site_before_maps(site_src, dest):
+    """The site.yaml a person writes before any map (deployment checklist): the world's site without its poses. The
+    recognition records each zone's start and end in the frame of the map it saves (gmapping's, which starts where
+    the odometry did, not the world's), so nothing in the demo assumes the map frame is the world frame."""
+    import yaml
+
+    data = yaml.safe_load(Path(site_src).read_text())
+    for zone in data["zones"]:
+        for key in ("start", "end", "marker"):
+            zone.pop(key, None)
+    Path(dest).write_text(yaml.safe_dump(data, sort_keys=False))
+
+
 def run(args):
     from advanrobot_sim.world import WorldError, load_world
 
@@ -464,7 +480,7 @@ def run(args):
     if out.exists():
         shutil.rmtree(out)
     (out / "site").mkdir(parents=True)
-    shutil.copy(site_src, out / "site" / "site.yaml")
+    write_site_before_maps(site_src, out / "site" / "site.yaml")
     t_start = time.monotonic()
     stack = Stack(out)
     try:
