@@ -12,6 +12,7 @@ catkin_install_python(PROGRAMS
   nodes/amcl
   nodes/map_saver
   nodes/map_server
+  nodes/map_truth
   nodes/move_base
   nodes/simulator
   nodes/slam_gmapping

@@ -11,7 +11,12 @@
 
   <node pkg="advanrobot_sim" type="map_server" name="map_server" args="$(arg map_file)" output="$(arg output)"
         required="true"/>
-  <node pkg="advanrobot_sim" type="amcl" name="amcl" output="$(arg output)"/>
+  <!-- amcl localises against the map, in its frame (a gmapping map's starts where the odometry started): the stand-in
+       gets the simulator's truth in the served map's frame from map_truth, which lays each map on the world -->
+  <node pkg="advanrobot_sim" type="map_truth" name="map_truth" output="$(arg output)"/>
+  <node pkg="advanrobot_sim" type="amcl" name="amcl" output="$(arg output)">
+    <param name="ground_truth_topic" value="/sim/ground_truth_map"/>
+  </node>
   <!-- move_base's cmd_vel goes to the twist_mux (sim.launch starts it): it is the only publisher of /cmd_vel -->
   <node pkg="advanrobot_sim" type="move_base" name="move_base" output="$(arg output)">
     <remap from="cmd_vel" to="/nav/cmd_vel"/>

@@ -9,7 +9,7 @@
   <arg name="readers" default="" doc="readers of robot.yaml to simulate, space separated (empty: all)"/>
   <arg name="laser_rate" default="40" doc="/scan rate [Hz of sim time]"/>
   <arg name="camera_rate" default="2" doc="camera rate [Hz of sim time]; 0 disables it"/>
-  <arg name="start_pose" default="[]" doc="[x, y, yaw] start pose in the map frame; [] uses the world's start_pose"/>
+  <arg name="start_pose" default="[]" doc="[x, y, yaw] start pose in the world frame (the odometry starts there); [] uses the world's start_pose"/>
   <arg name="robot" default="$(find advanrobot_sim)/config/robot.yaml" doc="robot description"/>
   <arg name="config" default="$(find advanrobot_sim)/config/sim.yaml" doc="simulator parameters file"/>
   <arg name="twist_mux_config" default="$(find advanrobot_bringup)/config/twist_mux.yaml"

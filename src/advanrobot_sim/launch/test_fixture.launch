@@ -12,7 +12,7 @@
   <arg name="nav" default="none" doc="amcl: map_server + localization + move_base stand-ins (map: map_file); mapping: gmapping + move_base stand-ins; none: no map frame"/>
   <arg name="map_file" default="$(find advanrobot_sim)/maps/$(arg world)/map.yaml" doc="map of nav:=amcl"/>
   <arg name="readers" default="" doc="readers of robot.yaml to simulate, space separated (empty: all three)"/>
-  <arg name="start_pose" default="[]" doc="[x, y, yaw] start pose in the map frame; []: the world's start_pose"/>
+  <arg name="start_pose" default="[]" doc="[x, y, yaw] start pose in the world frame (the odometry starts there); []: the world's start_pose"/>
   <arg name="laser_rate" default="10" doc="/scan rate [Hz of sim time]"/>
   <arg name="camera_rate" default="0" doc="camera rate [Hz of sim time]; 0: no camera (a test of zone QR codes sets 2)"/>
   <arg name="config" default="$(find advanrobot_sim)/config/sim.yaml" doc="simulator parameters file (e.g. a copy with rfid: {session: S1})"/>

@@ -1,0 +1,130 @@
+"""`map_truth`: the simulator's ground truth in the frame of the map being served (simulation only).
+
+The amcl stand-in takes its estimate from a ground truth; real amcl localises against the map, in that map's frame,
+whatever its origin. This node gives the stand-in that: it follows /map (map_server's, after each change_map),
+finds where the map's frame lies in the world (`map_alignment.MapAligner`, around the last accepted pose or the one
+an /initialpose implies) and republishes /sim/ground_truth expressed in that frame. An /initialpose in another frame
+than the believed one is believed at once (the truth is then given as if the robot were where it says, as amcl
+believes it), until the alignment, about a second of wall time, corrects it. Before any map fits and any
+/initialpose came, nothing is published.
+
+| kind | name | type | notes |
+|---|---|---|---|
+| sub | `map` | nav_msgs/OccupancyGrid | the map being served |
+| sub | `initialpose` | geometry_msgs/PoseWithCovarianceStamped | where the robot is said to be, in the map frame |
+| sub | `/sim/ground_truth` | nav_msgs/Odometry | world frame |
+| pub | `~output` (`/sim/ground_truth_map`) | nav_msgs/Odometry | the truth in the map's frame (frame `map`) |
+| param | `~world` | str | the world (default: the simulator's `/simulator/world`) |
+"""
+from __future__ import annotations
+
+import threading
+
+import rospy
+from geometry_msgs.msg import PoseWithCovarianceStamped
+from nav_msgs.msg import OccupancyGrid, Odometry
+
+from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
+from advanrobot_common.subscriptions import SubscriptionRepair
+from advanrobot_sim import nav_conversions as conv
+from advanrobot_sim.map_alignment import MapAligner, hint_from_initial_pose
+from advanrobot_sim.se2 import compose, inverse
+from advanrobot_sim.world import WorldError, load_world
+
+
+class MapTruthNode:
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._align_lock = threading.Lock()   # one alignment at a time (map and initialpose callbacks)
+        self._frame = None       # pose of the served map's frame in the world, None while unknown
+        self._last_frame = (0.0, 0.0, 0.0)   # hint for the next map: a plan in the world frame fits at once
+        self._map = None
+        self._truth = None
+        self._pose_hint = None   # the map frame's pose in the world implied by the last /initialpose
+
+    def setup(self):
+        self._guard = ShutdownGuard.for_node(rospy)
+        name = rospy.get_param("~world", rospy.get_param("/simulator/world", ""))
+        if not isinstance(name, str) or not name:
+            raise ValueError("parameter '~world' (or the simulator's /simulator/world) must name the world")
+        try:
+            world = load_world(name)
+        except WorldError as e:
+            raise ValueError(f"parameter '~world': {e}") from e
+        self.aligner = MapAligner(world)
+        self.pub = rospy.Publisher(rospy.get_param("~output", "/sim/ground_truth_map"), Odometry, queue_size=5)
+        rospy.Subscriber("/sim/ground_truth", Odometry, self._guard(self._on_truth), queue_size=5)
+        rospy.Subscriber("map", OccupancyGrid, self._guard(self._on_map), queue_size=1, buff_size=2 ** 24)
+        rospy.Subscriber("initialpose", PoseWithCovarianceStamped, self._guard(self._on_initial_pose), queue_size=1)
+
+    def _adopt(self, occ, hints, why):
+        """Align `occ` trying each hint in turn; the first fit becomes the map's frame. Without a fit the current
+        guess stays (amcl keeps tracking where it believes it is)."""
+        with self._align_lock:
+            frame, score = None, None
+            for hint in hints:
+                frame, score = self.aligner.align(occ, hint)
+                if frame is not None:
+                    break
+            with self._lock:
+                if occ is not self._map:
+                    return   # a newer map came meanwhile: its own alignment has the hints
+                if frame is not None:
+                    self._frame = self._last_frame = frame
+        if frame is None:
+            rospy.logwarn(f"map_truth: the map does not fit the world near {why} (mean distance {score:.2f} m); the "
+                          "truth stays in the frame believed so far until an /initialpose places the robot")
+        else:
+            rospy.loginfo(f"map_truth: the map's frame lies at ({frame[0]:.3f}, {frame[1]:.3f}, {frame[2]:.3f}) in "
+                          f"the world (mean distance {score:.3f} m)")
+
+    def _on_map(self, msg):
+        occ = conv.occupancy_map_from_msg(msg)
+        with self._lock:
+            self._map = occ
+            # the last map's frame (a zone of the same mapping run), then where the last /initialpose put the robot
+            # (it may arrive before this map: change_map answers, then the mission sends it)
+            hints = [self._last_frame] + ([self._pose_hint] if self._pose_hint is not None else [])
+        self._adopt(occ, hints, "the last map's frame or the last /initialpose")
+
+    def _on_initial_pose(self, msg):
+        with self._lock:
+            truth = self._truth
+        if truth is None:
+            return
+        hint = hint_from_initial_pose(truth, conv.pose_to_tuple(msg.pose.pose))
+        with self._lock:
+            self._pose_hint = hint
+            occ, frame = self._map, self._frame
+            if frame is not None:
+                off = compose(inverse(frame), hint)
+                if abs(off[0]) < 0.5 and abs(off[1]) < 0.5 and abs(off[2]) < 0.25:
+                    return   # the same frame (a zone of the same mapping run): nothing to do
+            self._frame = hint   # believed at once, as amcl believes an initial pose; the alignment corrects it
+        if occ is not None:
+            self._adopt(occ, [hint], "where the /initialpose puts the robot")
+
+    def _on_truth(self, msg):
+        pose = conv.pose_to_tuple(msg.pose.pose)
+        with self._lock:
+            self._truth, frame = pose, self._frame
+        if frame is None:
+            return
+        out = Odometry()
+        out.header.stamp, out.header.frame_id, out.child_frame_id = msg.header.stamp, "map", msg.child_frame_id
+        out.pose.pose = conv.tuple_to_pose(compose(inverse(frame), pose))
+        out.twist = msg.twist   # body frame: unchanged
+        self.pub.publish(out)
+
+
+def main():
+    rospy.init_node("map_truth", disable_signals=True)
+    install_signal_shutdown(rospy)
+    SubscriptionRepair.for_node(rospy).start()
+    node = MapTruthNode()
+    try:
+        node.setup()
+    except ValueError as e:
+        rospy.logfatal(f"map_truth: {e}")
+        raise SystemExit(1) from None
+    spin(rospy)
