@@ -19,6 +19,8 @@ import numpy as np
 
 from advanrobot_sim.se2 import compose, inverse
 
+TIE_BREAK = 0.002   # [m of score per m or rad of offset from the hint]: negligible against a real misfit
+
 
 @dataclass(frozen=True)
 class AlignConfig:
@@ -100,6 +102,9 @@ class MapAligner:
             poses = np.column_stack([best[0] + dx.ravel(), best[1] + dy.ravel(), best[2] + dyaw.ravel()])
             scores = np.concatenate([self._scores(pts, chunk) for chunk in np.array_split(poses, max(1, len(poses)
                                                                                                   // 400))])
+            # ties (a plan's cells inside thick racks fit at several offsets) go to the pose nearest the hint
+            scores = scores + TIE_BREAK * (np.abs(poses[:, 0] - hint[0]) + np.abs(poses[:, 1] - hint[1])
+                                           + np.abs(poses[:, 2] - hint[2]))
             best = tuple(float(v) for v in poses[int(np.argmin(scores))])
         final = self.score(occ_map, best)
         return (best if final <= cfg.accept_m else None), final

@@ -19,6 +19,7 @@ believes it), until the alignment, about a second of wall time, corrects it. Bef
 from __future__ import annotations
 
 import threading
+import time
 
 import rospy
 from geometry_msgs.msg import PoseWithCovarianceStamped
@@ -42,11 +43,17 @@ class MapTruthNode:
         self._truth = None
         self._pose_hint = None   # the map frame's pose in the world implied by the last /initialpose
 
-    def setup(self):
+    def setup(self, wait_s=60.0):
         self._guard = ShutdownGuard.for_node(rospy)
+        # the simulator's launch (robot.launch) may still be setting its parameters when this stage's launch starts
+        deadline = time.monotonic() + wait_s
+        while not rospy.has_param("~world") and not rospy.has_param("/simulator/world") \
+                and time.monotonic() < deadline and not rospy.is_shutdown():
+            time.sleep(0.1)
         name = rospy.get_param("~world", rospy.get_param("/simulator/world", ""))
         if not isinstance(name, str) or not name:
-            raise ValueError("parameter '~world' (or the simulator's /simulator/world) must name the world")
+            raise ValueError(f"parameter '~world' (or the simulator's /simulator/world, waited for {wait_s:g} s) must "
+                             "name the world")
         try:
             world = load_world(name)
         except WorldError as e:
