@@ -39,6 +39,8 @@ rules:
   # ---- inventory and recognition maps (views/inventory.js, views/recognition.js)
   - {op: subscribe, name: /map, type: nav_msgs/OccupancyGrid, roles: [operator, admin]}
   - {op: subscribe, name: /amcl_pose, type: geometry_msgs/PoseWithCovarianceStamped, roles: [operator, admin]}
+  # the robot in the mapping's frame from tf, while gmapping maps (views/recognition.js; mission_manager publishes it)
+  - {op: subscribe, name: /mission_manager/robot_pose, type: geometry_msgs/PoseStamped, roles: [operator, admin]}
   - {op: subscribe, name: /goal_profiler/waypoints, type: nav_msgs/Path, roles: [operator, admin]}
   - op: subscribe
     name: /recognition/feedback

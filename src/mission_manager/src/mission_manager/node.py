@@ -17,7 +17,7 @@ import dynamic_reconfigure.client
 import rospy
 import tf2_ros
 from actionlib_msgs.msg import GoalStatus
-from geometry_msgs.msg import PoseWithCovarianceStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from nav_msgs.msg import Odometry, Path
 from nav_msgs.srv import LoadMap, LoadMapRequest
@@ -292,6 +292,8 @@ class MissionManagerNode:
         rospy.Subscriber("/scan", LaserScan, self._on_scan, queue_size=1)
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.robot_pose_pub = rospy.Publisher("mission_manager/robot_pose", PoseStamped, queue_size=1)
+        threading.Thread(target=self._publish_robot_pose, name="robot_pose", daemon=True).start()
         rospy.Subscriber("goal_profiler/waypoints", Path, self._on_path, queue_size=1)
         self.dispatcher = actionlib.SimpleActionClient("goal_dispatcher", DispatchWaypointsAction)
         self.move_base = actionlib.SimpleActionClient("move_base", MoveBaseAction)
@@ -314,6 +316,29 @@ class MissionManagerNode:
         return True
 
     # ---- topics
+    def _publish_robot_pose(self, period_s=0.2):
+        """The robot in the map frame from tf (map -> base_footprint) for the interface's maps: /amcl_pose exists only
+        while amcl runs, not while gmapping maps a zone; tf holds the pose whichever node publishes map -> odom.
+        Every `period_s` of wall time (a fast sim clock must not multiply the rate), when tf has a newer pose."""
+        last = None
+        while not rospy.is_shutdown():
+            time.sleep(period_s)
+            try:
+                t = self.tf_buffer.lookup_transform("map", "base_footprint", rospy.Time(0))
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+                continue   # nothing maps or localises yet
+            if last is not None and t.header.stamp <= last:
+                continue
+            last = t.header.stamp
+            msg = PoseStamped()
+            msg.header.stamp, msg.header.frame_id = t.header.stamp, "map"
+            msg.pose.position.x, msg.pose.position.y = t.transform.translation.x, t.transform.translation.y
+            msg.pose.orientation = t.transform.rotation
+            try:
+                self.robot_pose_pub.publish(msg)
+            except rospy.ROSException:   # shutting down
+                return
+
     def _on_image(self, msg):
         self._latest_image = (rospy.get_time(), msg)
 

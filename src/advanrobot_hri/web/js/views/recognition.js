@@ -72,7 +72,8 @@ export function mount(app, root) {
     const subs = [
       app.ros.subscribe('/map', 'nav_msgs/OccupancyGrid', (m) => map.setGrid(m),
         {compression: 'png', throttle_rate: 2000, queue_length: 1}),
-      app.ros.subscribe('/amcl_pose', 'geometry_msgs/PoseWithCovarianceStamped', (m) => map.setPose(m),
+      // the pose in the mapping's frame from tf (no amcl runs while gmapping maps), bridged by the server
+      app.ros.subscribe('/mission_manager/robot_pose', 'geometry_msgs/PoseStamped', (m) => map.setPose({pose: m}),
         {throttle_rate: 250, queue_length: 1}),
       app.ros.subscribe('/goal_profiler/waypoints', 'nav_msgs/Path', (m) => map.setPath(m),
         {throttle_rate: 1000, queue_length: 1}),
