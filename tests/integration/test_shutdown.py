@@ -78,6 +78,8 @@ NODES = (
          needs=("use_sim_time",)),  # waits for a /map that never comes: interrupted in its wait
     Node("advanrobot_sim/map_server", ready=("/static_map", "/map"), args=("{src}/advanrobot_sim/maps/demo_store/"
                                                                           "map.yaml",), needs=("clock",)),
+    Node("advanrobot_sim/map_truth", ready=("/sim/ground_truth_map", "/initialpose"), args=("_world:=demo_store",),
+         needs=("sim",)),
     Node("advanrobot_sim/move_base", ready=("/move_base/make_plan", "/move_base/result"), needs=("sim", "map")),
     Node("advanrobot_sim/simulator", ready=("/sim/inject_fault", "/clock"),
          args=("_world:=demo_store", "_rtf:=20", "_camera_rate:=0", "_laser_rate:=40"), needs=("use_sim_time",),
