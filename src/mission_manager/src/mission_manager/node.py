@@ -17,7 +17,7 @@ import dynamic_reconfigure.client
 import rospy
 import tf2_ros
 from actionlib_msgs.msg import GoalStatus
-from geometry_msgs.msg import PoseWithCovarianceStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from nav_msgs.msg import Odometry, Path
 from nav_msgs.srv import LoadMap, LoadMapRequest
@@ -231,7 +231,22 @@ class _RosPorts:
     def detect(self):
         return self._node.detect_latest(thorough=False)   # polled: the quick pass, the next frame comes soon
 
+    def robot_pose(self):
+        """The robot's pose in the mapping's frame (tf map → base_footprint, the latest), waited for up to
+        ~server_timeout_s of wall time: (Pose2D, '') or (None, why)."""
+        deadline = time.monotonic() + self._cfg.server_timeout_s
+        while True:
+            try:
+                t = self._node.tf_buffer.lookup_transform("map", "base_footprint", rospy.Time(0))
+                return conversions.transform_to_pose2d(t.transform), ""
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as err:
+                if time.monotonic() > deadline or rospy.is_shutdown():
+                    return None, (f"no tf map -> base_footprint within {self._cfg.server_timeout_s} s ({err}); "
+                                  "is the mapping node (gmapping) running?")
+            time.sleep(0.05)
+
     def save_map(self, basename):
+        basename = os.path.abspath(basename)   # map_saver writes `image:` relative to its working directory else
         argv = [*self._cfg.map_saver_cmd, basename]
         try:
             done = subprocess.run(argv, capture_output=True, text=True, timeout=self._cfg.map_saver_timeout_s,
@@ -277,6 +292,8 @@ class MissionManagerNode:
         rospy.Subscriber("/scan", LaserScan, self._on_scan, queue_size=1)
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.robot_pose_pub = rospy.Publisher("mission_manager/robot_pose", PoseStamped, queue_size=1)
+        threading.Thread(target=self._publish_robot_pose, name="robot_pose", daemon=True).start()
         rospy.Subscriber("goal_profiler/waypoints", Path, self._on_path, queue_size=1)
         self.dispatcher = actionlib.SimpleActionClient("goal_dispatcher", DispatchWaypointsAction)
         self.move_base = actionlib.SimpleActionClient("move_base", MoveBaseAction)
@@ -289,12 +306,39 @@ class MissionManagerNode:
         self.recognition_server.start()
         for server in (self.mission_server, self.recognition_server):
             stop_action_status_at_shutdown(rospy, server)
+        for zone in self.site.zones:
+            why = zone.map_error() if zone.mapped else ""
+            if why:   # the zone is refused by missions with the same message
+                rospy.logerr(f"mission_manager: zone {zone.name}: {why}")
         self.publish_site()
         rospy.loginfo(f"mission_manager: site {self.site.name} with zones {self.site.zone_names()} "
                       f"({sum(z.mapped for z in self.site.zones)} mapped)")
         return True
 
     # ---- topics
+    def _publish_robot_pose(self, period_s=0.2):
+        """The robot in the map frame from tf (map -> base_footprint) for the interface's maps: /amcl_pose exists only
+        while amcl runs, not while gmapping maps a zone; tf holds the pose whichever node publishes map -> odom.
+        Every `period_s` of wall time (a fast sim clock must not multiply the rate), when tf has a newer pose."""
+        last = None
+        while not rospy.is_shutdown():
+            time.sleep(period_s)
+            try:
+                t = self.tf_buffer.lookup_transform("map", "base_footprint", rospy.Time(0))
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+                continue   # nothing maps or localises yet
+            if last is not None and t.header.stamp <= last:
+                continue
+            last = t.header.stamp
+            msg = PoseStamped()
+            msg.header.stamp, msg.header.frame_id = t.header.stamp, "map"
+            msg.pose.position.x, msg.pose.position.y = t.transform.translation.x, t.transform.translation.y
+            msg.pose.orientation = t.transform.rotation
+            try:
+                self.robot_pose_pub.publish(msg)
+            except rospy.ROSException:   # shutting down
+                return
+
     def _on_image(self, msg):
         self._latest_image = (rospy.get_time(), msg)
 
@@ -363,7 +407,7 @@ class MissionManagerNode:
         resp = DetectZoneResponse(status=int(detection.status), message=detection.message, payload=detection.payload)
         if detection.zone is not None:
             resp.zone = conversions.zone_to_msg(detection.zone)
-        if detection.status == DetectStatus.OK:
+        if detection.status == DetectStatus.OK and detection.zone.start is not None:
             resp.pose = conversions.initial_pose(detection.zone.start, rospy.Time.now(),
                                                  self.cfg.initial_pose_std_xy_m, self.cfg.initial_pose_std_yaw_rad)
         return resp
