@@ -27,12 +27,21 @@ move_base:
   oscillation_distance: 0.5    # [m]
   conservative_reset_dist: 3.0 # [m]
   obstacle_update_rate: 5.0    # [Hz of sim time] scans used for the obstacle layer
-  # costmap
+  # costmap: robot_radius and footprint_padding (the inscribed radius, which decides where the planner may go) are
+  # the field's (advanrobot_bringup/config/field/costmap_common.yaml; a unit test compares them). The inflation is
+  # wider than the field's 0.35 m / 10: the stand-in's pure-pursuit follower cuts corners that DWA does not, and
+  # needs plans farther from the racks (docs/navigation.md, differences)
   robot_radius: 0.25           # [m] 50 cm round base
+  footprint_padding: 0.02      # [m]
   inflation_radius: 0.55       # [m]
   cost_scaling_factor: 5.0     # [1/m]
   obstacle_range: 2.5          # [m]
   raytrace_range: 3.0          # [m]
+  # the global planner: the field's planners.yaml GlobalPlanner values (a unit test compares them)
+  GlobalPlanner:
+    use_dijkstra: false        # A*
+    use_grid_path: true        # the gradient path on A* potentials fails in narrow aisles
+    allow_unknown: false
   # local controller
   max_vel_x: 0.3               # [m/s]
   max_rot_vel: 1.0             # [rad/s]

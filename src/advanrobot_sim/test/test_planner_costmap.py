@@ -7,7 +7,14 @@ import pytest
 from advanrobot_sim.costmap import INSCRIBED, LETHAL, Costmap, CostmapConfig
 from advanrobot_sim.map_io import map_from_world
 from advanrobot_sim.mock import rack_room_world
-from advanrobot_sim.planner import PlanningError, astar, path_length, plan_path
+from advanrobot_sim.planner import (
+    GlobalPlannerConfig,
+    PlanningError,
+    astar,
+    global_planner_plan,
+    path_length,
+    plan_path,
+)
 
 
 def _room_costmap(**cfg):
@@ -100,3 +107,76 @@ def test_laser_marks_an_obstacle_and_ray_tracing_clears_it():
 def test_bad_costmap_parameter_is_named():
     with pytest.raises(ValueError, match="inflation_radius"):
         CostmapConfig(robot_radius=0.3, inflation_radius=0.2).validate()
+
+
+# ------------------------------------------------------------------ GlobalPlanner port (move_base's planner)
+def _field_costmap(world_name="library_aisle"):
+    """library_aisle's map with the field's costmap values (config/field/costmap_common.yaml)."""
+    from advanrobot_sim.world import load_world
+
+    m = map_from_world(load_world(world_name))
+    return Costmap(m.grid, m.resolution, m.origin[:2], CostmapConfig(robot_radius=0.25, footprint_padding=0.02,
+                                                                      inflation_radius=0.35, cost_scaling_factor=10.0))
+
+
+A_STAR_GRID = GlobalPlannerConfig(use_dijkstra=False, use_grid_path=True)
+A_STAR_GRADIENT = GlobalPlannerConfig(use_dijkstra=False, use_grid_path=False)
+
+
+def test_global_planner_plans_down_the_aisle_from_start_to_goal():
+    cm = _field_costmap()
+    path = global_planner_plan(cm, (-0.8, 0.0), (5.8, 0.0), A_STAR_GRID)
+    assert path[-1] == (5.8, 0.0) and math.hypot(path[0][0] + 0.8, path[0][1]) < 0.05
+    assert all(cm.cost_at(x, y) < INSCRIBED for x, y in path[1:-1])
+
+
+def test_gradient_path_on_a_star_potentials_fails_where_the_grid_path_does_not():
+    # the known failure of GlobalPlanner with use_dijkstra: false and use_grid_path: false (issue 21): these
+    # pairs of free cells of library_aisle were found by sampling; the grid path plans all of them
+    cm = _field_costmap()
+    for start, goal in (((-0.125, 1.675), (-0.975, 0.425)), ((-0.175, 0.025), (5.925, -1.225)),
+                        ((-0.975, -1.575), (2.025, 1.575))):
+        assert len(global_planner_plan(cm, start, goal, A_STAR_GRID)) > 2
+        with pytest.raises(PlanningError) as e:
+            global_planner_plan(cm, start, goal, A_STAR_GRADIENT)
+        assert e.value.reason == "no_path_from_potential"
+        assert "Failed to get a plan from potential" in str(e.value)
+
+
+def test_global_planner_never_enters_inscribed_cells():
+    cm = _room_costmap(robot_radius=0.25, footprint_padding=0.02)
+    with pytest.raises(PlanningError) as e:  # 0.2 m from the rack's face: inscribed, not lethal
+        global_planner_plan(cm, (1.0, 2.2), (3.5, 2.2), A_STAR_GRID)
+    assert e.value.reason == "goal_blocked"
+    with pytest.raises(PlanningError) as e:  # the robot 0.15 m from the face: every neighbour cell is inscribed
+        global_planner_plan(cm, (3.55, 2.2), (7.0, 2.2), A_STAR_GRID)
+    assert e.value.reason == "no_path"
+    with pytest.raises(PlanningError) as e:
+        global_planner_plan(cm, (1.0, 2.2), (40.0, 2.2), A_STAR_GRID)
+    assert e.value.reason == "off_map" and "off the global costmap" in str(e.value)
+
+
+def _wall_with_gap(gap_cells):
+    """A 3 m x 3 m room of 0.05 m cells cut by a wall at x = 1.5 m with one gap of `gap_cells` cells."""
+    grid = np.zeros((60, 60), dtype=np.int8)
+    grid[0, :] = grid[-1, :] = grid[:, 0] = grid[:, -1] = 100
+    grid[:, 30] = 100
+    grid[30 - gap_cells // 2:30 - gap_cells // 2 + gap_cells, 30] = 0
+    return grid
+
+
+@pytest.mark.parametrize("gap_cells, plans", [(9, False), (10, False), (11, True)])
+def test_only_a_gap_wider_than_the_padded_robot_is_planned_through(gap_cells, plans):
+    # inscribed radius 0.27 m: a cell is passable only when its centre is more than 0.27 m from every wall
+    # cell's centre: a 0.50 m (10-cell) gap leaves none, a 0.55 m one leaves its middle cell (0.30 m from both)
+    cm = Costmap(_wall_with_gap(gap_cells), 0.05, (0.0, 0.0), CostmapConfig(robot_radius=0.25, footprint_padding=0.02))
+    if plans:
+        assert len(global_planner_plan(cm, (0.7, 1.5), (2.3, 1.5), A_STAR_GRID)) > 2
+    else:
+        with pytest.raises(PlanningError):
+            global_planner_plan(cm, (0.7, 1.5), (2.3, 1.5), A_STAR_GRID)
+
+
+def test_global_planner_parameter_is_checked():
+    with pytest.raises(ValueError, match="lethal_cost"):
+        GlobalPlannerConfig(lethal_cost=0).validate()

@@ -1,9 +1,9 @@
 """Costmap of the move_base stand-in: static map + laser obstacle layer, inflated by the robot radius.
 
 Costs follow costmap_2d's convention so that the numbers mean the same as on the real robot:
-254 lethal (an obstacle cell), 253 inscribed (closer than the robot radius to an obstacle: the
-robot would touch it), then exp(-cost_scaling_factor * (d - robot_radius)) * 252 down to 0 at the
-inflation radius. The obstacle layer marks laser end points within `obstacle_range` and clears the
+254 lethal (an obstacle cell), 253 inscribed (closer than the padded robot radius r = robot_radius +
+footprint_padding to an obstacle: the robot would touch it), then exp(-cost_scaling_factor * (d - r)) * 252
+down to 0 at the inflation radius. The obstacle layer marks laser end points within `obstacle_range` and clears the
 cells a beam passed through within `raytrace_range`, like costmap_2d's ObstacleLayer.
 
 No rospy: scans come in as arrays of ranges with the laser pose in the map frame.
@@ -26,6 +26,7 @@ class CostmapConfig:
     """Parameters with costmap_2d's names and meanings."""
 
     robot_radius: float = 0.25          # [m] footprint radius (50 cm round base)
+    footprint_padding: float = 0.01     # [m] added to the footprint (costmap_2d's default): inscribed radius
     inflation_radius: float = 0.55      # [m] costs fall to 0 beyond this distance from an obstacle
     cost_scaling_factor: float = 5.0    # [1/m] exponential decay of the inflated cost
     obstacle_range: float = 2.5         # [m] laser hits closer than this are marked
@@ -35,6 +36,8 @@ class CostmapConfig:
     max_beams: int = 360                # scans are thinned to at most this many beams (CPU at high rtf)
 
     def validate(self):
+        if self.footprint_padding < 0:
+            raise ValueError(f"parameter 'footprint_padding' must not be negative, got {self.footprint_padding}")
         for name in ("robot_radius", "obstacle_range", "raytrace_range", "cost_scaling_factor"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"parameter '{name}' must be positive, got {getattr(self, name)}")
@@ -139,9 +142,10 @@ class Costmap:
             else:
                 dist = np.full(self.shape, np.inf)
             cfg = self.config
-            decay = MAX_NON_OBSTACLE * np.exp(-cfg.cost_scaling_factor * (dist - cfg.robot_radius))
+            inscribed = cfg.robot_radius + cfg.footprint_padding  # the padded round footprint's radius
+            decay = MAX_NON_OBSTACLE * np.exp(-cfg.cost_scaling_factor * (dist - inscribed))
             cost = np.where(dist > cfg.inflation_radius, 0, np.minimum(decay, MAX_NON_OBSTACLE))
-            cost = np.where(dist <= cfg.robot_radius, INSCRIBED, cost)
+            cost = np.where(dist <= inscribed, INSCRIBED, cost)
             cost = np.where(lethal, LETHAL, cost)
             self._cost = cost.astype(np.uint8)
         return self._cost

@@ -1,13 +1,22 @@
 """Logic of the move_base stand-in: plan, follow, re-plan when blocked, give up like move_base.
 
 The real move_base runs a global planner on the global costmap, a local planner on the local
-costmap, and recovery behaviours when stuck. This stand-in keeps the parts our nodes rely on:
-- a goal inside an obstacle of the map, or off the map, is ABORTED at once;
+costmap, and recovery behaviours when stuck. This stand-in keeps the parts our nodes rely on, with
+move_base's own rules (move_base.cpp of ros-planning/navigation noetic-devel):
+- plans come from a port of GlobalPlanner (`planner.global_planner_plan`) with its parameters
+  (`GlobalPlannerConfig`), so a goal in a lethal or inscribed cell, a goal off the costmap, a robot
+  whose neighbour cells are all inscribed, and a path only through inscribed cells give no plan, and the
+  gradient path on A* potentials (`use_grid_path: false`) fails where GlobalPlanner's does;
+- no goal is refused at once except for an invalid quaternion (the node's business): without a plan
+  the robot stays, and after `planner_patience` seconds without a valid plan move_base's default
+  recovery behaviours run one after the other, each followed by a new plan attempt (conservative
+  reset: laser marks farther than `conservative_reset_dist` forgotten; aggressive reset: farther than
+  4 × the circumscribed radius, move_base's `aggressive_reset/reset_distance`); when none helped, or
+  with `recovery_behavior_enabled: false`, ABORTED "Failed to find a valid plan. Even after executing
+  recovery behaviors.";
 - a plan is made at `planner_frequency` [Hz] (0: only when needed) and at once when an obstacle
-  seen by the laser blocks the path within `blocked_check_distance` ahead;
-- when no plan can be found for `planner_patience` seconds, it runs move_base's conservative
-  reset (forget laser marks farther than `conservative_reset_dist`) once and, if that does not
-  help within another `planner_patience`, ABORTS ("Failed to find a valid plan...");
+  seen by the laser blocks the path within `blocked_check_distance` ahead; a failed re-plan keeps the
+  last valid plan for `planner_patience`, then stops the robot and recovers as above;
 - when the robot moves less than `oscillation_distance` in `oscillation_timeout` seconds
   (0 disables the check, as in move_base), it ABORTS;
 - SUCCEEDED when the follower is within xy and yaw tolerance of the goal.
@@ -23,7 +32,7 @@ import numpy as np
 
 from advanrobot_sim.costmap import Costmap, CostmapConfig
 from advanrobot_sim.follower import DONE, FollowerConfig, PathFollower
-from advanrobot_sim.planner import PlanningError, plan_path
+from advanrobot_sim.planner import GlobalPlannerConfig, PlanningError, global_planner_plan, plan_path
 from advanrobot_sim.se2 import compose, distance
 
 ACTIVE = "active"
@@ -40,12 +49,15 @@ class MoveBaseConfig:
     oscillation_distance: float = 0.5     # [m]
     conservative_reset_dist: float = 3.0  # [m]
     blocked_check_distance: float = 2.5   # [m] how far ahead laser obstacles on the path trigger a re-plan
-    cost_weight: float = 3.0              # how strongly plans avoid inflated cells (navfn's cost_factor role)
+    cost_weight: float = 3.0              # how strongly the driven path avoids inflated cells (see make_plan)
     corridor_margin: float = 0.05         # [m] added to the robot radius for the "obstacle ahead" corridor
+    recovery_behavior_enabled: bool = True
+    max_planning_retries: int = -1        # as move_base: -1 = only planner_patience limits the attempts
+    circumscribed_radius: float = 0.46    # [m] move_base's local_costmap/circumscribed_radius (aggressive reset)
 
     def validate(self):
         for name in ("planner_frequency", "oscillation_timeout", "cost_weight", "corridor_margin",
-                     "conservative_reset_dist"):
+                     "conservative_reset_dist", "circumscribed_radius"):
             if getattr(self, name) < 0:
                 raise ValueError(f"parameter '{name}' must not be negative, got {getattr(self, name)}")
         for name in ("controller_frequency", "planner_patience", "oscillation_distance", "blocked_check_distance"):
@@ -65,8 +77,9 @@ class StepResult:
 class MoveBaseCore:
     """One navigation goal at a time, on a costmap fed with /map and /scan."""
 
-    def __init__(self, config=None, costmap_config=None, follower_config=None):
+    def __init__(self, config=None, costmap_config=None, follower_config=None, planner_config=None):
         self.config = (config or MoveBaseConfig()).validate()
+        self.planner_config = (planner_config or GlobalPlannerConfig()).validate()
         self.costmap_config = (costmap_config or CostmapConfig()).validate()
         self.follower_config = (follower_config or FollowerConfig()).validate()
         self.costmap = None
@@ -125,40 +138,44 @@ class MoveBaseCore:
         self.follower = None
         self._last_plan_s = -math.inf
         self._last_valid_plan_s = now_s
-        self._recovered = False
+        self._recovery_index = 0
+        self._retries = 0
+        self.goal_plannable = True
         self._progress_pose = None
         self._progress_s = now_s
         self._blocked = False
 
-    def start_goal(self, goal_pose, now_s):
-        """A new goal (x, y, yaw) in the map frame. Returns a StepResult when it is refused at once."""
+    def start_goal(self, goal_pose, now_s, plannable=True):
+        """A new goal (x, y, yaw) in the map frame; always accepted, as move_base accepts every goal.
+
+        `plannable=False`: the goal could not be transformed to the global frame; move_base then hands
+        it to the planner in its own frame, which refuses it at every attempt. Returns None.
+        """
         self.goal = tuple(float(v) for v in goal_pose)
         self._reset_goal_state(now_s)
-        if self.costmap is not None:
-            refusal = self._static_refusal()
-            if refusal:
-                self.goal = None
-                return StepResult((0.0, 0.0), ABORTED, refusal)
+        self.goal_plannable = bool(plannable)
         return None
-
-    def _static_refusal(self):
-        x, y, _ = self.goal
-        r, c = self.costmap.world_to_cell(x, y)
-        if not self.costmap.in_bounds(r, c):
-            return f"goal ({x:.2f}, {y:.2f}) is off the map: aborting"
-        if self.costmap.static_lethal[r, c]:
-            return f"goal ({x:.2f}, {y:.2f}) is inside an obstacle of the map: aborting"
-        return ""
 
     def cancel(self):
         self.goal = None
         self.follower = None
 
     def make_plan(self, start_xy, goal_xy):
-        """A plan without executing it (move_base's make_plan service); raises PlanningError."""
+        """A plan (move_base's make_plan service too); raises PlanningError when GlobalPlanner has none.
+
+        Whether there is a plan is GlobalPlanner's answer (`global_planner_plan`). The path driven is
+        the clearance-keeping `plan_path` between the same points: GlobalPlanner's A* path runs along
+        the edge of the inscribed band (its cost + neutral_cost wraps to cheap values next to obstacles),
+        which DWA follows and this stand-in's pure-pursuit follower cannot (it cuts corners).
+        """
         if self.costmap is None:
             raise PlanningError("no map received yet", "off_map")
-        return plan_path(self.costmap, start_xy, goal_xy, cost_weight=self.config.cost_weight)
+        planned = global_planner_plan(self.costmap, start_xy, goal_xy, self.planner_config,
+                                      unknown=None if self.costmap_config.unknown_is_free else self.costmap.unknown)
+        try:
+            return plan_path(self.costmap, start_xy, goal_xy, cost_weight=self.config.cost_weight)
+        except PlanningError:
+            return planned
 
     def step(self, robot_pose, now_s, dt, measured_velocity=None):
         """One controller cycle for the robot at robot_pose (x, y, yaw) in the map frame.
@@ -177,14 +194,20 @@ class MoveBaseCore:
         if self.follower is None or self._blocked or periodic:
             self._last_plan_s = now_s
             try:
+                if not self.goal_plannable:
+                    raise PlanningError("The goal pose passed to this planner must be in the global frame "
+                                        "(its frame could not be transformed).", "bad_frame")
                 path = self.make_plan(robot_pose[:2], self.goal[:2])
             except PlanningError as e:
-                # a failed periodic re-plan keeps the last valid plan, as move_base's controller does
-                if self.follower is None or self._blocked:
+                # a failed re-plan keeps the last valid plan until planner_patience, as move_base's controller does
+                self._retries += 1
+                if self.follower is None or self._blocked or self._patience_over(now_s):
                     self.follower = None
                     return self._no_plan(e, robot_pose, now_s)
             else:
                 self._last_valid_plan_s = now_s
+                self._recovery_index = 0
+                self._retries = 0
                 self._blocked = False
                 new_plan = path
                 if self.follower is None:
@@ -200,20 +223,23 @@ class MoveBaseCore:
             return StepResult((0.0, 0.0), SUCCEEDED, "goal reached", new_plan)
         return StepResult((v, w), ACTIVE, "", new_plan)
 
-    def _no_plan(self, error, robot_pose, now_s):
+    def _patience_over(self, now_s):
         cfg = self.config
-        if error.reason in ("goal_blocked", "off_map") and self._static_refusal():
-            return self._abort(self._static_refusal())
-        if now_s - self._last_valid_plan_s > cfg.planner_patience:
-            if not self._recovered:
-                # move_base's conservative reset recovery, then another planner_patience
-                self._recovered = True
-                self.costmap.clear_obstacles(keep_near_xy=robot_pose[:2], reset_distance=cfg.conservative_reset_dist)
-                self._last_valid_plan_s = now_s
-            else:
-                return self._abort(f"Failed to find a valid plan. Even after executing recovery behaviors. "
-                                   f"({error})")
-        return StepResult((0.0, 0.0))
+        return (now_s - self._last_valid_plan_s > cfg.planner_patience
+                or (cfg.max_planning_retries >= 0 and self._retries > cfg.max_planning_retries))
+
+    def _no_plan(self, error, robot_pose, now_s):
+        """No valid plan: wait for planner_patience, then move_base's recovery behaviours, then ABORT."""
+        if not self._patience_over(now_s):
+            return StepResult((0.0, 0.0))
+        resets = (self.config.conservative_reset_dist, 4.0 * self.config.circumscribed_radius)
+        if self.config.recovery_behavior_enabled and self._recovery_index < len(resets):
+            # conservative_reset, then aggressive_reset; each is followed by another plan attempt
+            self.costmap.clear_obstacles(keep_near_xy=robot_pose[:2], reset_distance=resets[self._recovery_index])
+            self._recovery_index += 1
+            self._retries = 0
+            return StepResult((0.0, 0.0))
+        return self._abort(f"Failed to find a valid plan. Even after executing recovery behaviors. ({error})")
 
     def _oscillating(self, robot_pose, now_s):
         cfg = self.config

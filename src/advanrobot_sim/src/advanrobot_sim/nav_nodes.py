@@ -35,7 +35,7 @@ from advanrobot_sim.localization_standin import LocalizationConfig, Localization
 from advanrobot_sim.map_io import MapError, load_map, save_map
 from advanrobot_sim.mapping_standin import MapperConfig, OccupancyMapper
 from advanrobot_sim.move_base_standin import ABORTED, SUCCEEDED, MoveBaseConfig, MoveBaseCore
-from advanrobot_sim.planner import PlanningError
+from advanrobot_sim.planner import GlobalPlannerConfig, PlanningError
 from advanrobot_sim.se2 import PoseHistory, compose, inverse
 
 TF_LOOKUP_S = 0.2  # [s] how long a tf lookup may wait for data
@@ -331,8 +331,10 @@ class MoveBaseNode:
         self.base_frame = p("~robot_base_frame", "base_footprint")
         self.scan_period = 1.0 / float(p("~obstacle_update_rate", 5.0))
         self.tf_timeout = float(p("~transform_tolerance", 0.5))
+        # GlobalPlanner reads its parameters from ~GlobalPlanner/ (planners.yaml's namespace on the robot)
         self.core = MoveBaseCore(_config_from_params(MoveBaseConfig), _config_from_params(CostmapConfig),
-                                 _config_from_params(FollowerConfig))
+                                 _config_from_params(FollowerConfig),
+                                 _config_from_params(GlobalPlannerConfig, ns="~GlobalPlanner/"))
         self.diag = _Diagnostics("move_base_standin", "move_base stand-in: navigation", "/scan", 1.0)
         rospy.Timer(rospy.Duration(1.0), self._guard(lambda _e: self.diag.update()))
         self.tf_buffer = tf2_ros.Buffer()
@@ -430,14 +432,19 @@ class MoveBaseNode:
 
     # --------------------------------------------------------------- goals
     def _goal_in_map(self, pose_stamped):
-        """(x, y, yaw) of a PoseStamped in the global frame; raises ValueError for a bad quaternion."""
+        """(x, y, yaw) of a PoseStamped in the global frame; raises ValueError for a bad quaternion.
+
+        As move_base's goalToGlobalFrame: the transform at the goal's own stamp (0: the latest), with
+        no waiting; raises tf2_ros.TransformException when there is none.
+        """
         if not conv.quaternion_is_valid(pose_stamped.pose.orientation):
             raise ValueError("Aborting on goal because it was sent with an invalid quaternion")
         frame = pose_stamped.header.frame_id.lstrip("/") or self.global_frame
         p = conv.pose_to_tuple(pose_stamped.pose)
         if frame == self.global_frame:
             return p
-        t = self._lookup(self.global_frame, frame, rospy.Time(0))
+        t = conv.transform_to_tuple(self.tf_buffer.lookup_transform(self.global_frame, frame,
+                                                                    pose_stamped.header.stamp))
         return compose(t, p)
 
     def _robot_pose(self):
@@ -447,13 +454,20 @@ class MoveBaseNode:
         self.cmd_pub.publish(Twist())
 
     def _start(self, goal):
-        """Accept a goal: returns an abort message or ''."""
+        """Accept a goal: returns an abort message or ''.
+
+        Only an invalid quaternion is refused at once. A goal that cannot be transformed is kept in its
+        own frame, as move_base does, and its planning fails until the recovery behaviours give up.
+        """
+        plannable = True
         try:
             target = self._goal_in_map(goal.target_pose)
         except ValueError as e:
             return str(e)
         except tf2_ros.TransformException as e:
-            return f"cannot transform the goal from frame '{goal.target_pose.header.frame_id}': {e}"
+            rospy.logwarn(f"move_base stand-in: Failed to transform the goal pose from "
+                          f"{goal.target_pose.header.frame_id} into the {self.global_frame} frame: {e}")
+            target, plannable = conv.pose_to_tuple(goal.target_pose.pose), False
         now_s = rospy.Time.now().to_sec()
         ps = PoseStamped()
         ps.header.stamp, ps.header.frame_id = rospy.Time.now(), self.global_frame
@@ -461,8 +475,8 @@ class MoveBaseNode:
         self.goal_pub.publish(ps)
         self._goal_yaw = target[2]
         with self._lock:
-            refused = self.core.start_goal(target, now_s)
-        return refused.message if refused is not None else ""
+            self.core.start_goal(target, now_s, plannable=plannable)
+        return ""
 
     def _execute(self, goal):
         rate = rospy.Rate(self.core.config.controller_frequency)
