@@ -8,13 +8,14 @@ amcl:
   global_frame_id: map
   odom_frame_id: odom
   base_frame_id: base_footprint
-  transform_tolerance: 0.1     # [s] future-dating of map->odom
-  tf_publish_rate: 20.0        # [Hz]
-  pose_publish_rate: 5.0       # [Hz] /amcl_pose and /particlecloud
-  noise_xy: 0.0                # [m] std dev of the estimate's noise
-  noise_yaw: 0.0               # [rad]
-  convergence_time: 3.0        # [s] a wrong /initialpose converges to the truth within this time
-  initial_pose_hold: 1.0       # [s] a given /initialpose is believed this long before converging
+  # the field's amcl.yaml values of the parameters both have (a unit test compares them)
+  use_map_topic: true          # follow /map, so the mission manager's change_map reaches amcl
+  transform_tolerance: 0.3     # [s] future-dating of map->odom
+  update_min_d: 0.1            # [m] filter update after this much travel
+  update_min_a: 0.2            # [rad] or this much rotation
+  resample_interval: 1         # /amcl_pose after every update
+  # the stand-in's error model, like real amcl in demo_store's aisles (docs/navigation.md); seed: the simulator's
+  noise_scale: 1.0             # 0: perfect estimate (navigation.launch arg amcl_noise_scale)
   ground_truth_topic: /sim/ground_truth
 
 move_base:

@@ -5,13 +5,17 @@
   <arg name="use_sim_time" default="true" doc="follow /clock of the simulator"/>
   <arg name="config" default="$(find advanrobot_sim)/config/nav_standins.yaml" doc="stand-in parameters"/>
   <arg name="output" default="log" doc="screen or log"/>
+  <arg name="amcl_noise_scale" default="1.0"
+       doc="scale of the amcl stand-in's localisation error (1: like real amcl in the aisles, docs/navigation.md; 0: perfect, for tests of other things)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <rosparam command="load" file="$(arg config)"/>
 
   <node pkg="advanrobot_sim" type="map_server" name="map_server" args="$(arg map_file)" output="$(arg output)"
         required="true"/>
-  <node pkg="advanrobot_sim" type="amcl" name="amcl" output="$(arg output)"/>
+  <node pkg="advanrobot_sim" type="amcl" name="amcl" output="$(arg output)">
+    <param name="noise_scale" value="$(arg amcl_noise_scale)" type="double"/>
+  </node>
   <!-- move_base's cmd_vel goes to the twist_mux (sim.launch starts it): it is the only publisher of /cmd_vel -->
   <node pkg="advanrobot_sim" type="move_base" name="move_base" output="$(arg output)">
     <remap from="cmd_vel" to="/nav/cmd_vel"/>

@@ -15,6 +15,7 @@
   <arg name="twist_mux_config" default="$(find advanrobot_bringup)/config/twist_mux.yaml"
        doc="topics and locks of the twist_mux stand-in (the robot's own file, shared with the stock twist_mux)"/>
   <arg name="output" default="log" doc="screen or log"/>
+  <arg name="amcl_noise_scale" default="1.0" doc="nav:=amcl: scale of the amcl stand-in's localisation error (0: perfect)"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -39,6 +40,7 @@
 
   <include if="$(eval nav == 'amcl')" file="$(find advanrobot_sim)/launch/navigation.launch">
     <arg name="map_file" value="$(arg map_file)"/>
+    <arg name="amcl_noise_scale" value="$(arg amcl_noise_scale)"/>
   </include>
   <include if="$(eval nav == 'mapping')" file="$(find advanrobot_sim)/launch/mapping.launch"/>
 </launch>

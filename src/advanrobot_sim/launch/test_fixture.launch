@@ -17,6 +17,7 @@
   <arg name="camera_rate" default="0" doc="camera rate [Hz of sim time]; 0: no camera (a test of zone QR codes sets 2)"/>
   <arg name="config" default="$(find advanrobot_sim)/config/sim.yaml" doc="simulator parameters file (e.g. a copy with rfid: {session: S1})"/>
   <arg name="output" default="log" doc="screen or log"/>
+  <arg name="amcl_noise_scale" default="1.0" doc="nav:=amcl: scale of the amcl stand-in's localisation error (0: perfect)"/>
 
   <include file="$(find advanrobot_sim)/launch/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -30,5 +31,6 @@
     <arg name="camera_rate" value="$(arg camera_rate)"/>
     <arg name="config" value="$(arg config)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="amcl_noise_scale" value="$(arg amcl_noise_scale)"/>
   </include>
 </launch>

@@ -4,13 +4,15 @@ Goal outcomes, amcl and mapping through the real simulator are in test_sim_launc
 """
 import math
 
+import pytest
+
 from tests.harness.plugin import wait_for
 
 
 def test_new_goal_preempts_the_current_one(ros_client, nav_stack, nav_tools):
     import actionlib
 
-    gt, started = nav_stack("amcl")
+    gt, started = nav_stack("amcl", amcl_args=("_noise_scale:=0.0",))  # checks pre-emption, not localisation
     first = nav_tools.client(ros_client, started)
     first.send_goal(nav_tools.goal(7.0, 2.2, 0.0))
     wait_for(lambda: gt.speed and gt.speed[0] > 0.05, 30, what="the robot driving")
@@ -44,11 +46,12 @@ def test_map_server_static_map_change_map_and_errors(ros_client, spawn, rack_roo
     change = ros_client.ServiceProxy("/change_map", LoadMap)
     res = change(other)
     assert res.result == LoadMapResponse.RESULT_SUCCESS
-    assert (res.map.info.width, res.map.info.height) == (40, 30)
+    assert res.map.info.width == 0  # map_server noetic leaves the response's map empty
     wait_for(lambda: maps[-1].info.width == 40, 10, what="/map republished after change_map")
-    assert change(str(tmp_path / "missing.yaml")).result == LoadMapResponse.RESULT_MAP_DOES_NOT_EXIST
+    # every failure is RESULT_UNDEFINED_FAILURE in map_server noetic (main.cpp, changeMapCallback)
+    assert change(str(tmp_path / "missing.yaml")).result == LoadMapResponse.RESULT_UNDEFINED_FAILURE
     (tmp_path / "bad.yaml").write_text("image: other.pgm\n")
-    assert change(str(tmp_path / "bad.yaml")).result == LoadMapResponse.RESULT_INVALID_MAP_METADATA
+    assert change(str(tmp_path / "bad.yaml")).result == LoadMapResponse.RESULT_UNDEFINED_FAILURE
     assert ros_client.ServiceProxy("/static_map", GetMap)().map.info.width == 40  # the good map stays
     sub.unregister()
     server.stop()
@@ -67,48 +70,125 @@ def test_a_bad_parameter_stops_the_node_with_its_name(ros_client, spawn):
     assert "max_vel_x" in node.log_tail()
 
 
-def test_amcl_resends_its_last_map_to_odom_while_odom_is_missing(ros_client, spawn):
+def _scan(stamp, n=181):
+    from sensor_msgs.msg import LaserScan
+
+    scan = LaserScan()
+    scan.header.stamp, scan.header.frame_id = stamp, "base_footprint"
+    scan.angle_min, scan.angle_increment = -math.pi / 2, math.pi / (n - 1)
+    scan.range_min, scan.range_max = 0.05, 10.0
+    scan.ranges = [3.0] * n
+    return scan
+
+
+class _FakeRobot:
+    """Publishes /sim/ground_truth, odom→base_footprint on tf and /scan at given stamps (robot standing still)."""
+
+    def __init__(self, ros_client, x=1.5, y=2.2):
+        import tf2_ros
+        from geometry_msgs.msg import TransformStamped
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import LaserScan
+
+        self.broadcaster = tf2_ros.TransformBroadcaster()
+        self.odom = TransformStamped()
+        self.odom.header.frame_id, self.odom.child_frame_id = "odom", "base_footprint"
+        self.odom.transform.rotation.w = 1.0
+        self.truth = Odometry()
+        self.truth.header.frame_id, self.truth.child_frame_id = "map", "base_footprint"
+        self.truth.pose.pose.position.x, self.truth.pose.pose.position.y = x, y
+        self.truth.pose.pose.orientation.w = 1.0
+        self.truth_pub = ros_client.Publisher("/sim/ground_truth", Odometry, queue_size=5)
+        self.scan_pub = ros_client.Publisher("/scan", LaserScan, queue_size=5)
+
+    def send(self, stamp, odom=True):
+        if odom:
+            self.odom.header.stamp = stamp
+            self.broadcaster.sendTransform(self.odom)
+        self.truth.header.stamp = stamp
+        self.truth_pub.publish(self.truth)
+        self.scan_pub.publish(_scan(stamp))
+
+
+def test_amcl_resends_its_last_map_to_odom_while_odom_is_missing(ros_client, spawn, rack_room_map):
     """Like amcl, which re-sends its last map→odom at every scan it does not update on: a stand-in that stopped
     sending while odom→base lagged let map→odom age out of the listeners' 10 s buffers (the task manager then
     stored reads without a pose; a clean-clone CI run of mission.test failed on it)."""
-    import tf2_ros
-    from geometry_msgs.msg import TransformStamped
-    from nav_msgs.msg import Odometry
     from tf2_msgs.msg import TFMessage
 
-    amcl = spawn(["rosrun", "advanrobot_sim", "amcl", "_tf_publish_rate:=50.0"], name="amcl")
+    spawn(["rosrun", "advanrobot_sim", "map_server", rack_room_map], name="map_server")
+    amcl = spawn(["rosrun", "advanrobot_sim", "amcl"], name="amcl")
     stamps = []
 
     def on_tf(msg):
         stamps.extend(t.header.stamp.to_sec() for t in msg.transforms if t.child_frame_id == "odom")
 
     sub = ros_client.Subscriber("/tf", TFMessage, on_tf, queue_size=50)
-    broadcaster = tf2_ros.TransformBroadcaster()
-    odom = TransformStamped()
-    odom.header.frame_id, odom.child_frame_id = "odom", "base_footprint"
-    odom.transform.rotation.w = 1.0
-    truth = Odometry()
-    truth.header.frame_id, truth.child_frame_id = "map", "base_footprint"
-    truth.pose.pose.position.x, truth.pose.pose.orientation.w = 1.5, 1.0
-    pub = ros_client.Publisher("/sim/ground_truth", Odometry, queue_size=5)
+    robot = _FakeRobot(ros_client)
 
-    def send_truth(stamp):
-        truth.header.stamp = stamp
-        pub.publish(truth)
-
-    # odom→base and ground truth at the same stamps until the stand-in's first map→odom
-    def send_both():
+    # odom→base, ground truth and scans at the same stamps until the stand-in's first map→odom
+    def send_all():
         stamp = ros_client.Time.now()
-        odom.header.stamp = stamp
-        broadcaster.sendTransform(odom)
-        send_truth(stamp)
+        robot.send(stamp)
         return stamps and stamp
 
-    first = wait_for(send_both, 30, what=lambda: f"a first map→odom from the amcl stand-in\n{amcl.log_tail()}")
-    # then 15 s of ground truth without any odom→base at those stamps
+    first = wait_for(send_all, 30, what=lambda: f"a first map→odom from the amcl stand-in\n{amcl.log_tail()}")
+    # then 15 s of scans and ground truth without any odom→base at those stamps
     for k in range(1, 151):
-        send_truth(first + ros_client.Duration(0.1 * k))
+        robot.send(first + ros_client.Duration(0.1 * k), odom=False)
     wait_for(lambda: max(stamps) >= first.to_sec() + 14.0, 30,
-             what=lambda: f"map→odom re-sent with the ground truth's stamps (the last {max(stamps) - first.to_sec():.1f} s "
-                          f"after the first)\n{amcl.log_tail()}")
+             what=lambda: f"map→odom re-sent with the scans' stamps (the last {max(stamps) - first.to_sec():.1f} "
+                          f"s after the first)\n{amcl.log_tail()}")
     sub.unregister()
+
+
+@pytest.mark.parametrize("use_map_topic", [False, True])
+def test_amcl_reads_the_map_as_amcl_does_and_publishes_after_updates(ros_client, spawn, rack_room_map, tmp_path,
+                                                                      use_map_topic):
+    """use_map_topic false (amcl's default): the map once from static_map, so change_map never reaches it; true:
+    every /map re-initialises the filter, which publishes at the next scan. /amcl_pose comes only after a filter
+    update: the first scan, request_nomotion_update, a new map, or update_min_d of odometry."""
+    import numpy as np
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from nav_msgs.srv import LoadMap
+    from std_srvs.srv import Empty
+    from tf2_msgs.msg import TFMessage
+
+    from advanrobot_sim.map_io import OccupancyMap, save_map
+
+    other = save_map(OccupancyMap(np.zeros((60, 100), dtype=np.int8), 0.05, (0.0, 0.0, 0.0)), str(tmp_path / "o"))
+    spawn(["rosrun", "advanrobot_sim", "map_server", rack_room_map], name="map_server")
+    robot = _FakeRobot(ros_client)
+    tf_stamps, poses = [], []
+    tf_sub = ros_client.Subscriber("/tf", TFMessage, lambda m: tf_stamps.extend(
+        t.header.stamp.to_sec() for t in m.transforms if t.child_frame_id == "odom"), queue_size=100)
+    clock = {"t": ros_client.Time.now()}
+
+    def scan():
+        clock["t"] += ros_client.Duration(0.05)
+        robot.send(clock["t"])
+
+    def tick(n=1):
+        """n scans at 0.05 s steps; returns once amcl has sent map→odom for the last (it does at every scan)."""
+        for _ in range(n):
+            scan()
+        last = clock["t"].to_sec() + 0.1  # + amcl's transform_tolerance
+        wait_for(lambda: tf_stamps and max(tf_stamps) >= last - 1e-6, 10, what="map→odom for the last scan")
+
+    node = spawn(["rosrun", "advanrobot_sim", "amcl", f"_use_map_topic:={str(use_map_topic).lower()}",
+                  "_noise_scale:=0.0", "_resample_interval:=1"], name="amcl")
+    sub = ros_client.Subscriber("/amcl_pose", PoseWithCovarianceStamped, poses.append)
+    wait_for(lambda: scan() or poses, 30, what=lambda: f"a first /amcl_pose\n{node.log_tail()}")
+    tick(20)
+    assert len(poses) == 1, "standing still, amcl publishes no new pose"
+    ros_client.ServiceProxy("/request_nomotion_update", Empty)()
+    tick(2)
+    wait_for(lambda: len(poses) == 2, 10, what="/amcl_pose after request_nomotion_update")
+    assert ros_client.ServiceProxy("/change_map", LoadMap)(other).result == 0
+    if use_map_topic:
+        wait_for(lambda: tick() or len(poses) == 3, 10, what="/amcl_pose after the new /map")
+    else:
+        tick(20)
+        assert len(poses) == 2, "use_map_topic false: the map changed on map_server never reaches amcl"
+    sub.unregister()
+    tf_sub.unregister()

@@ -22,8 +22,9 @@ def sim_nav(ros_client, spawn):
 
     made = []
 
-    def _start(nav):
-        launch = spawn(["roslaunch", "advanrobot_sim", "sim.launch", f"nav:={nav}", *SIM_ARGS], name=f"sim_{nav}")
+    def _start(nav, amcl_noise_scale=1.0):
+        launch = spawn(["roslaunch", "advanrobot_sim", "sim.launch", f"nav:={nav}", *SIM_ARGS,
+                        f"amcl_noise_scale:={amcl_noise_scale}"], name=f"sim_{nav}")
         gt = GroundTruth(ros_client)
         made.append(gt)
         wait_for(lambda: gt.pose is not None or not launch.running(), 60, what="/sim/ground_truth")
@@ -69,13 +70,16 @@ def test_demo_store_shelf_goal_reachable_goal_blocked_aisle_and_cancel(ros_clien
     import actionlib
     from nav_msgs.msg import Path
 
-    gt, launch = sim_nav("amcl")
+    # goal outcomes checked by ground truth within the goal tolerance: a perfect localisation (the stand-in's error,
+    # like real amcl's ~0.1 m, would move where the robot stops; that is measured by the mission tests)
+    gt, launch = sim_nav("amcl", amcl_noise_scale=0.0)
     client = _client(ros_client, launch)
     plans, track = [], []
     sub = ros_client.Subscriber("/move_base/GlobalPlanner/plan", Path, plans.append)
     client.send_goal(_goal(4.35, 1.9, 0.0))  # inside shelf S02
-    assert client.wait_for_result(ros_client.Duration(30))
+    assert client.wait_for_result(ros_client.Duration(60))  # after planner_patience and the two resets
     assert client.get_state() == actionlib.GoalStatus.ABORTED, client.get_goal_status_text()
+    assert client.get_goal_status_text().startswith("Failed to find a valid plan. Even after executing recovery")
 
     client.send_goal(_goal(8.1, 2.7, math.pi))  # the end of zone 1
     assert client.wait_for_result(ros_client.Duration(120)), f"no result:\n{launch.log_tail(40)}"
@@ -119,8 +123,9 @@ def test_demo_store_initial_pose_jump_and_change_map(ros_client, sim_nav):
     from geometry_msgs.msg import PoseWithCovarianceStamped
     from nav_msgs.msg import OccupancyGrid
     from nav_msgs.srv import LoadMap, LoadMapResponse
+    from std_srvs.srv import Empty
 
-    gt, launch = sim_nav("amcl")
+    gt, launch = sim_nav("amcl", amcl_noise_scale=0.0)  # re-localisation and the fault, without the error model
     poses, maps = [], []
     subs = [ros_client.Subscriber("/amcl_pose", PoseWithCovarianceStamped, poses.append),
             ros_client.Subscriber("/map", OccupancyGrid, maps.append)]
@@ -138,7 +143,14 @@ def test_demo_store_initial_pose_jump_and_change_map(ros_client, sim_nav):
     pub = ros_client.Publisher("/initialpose", PoseWithCovarianceStamped, queue_size=1, latch=True)
     pub.publish(wrong)
     wait_for(lambda: error() > 0.8, 10, what="the wrong initial pose being believed")
-    wait_for(lambda: error() < 0.05, 20, what="convergence to the truth after /initialpose")
+    # amcl converges as its filter updates: on motion, or on request_nomotion_update (the robot stands here)
+    nomotion = ros_client.ServiceProxy("/request_nomotion_update", Empty)
+
+    def converged():
+        nomotion()
+        return error() < 0.05
+
+    wait_for(converged, 30, what="convergence to the truth after /initialpose")
 
     _inject(ros_client, "localization_jump", values=(0.5, 0.0, 0.0))  # the simulator's fault
     wait_for(lambda: abs(error() - 0.5) < 0.05, 10, what="the localization jump in /amcl_pose")
@@ -150,7 +162,9 @@ def test_demo_store_initial_pose_jump_and_change_map(ros_client, sim_nav):
     res = ros_client.ServiceProxy("/change_map", LoadMap)(other)
     assert res.result == LoadMapResponse.RESULT_SUCCESS
     wait_for(lambda: maps[-1].info.width != width, 10, what="/map switched by change_map")
-    assert maps[-1].info.width == res.map.info.width
+    from advanrobot_sim.map_io import load_map
+
+    assert maps[-1].info.width == load_map(other).width
     for s in subs:
         s.unregister()
     pub.unregister()

@@ -1,17 +1,25 @@
-"""Logic of the amcl stand-in: a pose estimate made from the simulator's ground truth.
+"""Logic of the amcl stand-in: a pose estimate made from the simulator's ground truth, erring as amcl errs.
 
-The real amcl estimates map→odom with a particle filter. Here the true pose is known, so the
-estimate is the truth, spoiled on purpose in the ways our nodes must cope with:
-- optional Gaussian noise on every estimate (`noise_xy` [m], `noise_yaw` [rad]);
-- a pose given on /initialpose is believed: the estimate starts there, is held for
-  `initial_pose_hold` seconds and then converges to the truth with time constant
-  `convergence_time / 3` (so ~95 % of the error is gone after `convergence_time` seconds), like a
-  filter that re-localises once the laser has seen enough;
-- a localisation jump (fault injection) adds a fixed offset to the estimate until the next
-  /initialpose. The simulator tells its fault's offset as a value (latched); each change of that
-  value is a jump (`set_fault_offset`).
+The real amcl estimates map→odom with a particle filter and updates it only after the robot moved
+`update_min_d` or turned `update_min_a` (or on /initialpose). Here the true pose is known; the estimate
+is the truth spoiled in the ways real amcl is wrong (docs/navigation.md, "Localisation error"):
+- a slowly varying, correlated error in the robot's frame (along and across its heading, and in yaw):
+  an Ornstein-Uhlenbeck process over the distance travelled (`error_correlation_dist`), so it only
+  changes when the filter updates, i.e. when the robot moves, as amcl's does;
+- occasional jumps (`jump_rate` per metre travelled, mostly along the heading: the ambiguous direction
+  of a long aisle) that the filter recovers from over `jump_recovery_dist` metres;
+- while the true pose lies outside the free cells of the map amcl holds (e.g. a map that was changed
+  on map_server while amcl keeps the old one), a random-walk drift that grows with the distance
+  (`lost_drift`), as a filter left with odometry alone;
+- all of the above scaled by `noise_scale` (0: a perfect estimate, for tests that check something else);
+  optional white noise on every estimate (`noise_xy`, `noise_yaw`; 0 by default);
+- a pose given on /initialpose is believed: the first estimate after it is that pose, and the offset
+  fades over `convergence_updates` filter updates (95 %), as a filter re-localises while it moves;
+- a localisation jump (fault injection) adds a fixed offset until the next /initialpose. The simulator
+  tells its fault's offset as a value (latched); each change of that value is a jump (`set_fault_offset`).
 The covariance grows with the remaining error, as a filter's spread does while it converges.
-No rospy: times [s] and poses (x, y, yaw) are passed in.
+`AmclUpdateRule` decides, for each scan, whether the filter updates and whether a pose is published,
+with amcl_node.cpp's rules. No rospy: times [s], motions and poses (x, y, yaw) are passed in.
 """
 from __future__ import annotations
 
@@ -22,43 +30,67 @@ import numpy as np
 
 from advanrobot_sim.se2 import compose, inverse, relative, wrap_angle
 
+ROTATION_AS_DISTANCE = 0.3  # [m/rad] a turn decorrelates the error as much as this much travel
+
 
 @dataclass(frozen=True)
 class LocalizationConfig:
-    noise_xy: float = 0.0            # [m] standard deviation of the noise added to x and y
-    noise_yaw: float = 0.0           # [rad] standard deviation of the noise added to yaw
-    convergence_time: float = 3.0    # [s] time for a wrong initial pose to converge (95 %)
-    initial_pose_hold: float = 1.0   # [s] time a given initial pose is believed before converging
-    min_std_xy: float = 0.02         # [m] floor of the reported standard deviation
-    min_std_yaw: float = 0.02        # [rad]
+    noise_scale: float = 1.0             # multiplies every error model below; 0 = the estimate is the truth
+    error_along: float = 0.08            # [m] std of the correlated error along the robot's heading
+    error_cross: float = 0.025           # [m] std across the heading (an aisle's racks fix it well)
+    error_yaw: float = 0.0175            # [rad] std of the correlated heading error (1 degree)
+    error_correlation_dist: float = 2.0  # [m] travel over which the correlated error renews itself
+    jump_rate: float = 0.05              # [1/m] expected jumps per metre travelled
+    jump_along: float = 0.43             # [m] std of a jump along the heading
+    jump_cross: float = 0.05             # [m] std of a jump across the heading
+    jump_yaw: float = 0.03               # [rad] std of a jump's heading error
+    jump_recovery_dist: float = 3.5      # [m] travel over which a jump fades (to 1/e)
+    lost_drift: float = 0.1              # [m per sqrt(m)] random-walk growth off the map amcl holds
+    noise_xy: float = 0.0                # [m] std of white noise on every estimate's x and y
+    noise_yaw: float = 0.0               # [rad]
+    convergence_updates: int = 10        # filter updates for a wrong /initialpose to fade (95 %)
+    min_std_xy: float = 0.02             # [m] floor of the reported standard deviation
+    min_std_yaw: float = 0.02            # [rad]
 
     def validate(self):
-        for name in ("noise_xy", "noise_yaw", "initial_pose_hold", "min_std_xy", "min_std_yaw"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"parameter '{name}' must not be negative, got {getattr(self, name)}")
-        if self.convergence_time <= 0:
-            raise ValueError(f"parameter 'convergence_time' must be positive [s], got {self.convergence_time}")
+        for name in ("noise_scale", "error_along", "error_cross", "error_yaw", "jump_rate", "jump_along",
+                     "jump_cross", "jump_yaw", "lost_drift", "noise_xy", "noise_yaw", "min_std_xy", "min_std_yaw"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"parameter '{name}' must be finite and not negative, got {value}")
+        for name in ("error_correlation_dist", "jump_recovery_dist"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"parameter '{name}' must be positive [m], got {getattr(self, name)}")
+        if self.convergence_updates < 1:
+            raise ValueError(f"parameter 'convergence_updates' must be at least 1, got {self.convergence_updates}")
         return self
 
 
 class LocalizationStandin:
-    """Pose estimate = truth ∘ (offset that fades after /initialpose) + jump offset + noise."""
+    """Pose estimate = truth ∘ (fading /initialpose offset) ∘ (correlated error + jumps + drift) + fault + noise."""
 
     def __init__(self, config=None, seed=None):
         self.config = (config or LocalizationConfig()).validate()
         self._rng = np.random.default_rng(seed)
-        self._offset = (0.0, 0.0, 0.0)  # believed pose seen from the true pose, at _t0
-        self._t0 = None
-        self._jump = (0.0, 0.0, 0.0)
+        self._offset = (0.0, 0.0, 0.0)  # believed pose seen from the true pose, at the last /initialpose
+        self._updates = None            # filter updates since that /initialpose (None: no offset)
+        self._jump = (0.0, 0.0, 0.0)    # the fault's offset, in the map frame
         self._fault_offset = (0.0, 0.0, 0.0)  # the simulator's localization_jump offset last told
+        self._error = np.zeros(3)        # correlated error (along, across, yaw) in the robot frame
+        self._jumps = np.zeros(3)        # fading jumps, same frame
+        self._drift = np.zeros(3)        # drift while off the map
 
-    def set_initial_pose(self, believed, truth, now_s, clear_jump=True):
+    def set_initial_pose(self, believed, truth, now_s=None, clear_jump=True):
         """/initialpose: the filter believes `believed` (map frame) while the robot is at `truth`.
 
         An operator's pose ends a localisation jump; the start pose (`clear_jump=False`) does not.
+        The filter's own error starts afresh (its particles were redrawn round the given pose).
         """
         self._offset = relative(truth, believed)
-        self._t0 = float(now_s)
+        self._updates = 0
+        self._error[:] = 0.0
+        self._jumps[:] = 0.0
+        self._drift[:] = 0.0
         if clear_jump:
             self._jump = (0.0, 0.0, 0.0)
 
@@ -79,35 +111,59 @@ class LocalizationStandin:
         self.add_jump(*jump)
         return jump
 
-    def _fade(self, now_s):
-        if self._t0 is None:
-            return 0.0
-        age = now_s - self._t0 - self.config.initial_pose_hold
-        if age <= 0:
-            return 1.0
-        fade = math.exp(-3.0 * age / self.config.convergence_time)
-        if fade < 0.01:
-            self._t0 = None
-            self._offset = (0.0, 0.0, 0.0)
-            return 0.0
-        return fade
+    def update(self, d_trans, d_rot, on_map=True):
+        """One filter update after the robot moved d_trans [m] and turned d_rot [rad] since the last one.
 
-    def error(self, now_s):
-        """The current deliberate error (dx, dy, dyaw) of the estimate, before noise and jump."""
-        f = self._fade(now_s)
+        `on_map`: the true pose lies on a free cell of the map amcl holds.
+        """
+        cfg = self.config
+        s = abs(float(d_trans)) + ROTATION_AS_DISTANCE * abs(float(d_rot))
+        if self._updates is not None:
+            self._updates += 1
+            if math.exp(-3.0 * self._updates / cfg.convergence_updates) < 0.01:
+                self._updates, self._offset = None, (0.0, 0.0, 0.0)
+        if s <= 0.0:
+            return
+        rho = math.exp(-s / cfg.error_correlation_dist)
+        sigma = np.array([cfg.error_along, cfg.error_cross, cfg.error_yaw])
+        self._error = rho * self._error + math.sqrt(1.0 - rho * rho) * sigma * self._rng.normal(size=3)
+        self._jumps *= math.exp(-s / cfg.jump_recovery_dist)
+        if self._rng.random() < 1.0 - math.exp(-cfg.jump_rate * s):
+            self._jumps += np.array([cfg.jump_along, cfg.jump_cross, cfg.jump_yaw]) * self._rng.normal(size=3)
+        if on_map:
+            self._drift *= math.exp(-s / cfg.jump_recovery_dist)
+        else:
+            self._drift += cfg.lost_drift * math.sqrt(s) * self._rng.normal(size=3) * (1.0, 1.0, 0.5)
+
+    def _fade(self):
+        if self._updates is None:
+            return 0.0
+        return math.exp(-3.0 * self._updates / self.config.convergence_updates)
+
+    def error(self, now_s=None):
+        """The current deliberate /initialpose error (dx, dy, dyaw) of the estimate, before the others."""
+        f = self._fade()
         return (self._offset[0] * f, self._offset[1] * f, self._offset[2] * f)
 
-    def estimate(self, truth, now_s):
+    def filter_error(self):
+        """The correlated error + jumps + drift (along, across, yaw) in the robot frame, scaled."""
+        e = self.config.noise_scale * (self._error + self._jumps + self._drift)
+        return (float(e[0]), float(e[1]), float(e[2]))
+
+    def estimate(self, truth, now_s=None):
         """(pose (x, y, yaw), 6x6 covariance as a flat list of 36) of base_footprint in the map frame."""
         cfg = self.config
-        err = self.error(now_s)
-        pose = compose(truth, err)
+        err = self.error()
+        filt = self.filter_error()
+        pose = compose(compose(truth, err), filt)
         pose = (pose[0] + self._jump[0], pose[1] + self._jump[1], wrap_angle(pose[2] + self._jump[2]))
         if cfg.noise_xy > 0 or cfg.noise_yaw > 0:
             n = self._rng.normal(size=3) * (cfg.noise_xy, cfg.noise_xy, cfg.noise_yaw)
             pose = (pose[0] + n[0], pose[1] + n[1], wrap_angle(pose[2] + n[2]))
-        std_xy = max(cfg.min_std_xy, cfg.noise_xy) + math.hypot(err[0], err[1])
-        std_yaw = max(cfg.min_std_yaw, cfg.noise_yaw) + abs(err[2])
+        scale = cfg.noise_scale
+        std_xy = (max(cfg.min_std_xy, cfg.noise_xy, scale * cfg.error_along) + math.hypot(err[0], err[1])
+                  + math.hypot(filt[0], filt[1]) * 0.5)
+        std_yaw = max(cfg.min_std_yaw, cfg.noise_yaw, scale * cfg.error_yaw) + abs(err[2])
         cov = [0.0] * 36
         cov[0] = cov[7] = std_xy ** 2
         cov[35] = std_yaw ** 2
@@ -117,3 +173,54 @@ class LocalizationStandin:
     def map_to_odom(map_to_base, odom_to_base):
         """map→odom so that map→odom ∘ odom→base = the estimate (what amcl broadcasts)."""
         return compose(map_to_base, inverse(odom_to_base))
+
+
+class AmclUpdateRule:
+    """When amcl_node.cpp's laserReceived updates the filter, publishes /amcl_pose and re-sends map→odom.
+
+    - The first scan after a (new) map or an /initialpose initialises the filter and publishes
+      (`force_publication`).
+    - After that, the filter updates when the odometry moved more than `update_min_d` in x or in y
+      (each compared on its own, in the odom frame, as amcl does) or turned more than `update_min_a`,
+      or when an update is forced (request_nomotion_update, force_update_after_* options).
+    - Each update counts towards `resample_interval`; only a resampling update (or the forced first
+      publication) publishes /amcl_pose and computes a new map→odom. Every other scan re-sends the
+      last map→odom with the scan's stamp + transform_tolerance.
+    """
+
+    def __init__(self, update_min_d=0.2, update_min_a=math.pi / 6.0, resample_interval=2):
+        if update_min_d < 0 or update_min_a < 0:
+            raise ValueError("parameters 'update_min_d' and 'update_min_a' must not be negative")
+        if resample_interval < 1:
+            raise ValueError(f"parameter 'resample_interval' must be at least 1, got {resample_interval}")
+        self.update_min_d, self.update_min_a = float(update_min_d), float(update_min_a)
+        self.resample_interval = int(resample_interval)
+        self.initialised = False
+        self.force_update = False
+        self._odom = None
+        self._resample_count = 0
+
+    def reinitialise(self):
+        """A new map or an /initialpose: the next scan initialises the filter and publishes."""
+        self.initialised = False
+
+    def on_scan(self, odom_pose):
+        """odom→base at the scan's stamp -> (updated, publish, (d_trans, d_rot) since the last update)."""
+        if not self.initialised:
+            self.initialised = True
+            self._odom = tuple(odom_pose)
+            self._resample_count = 0
+            self.force_update = False
+            return True, True, (0.0, 0.0)
+        dx = odom_pose[0] - self._odom[0]
+        dy = odom_pose[1] - self._odom[1]
+        da = wrap_angle(odom_pose[2] - self._odom[2])
+        update = (abs(dx) > self.update_min_d or abs(dy) > self.update_min_d or abs(da) > self.update_min_a
+                  or self.force_update)
+        self.force_update = False
+        if not update:
+            return False, False, (0.0, 0.0)
+        self._odom = tuple(odom_pose)
+        self._resample_count += 1
+        resampled = self._resample_count % self.resample_interval == 0
+        return True, resampled, (math.hypot(dx, dy), da)

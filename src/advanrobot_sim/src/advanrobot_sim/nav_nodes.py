@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import sys
 import threading
 import time
@@ -31,7 +32,7 @@ from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_sim import nav_conversions as conv
 from advanrobot_sim.costmap import CostmapConfig
 from advanrobot_sim.follower import FollowerConfig
-from advanrobot_sim.localization_standin import LocalizationConfig, LocalizationStandin
+from advanrobot_sim.localization_standin import AmclUpdateRule, LocalizationConfig, LocalizationStandin
 from advanrobot_sim.map_io import MapError, load_map, save_map
 from advanrobot_sim.mapping_standin import MapperConfig, OccupancyMapper
 from advanrobot_sim.move_base_standin import ABORTED, SUCCEEDED, MoveBaseConfig, MoveBaseCore
@@ -103,7 +104,7 @@ class _Diagnostics:
 
 # ====================================================================== map_server
 class MapServerNode:
-    """map_server stand-in: `map_server <map.yaml>`; /map, /map_metadata, static_map, change_map."""
+    """map_server stand-in: `map_server <map.yaml>`; /map, /map_metadata, static_map, change_map (as noetic's)."""
 
     def __init__(self, map_yaml):
         self.map_yaml = map_yaml
@@ -137,22 +138,20 @@ class MapServerNode:
             return GetMapResponse(map=self._grid_msg)
 
     def _on_change_map(self, req):
-        codes = {"missing": LoadMapResponse.RESULT_MAP_DOES_NOT_EXIST,
-                 "metadata": LoadMapResponse.RESULT_INVALID_MAP_METADATA,
-                 "data": LoadMapResponse.RESULT_INVALID_MAP_DATA}
+        """As map_server noetic's changeMapCallback: RESULT_SUCCESS, or RESULT_UNDEFINED_FAILURE for any error.
+
+        The real node answers every failure (no such file, bad YAML, bad image) with RESULT_UNDEFINED_FAILURE
+        and logs why; its response's `map` stays empty (the new map comes on /map and from static_map).
+        """
         try:
             occ = load_map(req.map_url)
-        except MapError as e:
-            rospy.logerr("map_server stand-in: change_map refused: %s", e)
-            return LoadMapResponse(result=codes.get(e.kind, LoadMapResponse.RESULT_UNDEFINED_FAILURE))
-        except (OSError, ValueError) as e:
+        except (MapError, OSError, ValueError) as e:
             rospy.logerr("map_server stand-in: change_map failed for '%s': %s", req.map_url, e)
             return LoadMapResponse(result=LoadMapResponse.RESULT_UNDEFINED_FAILURE)
         self.map_yaml = req.map_url
         self._publish(occ)
-        rospy.loginfo("map_server stand-in: changed map to %s", req.map_url)
-        with self._lock:
-            return LoadMapResponse(map=self._grid_msg, result=LoadMapResponse.RESULT_SUCCESS)
+        rospy.loginfo("map_server stand-in: Changed map to %s", req.map_url)
+        return LoadMapResponse(result=LoadMapResponse.RESULT_SUCCESS)
 
 
 def map_server_main():
@@ -172,16 +171,29 @@ def map_server_main():
 
 # ====================================================================== amcl
 class AmclNode:
-    """amcl stand-in: map→odom and /amcl_pose from /sim/ground_truth, honouring /initialpose."""
+    """amcl stand-in: map→odom at every scan and /amcl_pose after filter updates, from /sim/ground_truth.
+
+    As amcl_node.cpp: the map comes once from the `static_map` service (`use_map_topic: false`, amcl's
+    default) or from every /map message (`use_map_topic: true`; `first_map_only` keeps the first); nothing
+    is published before a map. A new map re-initialises the filter at the pose saved on the parameter
+    server (`~initial_pose_*`, written every 1/save_pose_rate s), so the next scan publishes. Scans drive
+    everything: the filter updates after update_min_d / update_min_a of odometry or when forced, a
+    resampling update publishes /amcl_pose (the scan's stamp) and a new map→odom, and every scan sends
+    the last map→odom stamped scan + transform_tolerance.
+    """
 
     def __init__(self):
         self._lock = threading.Lock()
+        self._history = PoseHistory()
         self._truth = None
         self._truth_stamp = None
-        self._last_tf = None
-        self._last_m2o = None   # the last map→odom sent (x, y, yaw)
-        self._last_pose_pub = None
+        self._last_m2o = None   # the last map→odom computed (x, y, yaw)
+        self._last_pose = None  # the last /amcl_pose published (pose, cov)
         self._pending_initial = None
+        self._map = None        # OccupancyMap amcl holds
+        self._maps_received = 0
+        self._base_to_laser = {}
+        self._last_save_s = None
 
     def setup(self):
         self._guard = ShutdownGuard.for_node(rospy)  # callbacks racing the shutdown stay quiet
@@ -191,113 +203,230 @@ class AmclNode:
         self.base_frame = p("~base_frame_id", "base_footprint")
         self.tf_tolerance = float(p("~transform_tolerance", 0.1))
         self.tf_broadcast = bool(p("~tf_broadcast", True))
-        self.tf_period = 1.0 / float(p("~tf_publish_rate", 20.0))
-        self.pose_period = 1.0 / float(p("~pose_publish_rate", 5.0))
+        self.use_map_topic = p("~use_map_topic", False)
+        self.first_map_only = p("~first_map_only", False)
+        self.force_after_initialpose = p("~force_update_after_initialpose", False)
+        self.force_after_set_map = p("~force_update_after_set_map", False)
+        for name in ("use_map_topic", "first_map_only", "force_after_initialpose", "force_after_set_map"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"parameter '~{name}' must be a bool, got {getattr(self, name)!r}")
+        save_rate = float(p("~save_pose_rate", 0.5))
+        self.save_period = 1.0 / save_rate if save_rate > 0 else None
         self.truth_topic = p("~ground_truth_topic", "/sim/ground_truth")
         self.particles = int(p("~particle_count", 30))
         if self.tf_tolerance < 0:
             raise ValueError("parameter '~transform_tolerance' must not be negative [s]")
-        seed = p("~seed", None)
+        self.rule = AmclUpdateRule(float(p("~update_min_d", 0.2)), float(p("~update_min_a", math.pi / 6.0)),
+                                   int(p("~resample_interval", 2)))
+        seed = p("~seed", p("/simulator/seed", 0))  # the run's seed: the same run repeats
+        if not isinstance(seed, int) or isinstance(seed, bool):
+            raise ValueError(f"parameter '~seed' must be an int, got {seed!r}")
         self.loc = LocalizationStandin(_config_from_params(LocalizationConfig), seed=seed)
-        if any(rospy.has_param(f"~initial_pose_{k}") for k in ("x", "y", "a")):
-            # the start pose is no relocalisation: a localization_jump fault of the start stays
-            self._pending_initial = ((float(p("~initial_pose_x", 0.0)), float(p("~initial_pose_y", 0.0)),
-                                      float(p("~initial_pose_a", 0.0))), False)
-        self.diag = _Diagnostics("amcl_standin", "amcl stand-in: localization", self.truth_topic, 1.0)
+        self.diag = _Diagnostics("amcl_standin", "amcl stand-in: localization", "/scan", 1.0)
         rospy.Timer(rospy.Duration(1.0), self._guard(lambda _e: self.diag.update()))
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tf_pub = tf2_ros.TransformBroadcaster()
         self.pose_pub = rospy.Publisher("amcl_pose", PoseWithCovarianceStamped, queue_size=2, latch=True)
-        self.cloud_pub = rospy.Publisher("particlecloud", PoseArray, queue_size=2)
-        rospy.Subscriber(self.truth_topic, Odometry, self._guard(self._on_truth), queue_size=5)
+        self.cloud_pub = rospy.Publisher("particlecloud", PoseArray, queue_size=2, latch=True)
+        rospy.Subscriber(self.truth_topic, Odometry, self._guard(self._on_truth), queue_size=20)
+        rospy.Subscriber("scan", LaserScan, self._guard(self._on_scan), queue_size=5, buff_size=2 ** 20)
         rospy.Subscriber("initialpose", PoseWithCovarianceStamped, self._guard(self._on_initial_pose), queue_size=2)
         rospy.Subscriber("/sim/localization_offset", Pose2D, self._guard(self._on_fault_offset), queue_size=5)
         rospy.Service("global_localization", Empty, self._guard(self._on_global_localization))
-        rospy.Service("request_nomotion_update", Empty, lambda _req: EmptyResponse())
+        rospy.Service("request_nomotion_update", Empty, self._guard(self._on_nomotion_update))
+        if self.use_map_topic:
+            rospy.Subscriber("map", OccupancyGrid, self._guard(self._on_map), queue_size=1)
+            rospy.loginfo("amcl stand-in: Subscribed to map topic.")
+        else:
+            # amcl blocks in its constructor until static_map answers; here a thread waits, so setup does not
+            threading.Thread(target=self._request_map, name="amcl_request_map", daemon=True).start()
 
-    def _on_truth(self, msg):
-        truth = conv.pose_to_tuple(msg.pose.pose)
-        stamp = msg.header.stamp
-        now_s = stamp.to_sec()
+    # ------------------------------------------------------------------ map
+    def _request_map(self):
+        rospy.loginfo("amcl stand-in: Requesting the map...")
+        proxy = rospy.ServiceProxy("static_map", GetMap)
+        while not rospy.is_shutdown():
+            try:
+                proxy.wait_for_service(timeout=0.5)
+                resp = proxy()
+            except (rospy.ROSException, rospy.ServiceException):
+                rospy.logwarn_throttle(10.0, "amcl stand-in: Request for map failed; trying again...")
+                with contextlib.suppress(rospy.ROSInterruptException):
+                    rospy.sleep(0.5)  # ROS time, as ros::Duration(0.5).sleep() in amcl
+                continue
+            self._handle_map(resp.map)
+            return
+
+    def _on_map(self, msg):
+        if self.first_map_only and self._maps_received > 0:
+            return
+        self._handle_map(msg)
+
+    def _handle_map(self, msg):
+        rospy.loginfo("amcl stand-in: Received a %d X %d map @ %.3f m/pix", msg.info.width, msg.info.height,
+                      msg.info.resolution)
+        if msg.header.frame_id.lstrip("/") != self.global_frame:
+            rospy.logwarn(f"amcl stand-in: Frame_id of map received:'{msg.header.frame_id}' doesn't match "
+                          f"global_frame_id:'{self.global_frame}'. This could cause issues with reading published "
+                          "topics")
+        occ = conv.occupancy_map_from_msg(msg)
+        saved = self._saved_pose()
         with self._lock:
-            self._truth, self._truth_stamp = truth, stamp
-            self.diag.last_input = stamp
+            first = self._maps_received == 0
+            self._map = occ
+            self._maps_received += 1
+            # the filter starts again at the pose on the parameter server (the start pose, or the last saved)
+            if saved is not None:
+                self._pending_initial = (saved, not first)  # the start pose keeps a localization_jump fault
+            elif self._truth is not None and not first:
+                self._pending_initial = (self._truth, True)
+            self.rule.reinitialise()
+            if self.force_after_set_map:
+                self.rule.force_update = True
+
+    def _saved_pose(self):
+        """~initial_pose_x/y/a (set at start, or saved by this node), None when none is set."""
+        if not any(rospy.has_param(f"~initial_pose_{k}") for k in ("x", "y", "a")):
+            return None
+        return tuple(float(rospy.get_param(f"~initial_pose_{k}", 0.0)) for k in ("x", "y", "a"))
+
+    def _on_truth_free(self, truth):
+        """Whether the true pose lies on a free cell of the map amcl holds."""
+        occ = self._map
+        r, c = occ.world_to_cell(truth[0], truth[1])
+        r, c = int(r), int(c)
+        return 0 <= r < occ.height and 0 <= c < occ.width and 0 <= int(occ.grid[r][c]) < 50
+
+    # ------------------------------------------------------------------ inputs
+    def _on_truth(self, msg):
+        with self._lock:
+            self._truth = conv.pose_to_tuple(msg.pose.pose)
+            self._truth_stamp = msg.header.stamp
+            self._history.add(msg.header.stamp.to_sec(), self._truth)
+
+    def _truth_at(self, stamp_s):
+        """The true pose at a scan's stamp, waiting briefly when the truth lags the scan."""
+        deadline = time.monotonic() + 0.2
+        while True:
+            with self._lock:
+                pose = self._history.at(stamp_s)
+                latest = self._history.latest_time
+            if pose is not None or latest is None or latest > stamp_s or time.monotonic() > deadline:
+                return pose
+            time.sleep(0.005)
+
+    def _on_scan(self, msg):
+        stamp = msg.header.stamp
+        if self._map is None:
+            return  # as amcl: nothing before a map
+        self.diag.last_input = stamp
+        truth = self._truth_at(stamp.to_sec())
+        odom = self._odom_to_base(stamp)
+        if truth is None or odom is None:
+            # amcl's message filter would hold the scan until odom→base is there; the last map→odom is sent again
+            # so that listeners' buffers keep a map→odom (under load at rtf 10 they would lose it otherwise)
+            self._send_tf(stamp)
+            return
+        with self._lock:
             if self._pending_initial is not None:
                 believed, clear_jump = self._pending_initial
-                self.loc.set_initial_pose(believed, truth, now_s, clear_jump=clear_jump)
+                self.loc.set_initial_pose(believed, truth, stamp.to_sec(), clear_jump=clear_jump)
                 self._pending_initial = None
-            due_tf = self._last_tf is None or now_s - self._last_tf >= self.tf_period or now_s < self._last_tf
-            due_pose = (self._last_pose_pub is None or now_s - self._last_pose_pub >= self.pose_period
-                        or now_s < self._last_pose_pub)
-            if not (due_tf or due_pose):
-                return
-            pose, cov = self.loc.estimate(truth, now_s)
-        if due_tf and self.tf_broadcast:
-            odom_to_base = self._odom_to_base(stamp)
-            if odom_to_base is not None:
-                self._last_m2o = LocalizationStandin.map_to_odom(pose, odom_to_base)
-            if self._last_m2o is not None:
-                # Without odom→base at this stamp, the last map→odom is sent again with the new stamp, as amcl
-                # re-sends its last transform at every scan it does not update on. Stopping instead would let
-                # map→odom age out of every listener's buffer (10 s: one wall second at rtf 10 under load), and
-                # their lookups of map→base_footprint would fail.
-                # future-dated like amcl's transform_tolerance, so lookups at scan time succeed
-                self.tf_pub.sendTransform(conv.transform_msg(self._last_m2o, self.global_frame, self.odom_frame,
-                                                             stamp + rospy.Duration(self.tf_tolerance)))
-                self._last_tf = now_s
-        if due_pose:
-            self._last_pose_pub = now_s
+            updated, publish, (d_trans, d_rot) = self.rule.on_scan(odom)
+            if updated:
+                self.loc.update(d_trans, d_rot, on_map=self._on_truth_free(truth))
+            if publish:
+                pose, cov = self.loc.estimate(truth)
+                self._last_pose = (pose, cov)
+                self._last_m2o = LocalizationStandin.map_to_odom(pose, odom)
+        if publish:
             self.pose_pub.publish(conv.pose_with_covariance_msg(pose, cov, self.global_frame, stamp))
-            self._publish_cloud(pose, cov, stamp)
+        if updated:
+            self._publish_cloud(stamp)
+        self._send_tf(stamp)
+        if not publish:
+            self._maybe_save_pose(stamp.to_sec())
+
+    def _send_tf(self, stamp):
+        if not self.tf_broadcast or self._last_m2o is None:
+            return
+        # future-dated by transform_tolerance, as amcl does, so lookups at the scan's time succeed
+        self.tf_pub.sendTransform(conv.transform_msg(self._last_m2o, self.global_frame, self.odom_frame,
+                                                     stamp + rospy.Duration(self.tf_tolerance)))
+
+    def _maybe_save_pose(self, now_s):
+        """savePoseToServer: the last published pose becomes ~initial_pose_* (read again on a new map)."""
+        if self.save_period is None or self._last_pose is None:
+            return
+        if self._last_save_s is not None and 0 <= now_s - self._last_save_s < self.save_period:
+            return
+        self._last_save_s = now_s
+        (x, y, a), cov = self._last_pose
+        for name, value in (("x", x), ("y", y), ("a", a)):
+            rospy.set_param(f"~initial_pose_{name}", float(value))
+        for name, k in (("xx", 0), ("yy", 7), ("aa", 35)):
+            rospy.set_param(f"~initial_cov_{name}", float(cov[k]))
 
     def _odom_to_base(self, stamp):
-        """odom→base at the truth's stamp: mixing two times would put the robot's motion into map→odom."""
+        """odom→base at the scan's stamp: mixing two times would put the robot's motion into map→odom."""
         try:
             t = self.tf_buffer.lookup_transform(self.odom_frame, self.base_frame, stamp, rospy.Duration(0.1))
             return conv.transform_to_tuple(t)
         except (tf2_ros.LookupException, tf2_ros.ExtrapolationException, tf2_ros.ConnectivityException) as e:
-            rospy.logwarn_throttle(5.0, f"amcl stand-in: no tf {self.odom_frame}→{self.base_frame} at the ground "
-                                        f"truth's stamp (is the simulator running?): {e}")
+            rospy.logwarn_throttle(5.0, f"amcl stand-in: no tf {self.odom_frame}→{self.base_frame} at the scan's "
+                                        f"stamp (is the simulator running?): {e}")
             return None
 
-    def _publish_cloud(self, pose, cov, stamp):
-        if self.particles <= 0 or self.cloud_pub.get_num_connections() == 0:
+    def _publish_cloud(self, stamp):
+        if self.particles <= 0 or self.cloud_pub.get_num_connections() == 0 or self._last_pose is None:
             return
         import numpy as np
 
+        pose, cov = self._last_pose
         rng = np.random.default_rng(int(stamp.to_nsec()) % (2 ** 32))
         std = np.sqrt([cov[0], cov[7], cov[35]])
         msg = PoseArray()
-        msg.header.stamp, msg.header.frame_id = stamp, self.global_frame
+        msg.header.stamp, msg.header.frame_id = rospy.Time.now(), self.global_frame
         for d in rng.normal(size=(self.particles, 3)) * std:
             msg.poses.append(conv.tuple_to_pose((pose[0] + d[0], pose[1] + d[1], pose[2] + d[2])))
         self.cloud_pub.publish(msg)
 
     def _on_initial_pose(self, msg):
-        if msg.header.frame_id and msg.header.frame_id.lstrip("/") != self.global_frame:
-            rospy.logwarn(f"amcl stand-in: ignoring /initialpose in frame '{msg.header.frame_id}' "
-                          f"(expected '{self.global_frame}', as amcl does)")
+        if not msg.header.frame_id:
+            rospy.logwarn("amcl stand-in: Received initial pose with empty frame_id.  You should always supply a "
+                          "frame_id.")
+        elif msg.header.frame_id.lstrip("/") != self.global_frame:
+            rospy.logwarn(f"amcl stand-in: Ignoring initial pose in frame \"{msg.header.frame_id}\"; initial poses "
+                          f"must be in the global frame, \"{self.global_frame}\"")
             return
         believed = conv.pose_to_tuple(msg.pose.pose)
         with self._lock:
-            if self._truth is None:
-                self._pending_initial = (believed, True)
-            else:
-                self.loc.set_initial_pose(believed, self._truth, self._truth_stamp.to_sec())
+            self._pending_initial = (believed, True)  # applied at the next scan, at its true pose
+            self.rule.reinitialise()
+            if self.force_after_initialpose:
+                self.rule.force_update = True
         rospy.loginfo("amcl stand-in: initial pose (%.2f, %.2f, %.2f)", *believed)
 
     def _on_fault_offset(self, msg):
         with self._lock:
             jump = self.loc.set_fault_offset(msg.x, msg.y, msg.theta)
+            if any(jump):
+                self.rule.force_update = True  # the fault shows at the next scan, moving or not
         if any(jump):
             rospy.logwarn("amcl stand-in: localization jump (%.2f m, %.2f m, %.2f rad) until the next /initialpose",
                           *jump)
 
+    def _on_nomotion_update(self, _req):
+        with self._lock:
+            self.rule.force_update = True
+        return EmptyResponse()
+
     def _on_global_localization(self, _req):
         with self._lock:
             if self._truth is not None:
-                self.loc.set_initial_pose(self._truth, self._truth, self._truth_stamp.to_sec())
+                self._pending_initial = (self._truth, True)
+                self.rule.reinitialise()
         return EmptyResponse()
 
 
