@@ -168,7 +168,7 @@ def test_bad_localization_parameter_is_named():
 
 def test_amcl_update_rule_is_amcl_nodes():
     rule = AmclUpdateRule(update_min_d=0.2, update_min_a=0.5, resample_interval=2)
-    assert rule.on_scan((0.0, 0.0, 0.0)) == (True, True, (0.0, 0.0))  # the first scan: force_publication
+    assert rule.on_scan((0.0, 0.0, 0.0)) == (False, True, (0.0, 0.0))  # the first scan: force_publication
     assert rule.on_scan((0.15, 0.15, 0.3))[0] is False  # x and y are compared one by one, as amcl does
     updated, publish, (d, a) = rule.on_scan((0.25, 0.0, 0.0))
     assert updated and not publish and d == pytest.approx(0.25)  # resample_interval 2: the first update only
@@ -177,7 +177,7 @@ def test_amcl_update_rule_is_amcl_nodes():
     rule.force_update = True  # request_nomotion_update
     assert rule.on_scan((0.25, 0.0, 0.6))[0] is True
     rule.reinitialise()  # /initialpose or a new map
-    assert rule.on_scan((9.0, 9.0, 0.0))[:2] == (True, True)
+    assert rule.on_scan((9.0, 9.0, 0.0))[:2] == (False, True)
     with pytest.raises(ValueError, match="resample_interval"):
         AmclUpdateRule(resample_interval=0)
 

@@ -205,13 +205,17 @@ class AmclUpdateRule:
         self.initialised = False
 
     def on_scan(self, odom_pose):
-        """odom→base at the scan's stamp -> (updated, publish, (d_trans, d_rot) since the last update)."""
+        """odom→base at the scan's stamp -> (updated, publish, (d_trans, d_rot) since the last update).
+
+        The initialising scan publishes without counting as a motion update (amcl applies no odometry then),
+        so a pose given on /initialpose is published as given.
+        """
         if not self.initialised:
             self.initialised = True
             self._odom = tuple(odom_pose)
             self._resample_count = 0
             self.force_update = False
-            return True, True, (0.0, 0.0)
+            return False, True, (0.0, 0.0)
         dx = odom_pose[0] - self._odom[0]
         dy = odom_pose[1] - self._odom[1]
         da = wrap_angle(odom_pose[2] - self._odom[2])
