@@ -3,7 +3,6 @@ global_costmap:
   robot_base_frame: base_footprint
   update_frequency: 1.0         # [Hz]
   publish_frequency: 0.5        # [Hz]
-  static_map: true
   plugins:
     - {name: static_layer, type: "costmap_2d::StaticLayer"}
     - {name: obstacle_layer, type: "costmap_2d::ObstacleLayer"}

@@ -1,6 +1,6 @@
 GlobalPlanner:
   use_dijkstra: false           # A* (thesis 4.3.1)
-  use_grid_path: false
+  use_grid_path: true           # the gradient path on A* potentials fails in these aisles (issue 21)
   allow_unknown: false
 DWAPlannerROS:
   # Tuned for 0.7 m aisles: slow, smooth, and able to turn in place.
