@@ -8,13 +8,14 @@ amcl:
   global_frame_id: map
   odom_frame_id: odom
   base_frame_id: base_footprint
-  transform_tolerance: 0.1     # [s] future-dating of map->odom
-  tf_publish_rate: 20.0        # [Hz]
-  pose_publish_rate: 5.0       # [Hz] /amcl_pose and /particlecloud
-  noise_xy: 0.0                # [m] std dev of the estimate's noise
-  noise_yaw: 0.0               # [rad]
-  convergence_time: 3.0        # [s] a wrong /initialpose converges to the truth within this time
-  initial_pose_hold: 1.0       # [s] a given /initialpose is believed this long before converging
+  # the field's amcl.yaml values of the parameters both have (a unit test compares them)
+  use_map_topic: true          # follow /map, so the mission manager's change_map reaches amcl
+  transform_tolerance: 0.3     # [s] future-dating of map->odom
+  update_min_d: 0.1            # [m] filter update after this much travel
+  update_min_a: 0.2            # [rad] or this much rotation
+  resample_interval: 1         # /amcl_pose after every update
+  # the stand-in's error model, like real amcl in demo_store's aisles (docs/navigation.md); seed: the simulator's
+  noise_scale: 1.0             # 0: perfect estimate (navigation.launch arg amcl_noise_scale)
   ground_truth_topic: /sim/ground_truth
 
 move_base:
@@ -27,12 +28,21 @@ move_base:
   oscillation_distance: 0.5    # [m]
   conservative_reset_dist: 3.0 # [m]
   obstacle_update_rate: 5.0    # [Hz of sim time] scans used for the obstacle layer
-  # costmap
+  # costmap: robot_radius and footprint_padding (the inscribed radius, which decides where the planner may go) are
+  # the field's (advanrobot_bringup/config/field/costmap_common.yaml; a unit test compares them). The inflation is
+  # wider than the field's 0.35 m / 10: the stand-in's pure-pursuit follower cuts corners that DWA does not, and
+  # needs plans farther from the racks (docs/navigation.md, differences)
   robot_radius: 0.25           # [m] 50 cm round base
+  footprint_padding: 0.02      # [m]
   inflation_radius: 0.55       # [m]
   cost_scaling_factor: 5.0     # [1/m]
   obstacle_range: 2.5          # [m]
   raytrace_range: 3.0          # [m]
+  # the global planner: the field's planners.yaml GlobalPlanner values (a unit test compares them)
+  GlobalPlanner:
+    use_dijkstra: false        # A*
+    use_grid_path: true        # the gradient path on A* potentials fails in narrow aisles
+    allow_unknown: false
   # local controller
   max_vel_x: 0.3               # [m/s]
   max_rot_vel: 1.0             # [rad/s]
