@@ -666,6 +666,7 @@ class NavRecorder:
             rows, mission, origin = list(self.rows), self.mission, self.origin
         navtrace.write_trace(out / "nav_trace.csv", rows)
         stats = navtrace.error_stats(rows, origin) if origin is not None else {"n": 0}
+        stats = {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in stats.items()}  # JSON: null
         nav_json = {"nav": nav, "map_in_world": origin, "localization_error": stats, "mission": mission}
         (out / "nav.json").write_text(json.dumps(nav_json, indent=1))
         return nav_json
