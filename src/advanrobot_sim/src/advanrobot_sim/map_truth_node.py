@@ -3,9 +3,11 @@
 The amcl stand-in takes its estimate from a ground truth; real amcl localises against the map, in that map's frame,
 whatever its origin. This node gives the stand-in that: it follows /map (map_server's, after each change_map),
 finds where the map's frame lies in the world (`map_alignment.MapAligner`, around the last accepted pose or the one
-an /initialpose implies) and republishes /sim/ground_truth expressed in that frame. An /initialpose in another frame
-than the believed one is believed at once (the truth is then given as if the robot were where it says, as amcl
-believes it), until the alignment, about a second of wall time, corrects it. Before any map fits and any
+an /initialpose implies) and republishes /sim/ground_truth expressed in that frame. While the believed frame fits the
+served map, an /initialpose changes nothing here (a wrong one is the amcl stand-in's to converge from); when it does
+not (a map of another mapping run), the frame the /initialpose implies is believed at once (the truth is then given
+as if the robot were where it says, as amcl believes it) until the alignment, about a second of wall time,
+corrects it. Before any map fits and any
 /initialpose came, nothing is published.
 
 | kind | name | type | notes |
@@ -103,13 +105,14 @@ class MapTruthNode:
         with self._lock:
             self._pose_hint = hint
             occ, frame = self._map, self._frame
-            if frame is not None:
-                off = compose(inverse(frame), hint)
-                if abs(off[0]) < 0.5 and abs(off[1]) < 0.5 and abs(off[2]) < 0.25:
-                    return   # the same frame (a zone of the same mapping run): nothing to do
-            self._frame = hint   # believed at once, as amcl believes an initial pose; the alignment corrects it
-        if occ is not None:
-            self._adopt(occ, [hint], "where the /initialpose puts the robot")
+        if occ is None:
+            return
+        if frame is not None and self.aligner.score(occ, frame) <= self.aligner.config.accept_m:
+            return   # the believed frame fits the served map: a wrong initial pose is amcl's to converge from
+        with self._lock:
+            if occ is self._map:
+                self._frame = hint   # believed at once, as amcl believes an initial pose; the alignment corrects it
+        self._adopt(occ, [hint], "where the /initialpose puts the robot")
 
     def _on_truth(self, msg):
         pose = conv.pose_to_tuple(msg.pose.pose)
