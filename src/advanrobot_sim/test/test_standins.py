@@ -132,6 +132,18 @@ def test_error_does_not_change_while_the_robot_stands_and_scale_zero_is_perfect(
     assert pos.max() == 0.0 and yaw.max() == 0.0
 
 
+def test_an_obstacle_ahead_or_behind_fixes_the_along_heading_error():
+    # at an aisle's end the laser sees the end: real amcl is well placed there (issue 21: a few cm in open places)
+    free, fixed = [], []
+    for seed in range(5):
+        for is_fixed, out in ((False, free), (True, fixed)):
+            loc = LocalizationStandin(seed=seed)
+            for _ in range(1000):
+                loc.update(0.1, 0.0, fixed=is_fixed)
+                out.append(abs(loc.filter_error()[0]))
+    assert np.mean(fixed) < 0.03 < 0.05 < np.mean(free)
+
+
 def test_off_the_map_the_error_grows_like_odometry_alone():
     # a map amcl holds that does not cover the robot (use_map_topic false after change_map): 30 m driven
     errors = {True: [], False: []}

@@ -8,6 +8,8 @@ is the truth spoiled in the ways real amcl is wrong (docs/navigation.md, "Locali
   changes when the filter updates, i.e. when the robot moves, as amcl's does;
 - occasional jumps (`jump_rate` per metre travelled, mostly along the heading: the ambiguous direction
   of a long aisle) that the filter recovers from over `jump_recovery_dist` metres;
+- where the laser sees an obstacle of the map ahead or behind (an aisle's end, a wall), the along-heading
+  position is fixed: a small error there (`fixed_along`), no new jump, and a jump fades within a metre;
 - while the true pose lies outside the free cells of the map amcl holds (e.g. a map that was changed
   on map_server while amcl keeps the old one), a random-walk drift that grows with the distance
   (`lost_drift`), as a filter left with odometry alone;
@@ -46,6 +48,8 @@ class LocalizationConfig:
     jump_yaw: float = 0.03               # [rad] std of a jump's heading error
     jump_recovery_dist: float = 3.5      # [m] travel over which a jump fades (to 1/e)
     lost_drift: float = 0.1              # [m per sqrt(m)] random-walk growth off the map amcl holds
+    fixed_along: float = 0.02            # [m] along-heading std where the laser sees an obstacle ahead or behind
+    feature_range: float = 4.0           # [m] such an obstacle within this range fixes the along-heading error
     noise_xy: float = 0.0                # [m] std of white noise on every estimate's x and y
     noise_yaw: float = 0.0               # [rad]
     convergence_updates: int = 10        # filter updates for a wrong /initialpose to fade (95 %)
@@ -58,7 +62,9 @@ class LocalizationConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"parameter '{name}' must be finite and not negative, got {value}")
-        for name in ("error_correlation_dist", "jump_recovery_dist"):
+        if self.fixed_along < 0:
+            raise ValueError(f"parameter 'fixed_along' must not be negative, got {self.fixed_along}")
+        for name in ("error_correlation_dist", "jump_recovery_dist", "feature_range"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"parameter '{name}' must be positive [m], got {getattr(self, name)}")
         if self.convergence_updates < 1:
@@ -111,10 +117,12 @@ class LocalizationStandin:
         self.add_jump(*jump)
         return jump
 
-    def update(self, d_trans, d_rot, on_map=True):
+    def update(self, d_trans, d_rot, on_map=True, fixed=False):
         """One filter update after the robot moved d_trans [m] and turned d_rot [rad] since the last one.
 
-        `on_map`: the true pose lies on a free cell of the map amcl holds.
+        `on_map`: the true pose lies on a free cell of the map amcl holds. `fixed`: an obstacle of that map lies
+        ahead or behind within `feature_range` (an aisle's end, a wall): the laser fixes the along-heading
+        position, so that error is small (`fixed_along`), no jump starts and a jump fades within a metre.
         """
         cfg = self.config
         s = abs(float(d_trans)) + ROTATION_AS_DISTANCE * abs(float(d_rot))
@@ -125,10 +133,11 @@ class LocalizationStandin:
         if s <= 0.0:
             return
         rho = math.exp(-s / cfg.error_correlation_dist)
-        sigma = np.array([cfg.error_along, cfg.error_cross, cfg.error_yaw])
+        sigma = np.array([cfg.fixed_along if fixed else cfg.error_along, cfg.error_cross, cfg.error_yaw])
         self._error = rho * self._error + math.sqrt(1.0 - rho * rho) * sigma * self._rng.normal(size=3)
-        self._jumps *= math.exp(-s / cfg.jump_recovery_dist)
-        if self._rng.random() < 1.0 - math.exp(-cfg.jump_rate * s):
+        self._jumps *= math.exp(-s / (min(cfg.jump_recovery_dist, 1.0) if fixed else cfg.jump_recovery_dist))
+        jumped = self._rng.random() < 1.0 - math.exp(-cfg.jump_rate * s)
+        if jumped and not fixed:
             self._jumps += np.array([cfg.jump_along, cfg.jump_cross, cfg.jump_yaw]) * self._rng.normal(size=3)
         if on_map:
             self._drift *= math.exp(-s / cfg.jump_recovery_dist)

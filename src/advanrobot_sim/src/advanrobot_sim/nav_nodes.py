@@ -17,6 +17,7 @@ import threading
 import time
 
 import actionlib
+import numpy as np
 import rospy
 import tf2_ros
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -298,6 +299,21 @@ class AmclNode:
         r, c = int(r), int(c)
         return 0 <= r < occ.height and 0 <= c < occ.width and 0 <= int(occ.grid[r][c]) < 50
 
+    def _fixed_along(self, truth):
+        """Whether an occupied cell of amcl's map lies straight ahead or behind within feature_range."""
+        occ = self._map
+        reach = self.loc.config.feature_range
+        t = np.arange(0.3, reach, occ.resolution * 0.7)
+        for direction in (0.0, math.pi):
+            xs = truth[0] + np.cos(truth[2] + direction) * t
+            ys = truth[1] + np.sin(truth[2] + direction) * t
+            r, c = occ.world_to_cell(xs, ys)
+            inside = (r >= 0) & (r < occ.height) & (c >= 0) & (c < occ.width)
+            grid = np.asarray(occ.grid)
+            if (grid[r[inside], c[inside]] >= 50).any():
+                return True
+        return False
+
     # ------------------------------------------------------------------ inputs
     def _on_truth(self, msg):
         with self._lock:
@@ -335,7 +351,7 @@ class AmclNode:
                 self._pending_initial = None
             updated, publish, (d_trans, d_rot) = self.rule.on_scan(odom)
             if updated:
-                self.loc.update(d_trans, d_rot, on_map=self._on_truth_free(truth))
+                self.loc.update(d_trans, d_rot, on_map=self._on_truth_free(truth), fixed=self._fixed_along(truth))
             if publish:
                 pose, cov = self.loc.estimate(truth)
                 self._last_pose = (pose, cov)
@@ -381,8 +397,6 @@ class AmclNode:
     def _publish_cloud(self, stamp):
         if self.particles <= 0 or self.cloud_pub.get_num_connections() == 0 or self._last_pose is None:
             return
-        import numpy as np
-
         pose, cov = self._last_pose
         rng = np.random.default_rng(int(stamp.to_nsec()) % (2 ** 32))
         std = np.sqrt([cov[0], cov[7], cov[35]])
