@@ -109,6 +109,6 @@ def test_amcl_resends_its_last_map_to_odom_while_odom_is_missing(ros_client, spa
     for k in range(1, 151):
         send_truth(first + ros_client.Duration(0.1 * k))
     wait_for(lambda: max(stamps) >= first.to_sec() + 14.0, 30,
-             what=lambda: f"map→odom re-sent with the ground truth's stamps (the last {max(stamps) - first.to_sec():.1f} s "
-                          f"after the first)\n{amcl.log_tail()}")
+             what=lambda: f"map→odom re-sent with the ground truth's stamps (the last "
+                          f"{max(stamps) - first.to_sec():.1f} s after the first)\n{amcl.log_tail()}")
     sub.unregister()
