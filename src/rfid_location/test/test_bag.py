@@ -41,13 +41,26 @@ def test_synthetic_bag_antenna_positions(synthetic):
 
 
 def test_missing_topics_error_lists_the_topics(tmp_path):
-    path = str(tmp_path / "only_reads.bag")
+    path = str(tmp_path / "no_amcl.bag")
     with BagWriter(path) as w:
+        w.write_tf(1.0, [("map", "antenna_1_1", (0, 0, 0), (0, 0, 0, 1))])
         w.write_reads(1.0, [(1.0, "AB" * 12, "reader_1", 1, "antenna_1_1", -60.0, 1.0, 866300)])
     with pytest.raises(LocationError) as e:
-        read_run(path, progress=False)
+        read_run(path, pose_source="amcl", progress=False)
     msg = str(e.value)
-    assert "/tf" in msg and "/rfid/reads (advanrobot_msgs/msg/TagReadArray)" in msg
+    assert "/amcl_pose" in msg and "/rfid/reads (advanrobot_msgs/msg/TagReadArray)" in msg
+    assert "--pose-source tf" in msg
+
+
+def test_a_bag_of_reads_only_is_a_recording_without_poses(tmp_path):
+    """A handheld reader's log: the reads are kept without a pose (NaN), and a note says so."""
+    path = str(tmp_path / "only_reads.bag")
+    with BagWriter(path) as w:
+        w.write_reads(1.0, [(1.0, "AB" * 12, "reader_1", 1, "antenna_1_1", -60.0, 1.0, 866300),
+                            (1.5, "AB" * 12, "reader_1", 1, "antenna_1_1", -61.0, 2.0, 866300)])
+    run = read_run(path, progress=False)
+    assert len(run.reads) == 2 and np.isnan(run.reads.position).all() and run.skipped == {}
+    assert any("has no poses" in n for n in run.notes)
 
 
 def test_reads_without_pose_are_counted(tmp_path):

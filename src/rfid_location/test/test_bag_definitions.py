@@ -70,7 +70,7 @@ def test_the_layout_of_a_bag_is_its_own(tmp_path):
     assert set(run.reads.epc.tolist()) == {f"{k:024X}" for k in (1, 2, 3, 4)}
     assert np.all(run.reads.rssi <= -50.0) and np.all(run.reads.frequency == 866300)
     ours = msgdefs.typestore().generate_msgdef(msgdefs.TAG_READ_ARRAY)[1]
-    (note,) = run.notes
+    (note,) = (n for n in run.notes if n.startswith("topic "))  # besides the notes on constant columns
     assert _store_md5(TAG_READ_V2) in note and ours in note
 
 

@@ -13,7 +13,7 @@ from rosbags.rosbag1 import Reader, ReaderError, Writer
 from tqdm import tqdm
 
 from . import msgdefs
-from .data import LocationError, Reads, Run
+from .data import LocationError, Reads, Run, signal_notes
 from .transforms import DynamicEdge, TfTree
 
 READS_TOPIC = "/rfid/reads"
@@ -52,12 +52,18 @@ def read_run(path, pose_source="tf", root_frame="map", base_frame="base_footprin
     if not os.path.isfile(path):
         raise LocationError(f"bag '{path}' does not exist")
     need = [reads_topic, "/tf_static"] + (["/tf"] if pose_source == "tf" else ["/amcl_pose"])
+    posed = True
     cols = {k: [] for k in ("stamp", "epc", "antenna", "rssi", "phase", "frequency")}
     static, dyn = {}, {}
     bad_values = 0
     try:
         with Reader(path) as reader:
             topics = _topic_list(reader)
+            if not {"/tf", "/tf_static", "/amcl_pose"} & set(topics):
+                posed = False  # a handheld or fixed-reader recording without poses: the reads alone
+                need = [reads_topic]
+            elif pose_source == "tf":  # antenna poses from /tf alone or (fixed antennas) /tf_static alone
+                need = [reads_topic] + [t for t in ("/tf_static", "/tf") if t in topics]
             missing = [t for t in need if t not in topics]
             if missing:
                 raise LocationError(
@@ -127,7 +133,7 @@ def read_run(path, pose_source="tf", root_frame="map", base_frame="base_footprin
     quat = np.tile([0.0, 0.0, 0.0, 1.0], (len(stamp), 1))
     ok = np.zeros(len(stamp), dtype=bool)
     skipped = {}
-    for frame in sorted(set(antenna.tolist())):
+    for frame in sorted(set(antenna.tolist())) if posed else []:
         m = antenna == frame
         if tree.chain(root_frame, frame) is None:
             skipped[f"no transform chain {root_frame} -> {frame}"] = int(m.sum())
@@ -145,6 +151,11 @@ def read_run(path, pose_source="tf", root_frame="map", base_frame="base_footprin
         raise LocationError(f"bag '{path}' has no usable reads on {reads_topic}"
                             + (f" ({bad_values} with a NaN or infinite RSSI or phase)" if bad_values else "")
                             + "; nothing to locate")
+    if not posed:
+        ok[:] = True
+        notes.append(f"bag '{path}' has no poses (/tf, /tf_static, /amcl_pose): a handheld or fixed-reader recording; "
+                     "clustering uses the read streams only")
+    notes.extend(signal_notes(reads))
     if not ok.any():
         why = "; ".join(f"{n} {reason}" for reason, n in sorted(skipped.items()))
         raise LocationError(f"bag '{path}': all {len(reads)} reads were skipped for lack of an antenna pose ({why}); "

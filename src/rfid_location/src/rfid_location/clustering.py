@@ -13,6 +13,7 @@ import numpy as np
 from scipy.cluster import hierarchy
 from sklearn.metrics.cluster import pair_confusion_matrix
 
+from .data import is_shelf_block
 from .sku import sku_of
 
 METHODS = ("single", "complete", "average", "weighted", "centroid", "median", "ward")
@@ -111,6 +112,10 @@ def evaluate(true_classes, labels):
 
 
 def evaluate_memberships(true_blocks, labels, memberships=MEMBERSHIPS):
+    """Scores per membership; `along` and `3d` only when every block is rack:side:row:column, since free-form
+    block ids (e.g. the groups of a handheld recording) have no known neighbours."""
+    if not all(is_shelf_block(b) for b in np.asarray(true_blocks).tolist()):
+        memberships = [m for m in memberships if m == "strict"]
     return {m: evaluate(relaxed_classes(true_blocks, labels, m), labels).as_dict() for m in memberships}
 
 

@@ -71,11 +71,23 @@ def _unit_quaternions(path, rows, q):
 _UNIT_NAMES = {"us": "microseconds", "ms": "milliseconds", "s": "seconds"}
 
 
-def _epc_of(item_id):
+def epc_of(item_id):
+    """The EPC of an id: hexadecimal of 16 digits or more as it is (upper case), a number (a book id) as 24 hex
+    digits, anything else upper case."""
     s = item_id.strip().upper()
     if all(c in "0123456789ABCDEF" for c in s) and len(s) >= 16:
         return s
     return f"{int(s):024X}" if s.isdigit() else s
+
+
+def read_transforms(path):
+    """(fixed transforms [(parent, child, xyz, quat xyzw)], the first row's parent: the robot frame) of a CSV
+    parent, child, x, y, z [m], qx, qy, qz, qw; refuses a quaternion that is not a unit one."""
+    trs = read_csv_rows(path, ["parent", "child", "x", "y", "z", "qx", "qy", "qz", "qw"], "transforms CSV")
+    statics = [(t["parent"], t["child"], [number(path, n, t, k) for k in "xyz"],
+                [number(path, n, t, k) for k in ("qx", "qy", "qz", "qw")]) for n, t in trs]
+    _unit_quaternions(path, trs, np.array([q for _p, _c, _x, q in statics]))
+    return statics, trs[0][1]["parent"]
 
 
 def import_csv(reads_csv, poses_csv, transforms_csv, items_csv, bag_path, gt_path, robot_frame=None,
@@ -86,13 +98,11 @@ def import_csv(reads_csv, poses_csv, transforms_csv, items_csv, bag_path, gt_pat
         raise LocationError(f"time unit '{time_unit}' unknown; use us, ms, s or auto")
     reads = read_csv_rows(reads_csv, ["timestamp", "antenna", "rssi", "phase", "frequency"], "identifications CSV")
     poses = read_csv_rows(poses_csv, ["timestamp", "x", "y", "z", "qx", "qy", "qz", "qw"], "poses CSV")
-    trs = read_csv_rows(transforms_csv, ["parent", "child", "x", "y", "z", "qx", "qy", "qz", "qw"], "transforms CSV")
     items = read_csv_rows(items_csv, ["id", "x", "y", "z"], "items CSV")
     if "epc" not in reads[0][1] and "id" not in reads[0][1]:
         raise LocationError(f"{reads_csv}:1: needs an 'epc' (or 'id') column naming the item of each read")
-    robot_frame = robot_frame or trs[0][1]["parent"]
-    statics = [(t["parent"], t["child"], [number(transforms_csv, n, t, k) for k in "xyz"],
-                [number(transforms_csv, n, t, k) for k in ("qx", "qy", "qz", "qw")]) for n, t in trs]
+    statics, first_parent = read_transforms(transforms_csv)
+    robot_frame = robot_frame or first_parent
     pt = _seconds(poses_csv, poses, time_unit)
     _check_pose_rate(poses_csv, poses, pt)
     pv = np.array([[number(poses_csv, n, p, k) for k in ("x", "y", "z", "qx", "qy", "qz", "qw")] for n, p in poses])
@@ -106,7 +116,6 @@ def import_csv(reads_csv, poses_csv, transforms_csv, items_csv, bag_path, gt_pat
         raise LocationError(f"{reads_csv}:{reads[bad[0]][0]}: column 'frequency': {freq[bad[0]]:g} is not a carrier "
                             "frequency in kHz or Hz; fix or delete the line")
     _unit_quaternions(poses_csv, poses, pv[:, 3:])
-    _unit_quaternions(transforms_csv, trs, np.array([q for _p, _c, _x, q in statics]))
     usable = np.isfinite(rssi) & np.isfinite(phase)  # a read without a signal value is skipped and counted
     if not usable.any():
         raise LocationError(f"{reads_csv}: every read has a NaN or infinite rssi or phase; nothing to import")
@@ -114,8 +123,8 @@ def import_csv(reads_csv, poses_csv, transforms_csv, items_csv, bag_path, gt_pat
         if not (r.get("epc") or r.get("id")):
             raise LocationError(f"{reads_csv}:{n}: no epc (or id) on the line; fix or delete it")
     try:
-        epcs = [_epc_of(r.get("epc") or r["id"]) for _n, r in reads]
-        gt = GroundTruth(np.array([_epc_of(i["id"]) for _n, i in items]),
+        epcs = [epc_of(r.get("epc") or r["id"]) for _n, r in reads]
+        gt = GroundTruth(np.array([epc_of(i["id"]) for _n, i in items]),
                          np.array([[number(items_csv, n, i, k) for k in "xyz"] for n, i in items]),
                          np.array([i.get("block", "") for _n, i in items]),
                          np.array([i.get("reference", "0") in ("1", "true", "True") for _n, i in items]))
@@ -149,4 +158,4 @@ def import_csv(reads_csv, poses_csv, transforms_csv, items_csv, bag_path, gt_pat
             w.write_reads(batch[-1][0], batch)
     save_ground_truth(gt, gt_path)
     return {"reads": int(usable.sum()), "skipped_nan_reads": int((~usable).sum()), "poses": len(poses),
-            "transforms": len(trs), "items": len(items), "bag": bag_path, "ground_truth": gt_path}
+            "transforms": len(statics), "items": len(items), "bag": bag_path, "ground_truth": gt_path}

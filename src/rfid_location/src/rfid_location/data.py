@@ -146,10 +146,22 @@ def number(path, line, row, column, finite=True):
     return v
 
 
+def is_shelf_block(block):
+    """True for a block `rack:side:row:column` (row and column whole numbers), whose neighbours are known."""
+    parts = block.rsplit(":", 3)
+    return len(parts) == 4 and all(parts[:2]) and parts[2].isdigit() and parts[3].isdigit()
+
+
 def load_ground_truth(path):
-    """Read a ground-truth CSV with the columns epc, x, y, z [m], block (rack:side:row:column), reference (0/1)."""
+    """Read a ground-truth CSV with the columns epc, x, y, z [m], block, reference (0/1).
+
+    A block is any text (a group id of a handheld recording, a shelf name); `rack:side:row:column` blocks also
+    have neighbours (the relaxed `along` and `3d` scores). x, y, z all empty: the item's position is not known
+    (NaN), as in recordings whose ground truth is only a group per tag.
+    """
     rows = read_csv_rows(path, ("epc", "x", "y", "z"), "ground truth")
-    pos = np.array([[number(path, n, r, k) for k in "xyz"] for n, r in rows], dtype=float).reshape(-1, 3)
+    pos = np.array([[np.nan] * 3 if not any(r[k] for k in "xyz") else [number(path, n, r, k) for k in "xyz"]
+                    for n, r in rows], dtype=float).reshape(-1, 3)
     seen = {}
     for n, r in rows:
         e = r["epc"].upper()
@@ -158,11 +170,6 @@ def load_ground_truth(path):
         if e in seen:
             raise LocationError(f"{path}:{n}: column 'epc': {e} is already on line {seen[e]}; keep one of them")
         seen[e] = n
-        b = r.get("block", "")
-        parts = b.rsplit(":", 3)
-        if b and (len(parts) != 4 or not parts[2].isdigit() or not parts[3].isdigit()):
-            raise LocationError(f"{path}:{n}: column 'block': '{b}' is not rack:side:row:column (e.g. R1:front:1:2); "
-                                "fix it or leave it empty")
     ref = np.array([r.get("reference", "0").lower() in ("1", "true", "yes") for _n, r in rows], dtype=bool)
     return GroundTruth(np.array([r["epc"].upper() for _n, r in rows]), pos,
                        np.array([r.get("block", "") for _n, r in rows]), ref)
@@ -173,7 +180,61 @@ def save_ground_truth(gt, path):
         w = csv.writer(f)
         w.writerow(GT_COLUMNS)
         for e, p, b, r in zip(gt.epc, gt.position, gt.block, gt.reference):
-            w.writerow([e, f"{p[0]:.4f}", f"{p[1]:.4f}", f"{p[2]:.4f}", b, int(bool(r))])
+            xyz = [f"{v:.4f}" for v in p] if np.isfinite(p).all() else ["", "", ""]
+            w.writerow([e, *xyz, b, int(bool(r))])
+
+
+def signal_notes(reads):
+    """Find the columns of a run that carry no signal, and switch off what would learn from them.
+
+    A reader that reports no phase gives 0 (or one value) on every read, and a log without a frequency gives 0:
+    a constant phase would be learned as a perfectly concentrated phase term, and a phase without a carrier
+    frequency has no wavelength. Such phases are set to NaN, which the phase term skips (one carrier on every read
+    is fine: each pair is on one channel anyway). Returns notes to print.
+    """
+    notes = []
+    if not len(reads):
+        return notes
+    no_freq = reads.frequency <= 0
+    if no_freq.all():
+        notes.append(f"frequency: not given on any of the {len(reads)} reads: the phase cannot be used (no wavelength)")
+    phase = reads.phase[~no_freq]
+    if len(phase) and not no_freq.all() and len(np.unique(phase)) == 1:
+        notes.append(f"phase: the same value ({phase[0]:.4g} rad) on every read: not a signal, the phase term is off")
+        reads.phase[:] = np.nan
+    elif no_freq.any():
+        if not no_freq.all():
+            notes.append(f"phase: {int(no_freq.sum())} reads without a frequency: their phase is not used")
+        reads.phase[no_freq] = np.nan
+    if len(reads) > 1 and len(np.unique(reads.rssi)) == 1:
+        notes.append(f"rssi: the same value ({reads.rssi[0]:g} dBm) on every read: it carries no signal (clustering "
+                     "uses the read counts; an RSSI model learns nothing from it)")
+    return notes
+
+
+def pose_changes(reads, min_move_m=1e-3, min_turn_rad=1e-3):
+    """'none' (no read has an antenna pose), 'fixed' (every antenna keeps one pose) or 'moving'."""
+    ok = np.isfinite(reads.position).all(axis=1)
+    if not ok.any():
+        return "none"
+    for a in np.unique(reads.antenna[ok]):
+        m = ok & (reads.antenna == a)
+        p, q = reads.position[m], reads.quat[m]
+        q = q * np.where(q[:, 3:4] < 0, -1.0, 1.0)  # q and -q are one rotation
+        if np.ptp(p, axis=0).max() > min_move_m or 2 * np.arcsin(min(1.0, np.ptp(q, axis=0).max())) > min_turn_rad:
+            return "moving"
+    return "fixed"
+
+
+def require_moving_antenna(reads, source, command):
+    """Refuse (LocationError) a recording whose antenna poses never change: a detection model relative to the
+    antenna, or a location from it, needs the antenna to see the tags from several places."""
+    kind = pose_changes(reads)
+    if kind == "moving":
+        return
+    what = "has no antenna poses" if kind == "none" else "has antenna poses that never change"
+    raise LocationError(f"'{source}' {what} (a handheld or fixed-reader recording): {command} needs a moving "
+                        "antenna with poses; `cluster` and `sweep` work on it without poses")
 
 
 @contextlib.contextmanager

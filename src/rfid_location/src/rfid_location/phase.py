@@ -23,7 +23,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 from scipy.special import i0e
 
 SPEED_OF_LIGHT_M_S = 299792458.0
@@ -61,6 +60,8 @@ def consecutive_pairs(reads, max_dt_s, min_baseline_m=0.0):
     order = np.lexsort((reads.stamp, reads.frequency, reads.antenna))
     ant, freq, t = reads.antenna[order], reads.frequency[order], reads.stamp[order]
     same = (ant[1:] == ant[:-1]) & (freq[1:] == freq[:-1]) & (t[1:] - t[:-1] <= max_dt_s) & (t[1:] > t[:-1])
+    has_phase = np.isfinite(reads.phase[order])  # NaN: no phase (data.signal_notes), no pair
+    same &= has_phase[1:] & has_phase[:-1]
     first, second = order[:-1][same], order[1:][same]
     if min_baseline_m > 0 and len(first):
         moved = np.linalg.norm(reads.position[second] - reads.position[first], axis=1)
@@ -182,6 +183,8 @@ def residuals(reads_by_tag, position_by_epc, max_dt_s, sign=1.0, min_baseline_m=
 def _vonmises_kappa(res, kappa_max, min_pairs=10):
     if len(res) < min_pairs:
         return 0.0, 0.0
+    from scipy import stats  # here, not at the top: scipy.stats takes a third of a second to import
+
     kappa, loc, _scale = stats.vonmises.fit(res, fscale=1)
     return float(min(max(kappa, 0.0), kappa_max)), float(wrap(loc))
 

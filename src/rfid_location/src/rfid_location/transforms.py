@@ -57,7 +57,8 @@ class DynamicEdge:
         t0, t1 = self.times[i], self.times[i + 1]
         ok = (stamps >= self.times[0] - tolerance_s) & (stamps <= self.times[-1] + tolerance_s)
         inside = (stamps >= t0) & (stamps <= t1)
-        ok &= ~inside | ((t1 - t0) <= max_gap_s)
+        at_sample = (np.abs(stamps - t0) <= tolerance_s) | (np.abs(stamps - t1) <= tolerance_s)
+        ok &= ~inside | ((t1 - t0) <= max_gap_s) | at_sample  # a pose sampled at the stamp needs no interpolation
         u = np.clip((stamps - t0) / np.maximum(t1 - t0, 1e-12), 0.0, 1.0)
         out_p = self.positions[i] + (self.positions[i + 1] - self.positions[i]) * u[:, None]
         r0 = Rotation.from_quat(self.quats[i])
