@@ -1,4 +1,4 @@
-"""The `rfid-location` command: import-csv, cluster, sweep, train, locate, evaluate, plot.
+"""The `rfid-location` command: import-log, import-csv, cluster, sweep, train, locate, evaluate, plot.
 
 Every subcommand writes CSV and JSON (through a temp file renamed at the end) into --out-dir and prints a short
 summary. Exit status: 0 done; 2 bad input or options, with ONE line on stderr naming the file (and line and column
@@ -7,6 +7,7 @@ where there is one) and what to do. Options and input files are checked before a
 from __future__ import annotations
 
 import argparse
+import importlib
 import itertools
 import json
 import os
@@ -16,13 +17,29 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from . import bayes, clustering, csv_import, plots
+from . import bayes, clustering
 from .bag import POSE_SOURCES, read_run
-from .data import LocationError, load_ground_truth, write_csv, write_json
+from .data import LocationError, load_ground_truth, require_moving_antenna, write_csv, write_json
 from .similarity import COEFFICIENTS, condensed_distances
 from .streams import bin_streams
 
 TABLE_6_5_BIN_WIDTHS = (0.5, 1, 3, 5, 9, 12, 15, 18, 21)
+#: the commands that learn from or locate against the antenna poses: a recording whose poses never change is refused
+POSE_COMMANDS = ("train", "locate", "evaluate")
+
+
+class _LazyModule:
+    """A module imported on first use: `cluster` need not pay for matplotlib (half a second) that only the
+    figures use. Holds only the name; the module itself is cached by Python's import system."""
+
+    def __init__(self, name):
+        self._name = name
+
+    def __getattr__(self, attr):
+        return getattr(importlib.import_module(self._name, __package__), attr)
+
+
+plots = _LazyModule(".plots")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -65,14 +82,19 @@ def _bag_args(p):
     p.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
-def _run(args):
-    run = read_run(args.bag, pose_source=args.pose_source, max_gap_s=args.max_gap, progress=not args.quiet)
+def _run(args, path=None):
+    """The shared loading path of the bag commands: read the bag, print its notes (e.g. a constant phase column)
+    and counts, and refuse for train/locate/evaluate a recording whose antenna poses never change."""
+    path = path or args.bag
+    run = read_run(path, pose_source=args.pose_source, max_gap_s=args.max_gap, progress=not args.quiet)
     for note in run.notes:
         print(f"note: {note}")
     s = run.summary()
-    print(f"{args.bag}: {s['reads']} reads of {s['tags']} tags on {len(s['antennas'])} antennas"
+    print(f"{path}: {s['reads']} reads of {s['tags']} tags on {len(s['antennas'])} antennas"
           + (f"; skipped {s['skipped_total']} reads without a pose: {s['skipped_reads']}" if s["skipped_total"]
              else ""))
+    if args.command in POSE_COMMANDS:
+        require_moving_antenna(run.reads, path, args.command)
     return run
 
 
@@ -146,6 +168,17 @@ def check_options(args):
         except (KeyError, ValueError):
             raise LocationError(f"--method '{args.method}' unknown; use one of {', '.join(clustering.METHODS)}") \
                 from None
+    if args.command == "import-log":
+        _check_file(args.log, "LOG")
+        for name in ("items", "transforms", "antenna_poses"):
+            _check_file(opts[name], f"--{name.replace('_', '-')}")
+        _check_out_file(args.bag, "--bag")
+        if bool(args.items) != bool(args.ground_truth):
+            raise LocationError("--items and --ground-truth go together: the items file is converted into the "
+                                "ground truth")
+        if args.ground_truth:
+            _check_out_file(args.ground_truth, "--ground-truth")
+        return
     if args.command == "import-csv":
         for name in ("reads", "poses", "transforms", "items"):
             _check_file(opts[name], f"--{name}")
@@ -177,8 +210,26 @@ def _clustering_alias(option, word):
         return word
 
 
-# ------------------------------------------------------------------------------------------- import-csv
+# ------------------------------------------------------------------------------------------- import-log / -csv
+def cmd_import_log(args):
+    from . import log_import
+
+    s = log_import.import_log(args.log, args.bag, items_path=args.items, gt_path=args.ground_truth,
+                              options=log_import.LogOptions(
+                                  preset=args.preset, fmt=args.format, columns=args.column,
+                                  time_unit=args.time_unit, phase_unit=args.phase_unit,
+                                  frequency_unit=args.frequency_unit, channel_khz=args.channel_frequencies,
+                                  pose=args.pose, yaw_unit=args.yaw_unit, reader=args.reader,
+                                  transforms=args.transforms, antenna_poses=args.antenna_poses))
+    for note in s["notes"]:
+        print(f"note: {note}")
+    print(json.dumps(s))
+    return 0
+
+
 def cmd_import_csv(args):
+    from . import csv_import
+
     s = csv_import.import_csv(args.reads, args.poses, args.transforms, args.items, args.bag, args.ground_truth,
                               time_unit=args.time_unit)
     print(json.dumps(s))
@@ -318,9 +369,10 @@ def _locate_config(args, likelihood=None, negative=None, use_phase=None):
 
 def cmd_train(args):
     gt = load_ground_truth(args.ground_truth)
-    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
+    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r and np.isfinite(p).all()}
     if not refs:
-        raise LocationError(f"no reference tags in '{args.ground_truth}': set reference=1 on the training items")
+        raise LocationError(f"no reference tags with a position in '{args.ground_truth}': set reference=1 and "
+                            "x, y, z on the training items")
     run = _run(args)
     if not np.isin(list(refs), run.reads.epc).any():
         raise LocationError(f"none of the {len(refs)} reference tags of '{args.ground_truth}' was read in the bag; "
@@ -414,9 +466,8 @@ def cmd_evaluate(args):
     """The Bayesian parameter grid (Figs 6.17, 6.18): K x Dmax x likelihood on one test set."""
     gt = load_ground_truth(args.ground_truth)
     run = _run(args)
-    train_run = read_run(args.train_bag, pose_source=args.pose_source, progress=not args.quiet) \
-        if args.train_bag else run
-    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
+    train_run = _run(args, args.train_bag) if args.train_bag else run
+    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r and np.isfinite(p).all()}
     base = bayes.train(train_run.reads, refs, _model_config(args), tf=train_run.tf, progress=not args.quiet)
     cands = bayes.candidate_cells(gt.position, base.grid.resolution)
     epcs = _test_epcs(run, gt, True, args.max_tags, args.seed)
@@ -516,9 +567,45 @@ def _model_args(p, defaults=True):
                    help="phase pairs: longest time between two reads of one antenna on one channel [s]")
 
 
+def _import_log_args(p):
+    from .log_import import FORMATS, FREQUENCY_UNITS, PHASE_UNITS, POSE_MODES, PRESETS, TIME_UNITS, YAW_UNITS
+
+    p.add_argument("log", help="the reader's log: CSV with a header row, or JSON lines (one tag report per line)")
+    p.add_argument("--bag", required=True, help="output bag")
+    p.add_argument("--items", default="", help="items CSV (id, x, y, z[, block, reference]; x, y, z may be empty)")
+    p.add_argument("--ground-truth", default="", help="output ground-truth CSV (with --items)")
+    p.add_argument("--preset", choices=sorted(PRESETS), default="generic",
+                   help="column names and units: generic (timestamp, epc, antenna, rssi, ...), llrp (sllurp tag "
+                        "reports: EPC-96, AntennaID, PeakRSSI, LastSeenTimestampUTC, ...), thesis (Table 6.2)")
+    p.add_argument("--format", choices=FORMATS, default="auto", help="csv, jsonl or auto (from the first character)")
+    p.add_argument("--column", default="", help="map columns: ROLE=NAME[,ROLE=NAME...], e.g. epc=EPC,rssi=PeakRSSI")
+    p.add_argument("--time-unit", choices=TIME_UNITS, default="",
+                   help="unit of the timestamp column (default: the preset's; auto: from the values, refusing "
+                        "ambiguous or mixed ones)")
+    p.add_argument("--phase-unit", choices=PHASE_UNITS, default="", help="default: the preset's")
+    p.add_argument("--frequency-unit", choices=FREQUENCY_UNITS, default="auto",
+                   help="auto: Hz, kHz or MHz from the size of the values")
+    p.add_argument("--channel-frequencies", default="",
+                   help="kHz of LLRP channel index 1, 2, ...: turns a ChannelIndex column into frequencies")
+    p.add_argument("--pose", choices=POSE_MODES, default="auto",
+                   help="auto: from the columns (x, y, yaw: 2D; x, y, z, qx..qw: 3D; none); none: ignore them")
+    p.add_argument("--yaw-unit", choices=YAW_UNITS, default="rad")
+    p.add_argument("--reader", default="", help="reader name for the antenna frames when the log has no reader column")
+    p.add_argument("--transforms", default="",
+                   help="fixed transforms CSV (parent, child, x, y, z, qx..qw): the log's pose is then the robot's "
+                        "(parent), and each antenna frame a child")
+    p.add_argument("--antenna-poses", default="",
+                   help="CSV antenna, x, y[, z], yaw or qx..qw: a fixed pose per antenna (fixed readers)")
+
+
 def build_parser():
     ap = _Parser(prog="rfid-location", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("import-log", help="convert one reader log (CSV or JSON lines; LLRP/sllurp, Table 6.2 or "
+                                          "mapped columns) into a bag (+ ground truth)")
+    _import_log_args(p)
+    p.set_defaults(func=cmd_import_log)
 
     p = sub.add_parser("import-csv", help="convert the thesis dataset layout (Table 6.2) into a bag + ground truth")
     p.add_argument("--reads", required=True, help="identifications CSV (timestamp [us], epc, antenna, rssi, "

@@ -77,7 +77,7 @@ def epc_of(item_id):
     s = item_id.strip().upper()
     if all(c in "0123456789ABCDEF" for c in s) and len(s) >= 16:
         return s
-    return f"{int(s):024X}" if s.isdigit() else s
+    return f"{int(s):024X}" if s.isdecimal() else s
 
 
 def read_transforms(path):
