@@ -243,3 +243,99 @@ def test_bad_input_in_a_subprocess_is_one_line_and_exit_2(tmp_path, case):
     assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
     if case == "short-row":
         assert "items.csv:6:" in r.stderr and "2 fields where the header has 6" in r.stderr
+
+
+SAMPLES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "samples")
+#: (sample log, its options): one per preset and pose kind, cut to 40 lines to keep the fuzz quick
+LOGS = [("thesis_log.csv", ["--preset", "thesis", "--transforms", os.path.join(SAMPLES, "thesis_transforms.csv"),
+                            "--items", os.path.join(SAMPLES, "thesis_items.csv")]),
+        ("sllurp_log_handheld.csv", ["--preset", "llrp", "--items", os.path.join(SAMPLES, "handheld_items.csv")]),
+        ("llrp_tag_reports.jsonl", ["--preset", "llrp", "--antenna-poses",
+                                    os.path.join(SAMPLES, "llrp_antenna_poses.csv"), "--channel-frequencies",
+                                    "865700,866300,866900,867500"]),
+        ("generic_2d_poses.csv", [])]
+LOG_OPTIONS = [["--time-unit", "s"], ["--time-unit", "ms"], ["--time-unit", "us"], ["--time-unit", "iso"],
+               ["--time-unit", "auto"], ["--time-unit", "weeks"], ["--column", "rssi=nothing"],
+               ["--column", "colour=red"], ["--column", "epc"], ["--phase-unit", "deg"], ["--pose", "none"],
+               ["--frequency-unit", "Hz"], ["--format", "csv"], ["--format", "jsonl"], ["--yaw-unit", "deg"],
+               ["--channel-frequencies", "0,-1"]]
+BAD_JSON_VALUES = ('""', "null", "[]", "[1, 2]", '{"a": 1}', '"abc"', "1e400", "-1", "true", '"\u00e9"', "NaN")
+
+
+def _mutate_json(rng, text):
+    """One mutation of a JSON-lines text that keeps it JSON: a value replaced, a key dropped; (bytes, what)."""
+    lines = text.splitlines()
+    i = rng.randrange(len(lines))
+    obj = json.loads(lines[i])
+    key = rng.choice(sorted(obj))
+    if rng.random() < 0.3:
+        del obj[key]
+        lines[i], what = json.dumps(obj), f"line {i + 1} without {key}"
+    else:
+        lines[i] = json.dumps(obj).replace(f'"{key}": {json.dumps(obj[key])}',
+                                           f'"{key}": {rng.choice(BAD_JSON_VALUES)}')
+        what = f"line {i + 1} {key} replaced"
+    return ("\n".join(lines) + "\n").encode(), what
+
+
+def test_import_log_fuzz(tmp_path):
+    """import-log on mutated sample logs of every preset, with random options: exit 0 and a bag that reads back,
+    or exit 2 with one line."""
+    rng = random.Random(19)
+    texts = {}
+    for name, _opts in LOGS:
+        with open(os.path.join(SAMPLES, name)) as f:
+            texts[name] = "".join(f.readlines()[:40])
+    outcomes = {0: 0, 2: 0}
+    for case in range(70):
+        d = tmp_path / f"case{case}"
+        d.mkdir()
+        name, opts = rng.choice(LOGS)
+        log = str(d / name)
+        if name.endswith(".jsonl") and rng.random() < 0.5:
+            data, what = _mutate_json(rng, texts[name])
+        elif rng.random() < 0.1:
+            data, what = texts[name].encode(), "unchanged"
+        else:
+            data, what = _mutate_text(rng, texts[name])
+        with open(log, "wb") as f:
+            f.write(data)
+        bag, gt = str(d / "out.bag"), str(d / "gt.csv")
+        extra = ["--ground-truth", gt] if "--items" in opts else []
+        if rng.random() < 0.25:
+            option = rng.choice(LOG_OPTIONS)
+            extra += option
+            what += " + " + " ".join(option)
+        if rng.random() < 0.05:
+            log, what = str(d / "missing.csv"), "missing log"
+        argv = ["import-log", log, "--bag", bag, *opts, *extra]
+        rc, out, err = run_cli(argv)
+        label = f"case {case}: {name} {what}"
+        _assert_outcome(rc, err, label)
+        outcomes[rc] += 1
+        if rc == 0:  # sane output: the summary, a bag that reads back with every read, a ground truth that loads
+            s = json.loads(out.splitlines()[-1])
+            assert s["reads"] >= 1 and os.path.isfile(bag), label
+            run = read_run(bag, pose_source="tf", progress=False)
+            assert len(run.reads) + sum(run.skipped.values()) == s["reads"], label
+            if extra[:1] == ["--ground-truth"]:
+                assert len(load_ground_truth(gt).epc) == s["items"], label
+        else:
+            assert not os.path.exists(bag), f"{label}: a refused import left a bag"
+    assert outcomes[0] >= 10 and outcomes[2] >= 25, outcomes
+
+
+@pytest.mark.parametrize("case", ["binary", "mixed-units", "unknown-columns"])
+def test_import_log_bad_input_in_a_subprocess_is_one_line_and_exit_2(tmp_path, case):
+    log = tmp_path / "r.csv"
+    if case == "binary":
+        log.write_bytes(bytes(range(256)) * 4)
+    elif case == "mixed-units":
+        log.write_text("timestamp,epc,antenna,rssi\n1766188800,AB,1,-60\n1766188801000,AB,1,-61\n")
+    else:
+        log.write_text("when,tag,where,level\n1766188800,AB,1,-60\n")
+    r = subprocess.run([sys.executable, "-m", "rfid_location.cli", "import-log", str(log), "--bag",
+                        str(tmp_path / "o.bag")], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
+    assert not os.path.exists(tmp_path / "o.bag")

@@ -283,6 +283,7 @@ def test_bad_logs_give_one_line_and_exit_2(tmp_path, capsys, case):
     (b"  \n\n", "the log is empty"),
     (b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR", "a NUL byte: this is binary data"),
     (b"\xff\xd8\xff\xe0garbage,1,2\n1,2,3\n", "is not UTF-8 text"),
+    ("timestamp,epc\n".encode("utf-16"), "r.log:1: UTF-16 text; save the log as UTF-8"),
     (b"timestamp,epc,antenna,rssi\n", "has a header but no rows"),
     (b'{"EPC-96": "AB", "AntennaID": 1\n', "r.log:1: not a JSON object"),
     (b'{"EPC-96": "AB"}\n[1, 2]\n', "r.log:2: a JSON list, not an object"),

@@ -120,6 +120,8 @@ def _load_table(path, fmt):
         raise LocationError(f"cannot read the log '{path}': {e.strerror or e}; check the path") from e
     if not raw.strip():
         raise LocationError(f"{path}: the log is empty; expected a CSV with a header row or JSON lines")
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        raise LocationError(f"{path}:1: UTF-16 text; save the log as UTF-8")
     if b"\x00" in raw:
         line = raw[:raw.index(b"\x00")].count(b"\n") + 1
         raise LocationError(f"{path}:{line}: a NUL byte: this is binary data, not a text log; give the CSV or "
