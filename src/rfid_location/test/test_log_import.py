@@ -330,3 +330,12 @@ def test_an_antenna_without_a_fixed_pose_is_refused(tmp_path, capsys):
     log = _write(tmp_path / "r.csv", ["timestamp", "epc", "antenna", "rssi"], rows)
     rc, _bag, _gt = _import(tmp_path, log, "--antenna-poses", sample("llrp_antenna_poses.csv"))
     assert rc == 2 and "no pose for the antenna antenna_3 of the log" in _err_line(capsys)
+
+
+def test_reads_seconds_apart_keep_the_pose_given_on_their_row(tmp_path):
+    """Each row's antenna pose is sampled at the read itself: a long gap to the next read does not drop it."""
+    log = _write(tmp_path / "r.csv", ["timestamp", "epc", "antenna", "rssi", "x", "y", "yaw"],
+                 [[T0 + 3 * k, "AB" * 12, 1, -60, 0.5 * k, 1.0, 0] for k in range(4)])
+    import_log(log, str(tmp_path / "o.bag"))
+    run = read_run(str(tmp_path / "o.bag"), progress=False)
+    assert run.skipped == {} and run.reads.position[:, 0].tolist() == [0.0, 0.5, 1.0, 1.5]
