@@ -1,7 +1,8 @@
 """Importer for data laid out like the thesis' public RFID location dataset (Table 6.2), written as a bag.
 
 Inputs (CSV with a header row; column names as below, case-insensitive):
-- identifications: timestamp (epoch microseconds; see `time_unit`), antenna (e.g. reader-02.2), rssi [dBm],
+- identifications: timestamp (epoch microseconds; see `time_unit`), epc (hex, or a decimal book id; the column
+  may be named id), antenna (e.g. reader-02.2), rssi [dBm],
   phase [degrees], frequency (kHz; values above 10^7 are taken as Hz);
 - robot poses: timestamp (epoch microseconds), x, y, z [m], qx, qy, qz, qw (map frame);
 - fixed transforms: parent, child, x, y, z [m], qx, qy, qz, qw (robot frame -> antenna frames; the antenna
