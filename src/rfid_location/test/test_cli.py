@@ -12,7 +12,7 @@ def _load(path):
         return json.load(f) if path.endswith(".json") else f.readlines()
 
 
-SUBCOMMANDS = ("import-csv", "cluster", "sweep", "train", "locate", "evaluate", "plot")
+SUBCOMMANDS = ("import-log", "import-csv", "cluster", "sweep", "train", "locate", "evaluate", "plot")
 
 
 @pytest.mark.parametrize("cmd", SUBCOMMANDS)
