@@ -16,7 +16,7 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from . import bayes, clustering, csv_import, plots
+from . import bayes, clustering, csv_import, plots, references
 from .bag import POSE_SOURCES, read_run
 from .data import LocationError, load_ground_truth, write_csv, write_json
 from .similarity import COEFFICIENTS, condensed_distances
@@ -215,43 +215,128 @@ def cluster_once(run, gt, coefficient, bin_width_s, method, k=None, max_blocks=0
     return {"epcs": epcs, "labels": labels, "Z": Z, "blocks": blocks, "k": k, "scores": scores}
 
 
+CLUSTER_MODES = ("auto", "dendrogram", "direct", "nearest_reference", "strongest_read")
+
+
+def _cluster_candidate(args, refs, n_blocks):
+    """The candidate the options name, or None for `auto` (which then chooses from the references)."""
+    fixed = any(v is not None for v in (args.coefficient, args.bin_width, args.method)) or args.k
+    mode = args.mode if args.mode != "auto" or not fixed else "dendrogram"  # the thesis' options: its dendrogram
+    if mode == "auto":
+        return None
+    coef = args.coefficient or ("BCn" if mode == "nearest_reference" else "SMC")
+    if mode == "dendrogram" and coef == "BCn":
+        raise LocationError("--coefficient BCn is for --mode direct/nearest_reference; a dendrogram needs one of "
+                            f"{', '.join(COEFFICIENTS)}")
+    bw = args.bin_width if args.bin_width is not None else (0.5 if mode == "nearest_reference" else 9.0)
+    k = args.k or (n_blocks if mode == "dendrogram" else 0)  # the thesis cuts at the ground truth's blocks
+    return references.Candidate(mode, coef, bw, clustering.method_name(args.method or "average"), k)
+
+
+def _assignment_summary(epcs, labels, blocks_given, pos, gt):
+    """Scores of one result against the ground truth, on the tags that are not references (evaluation only)."""
+    row = gt.lookup(epcs)
+    nonref = ~gt.reference[row]
+    true = gt.block[row]
+    err = np.linalg.norm(pos - gt.position[row], axis=1)
+    same = [bool(b) and b == t for b, t in zip(blocks_given[nonref], true[nonref])]
+    adj = [bool(b) and references._adjacent(b, t) for b, t in zip(blocks_given[nonref], true[nonref])]
+    n = int(nonref.sum())
+    return {"non_reference_tags": n, "located": int(np.isfinite(err[nonref]).sum()),
+            "same_block": round(float(np.mean(same)), 4) if n else None,
+            "block_or_adjacent_3d": round(float(np.mean(adj)), 4) if n else None,
+            "error": bayes.error_summary(err[nonref]),
+            "scores": clustering.evaluate_memberships(true, labels)}
+
+
+def _result_line(name, s):
+    e = s["error"]
+    return (f"{name:34s} F1 3d {s['scores']['3d']['f1']:.3f} purity {s['scores']['3d']['purity']:.3f} | non-reference "
+            f"tags in their block {s['same_block'] or 0:.3f}, block or one away {s['block_or_adjacent_3d'] or 0:.3f}, "
+            f"located {s['located']}/{s['non_reference_tags']}, error mean {e.get('mean_m', float('nan')):.2f} m")
+
+
 def cmd_cluster(args):
     gt = load_ground_truth(args.ground_truth)
     run = _run(args)
     _known_epcs(run, gt, args.ground_truth, 2)
+    epcs = np.unique(run.reads.epc)
+    epcs = epcs[_select(epcs, gt, args.max_blocks, args.seed)]
+    if len(epcs) < 2:
+        raise LocationError(f"only {len(epcs)} tag(s) of the bag have a block in the ground truth; clustering needs "
+                            "2 or more (fill the 'block' column)")
+    refs = references.ReferenceSet.from_ground_truth(gt, epcs)
+    cand = _cluster_candidate(args, refs, len(set(gt.block[gt.lookup(epcs)].tolist())))
+    if len(refs) < (2 if cand is None else 1):
+        raise LocationError(f"{len(refs)} reference tag(s) of '{args.ground_truth}' were read in the bag; "
+                            f"{'auto needs 2' if cand is None else 'locating needs 1'} or more (set reference=1 on "
+                            "tags of known block and position) or give --mode dendrogram with --coefficient, "
+                            "--bin-width and --method")
     t = time.time()
-    res = cluster_once(run, gt, args.coefficient, args.bin_width, args.method, args.k, args.max_blocks, args.seed)
+    choice = None
+    if cand is None:
+        choice = references.choose(run.reads, epcs, refs, references.AutoSpace(dendrogram=not args.no_dendrograms))
+        cand = choice.chosen
+    labels, pos, blk = references.apply(cand, run.reads, epcs, refs)
     elapsed = time.time() - t
-    loc = {r[0]: r for r in clustering.locate_from_references(res["labels"], res["epcs"], gt)}
-    pseudo = {r[0]: r for r in clustering.pseudo_location(res["labels"], res["epcs"], args.sku_prefix_digits)}
-    row = gt.lookup(res["epcs"])
-    rows, errs = [], []
-    for e, lab, b, rw in zip(res["epcs"], res["labels"], res["blocks"], row):
-        lo, p = loc[e], pseudo[e]
-        err = float(np.linalg.norm(np.array(lo[2:5]) - gt.position[rw])) if np.isfinite(lo[2]) else float("nan")
-        errs.append(err)
-        rows.append([e, int(lab), b, lo[5], f"{lo[2]:.3f}", f"{lo[3]:.3f}", f"{lo[4]:.3f}", f"{err:.3f}", p[2], p[3],
-                     int(p[5])])
+    result = _assignment_summary(epcs, labels, blk, pos, gt)
+    baselines = {}
+    for b in (references.Candidate("nearest_reference", "BCn", 0.5), references.Candidate("strongest_read")):
+        bl, bp, bb = references.apply(b, run.reads, epcs, refs)
+        baselines[b.name()] = _assignment_summary(epcs, bl, bb, bp, gt)
+    pseudo = {r[0]: r for r in clustering.pseudo_location(labels, epcs, args.sku_prefix_digits)}
+    row = gt.lookup(epcs)
+    blocks = gt.block[row]
+    err = np.linalg.norm(pos - gt.position[row], axis=1)
+    rows = []
+    for i, e in enumerate(epcs.tolist()):
+        p = pseudo[e]
+        rows.append([e, int(labels[i]), blocks[i], blk[i], *(f"{v:.3f}" for v in pos[i]), f"{err[i]:.3f}", p[2], p[3],
+                     int(p[5]), int(gt.reference[row[i]])])
     os.makedirs(args.out_dir, exist_ok=True)
     write_csv(os.path.join(args.out_dir, "clusters.csv"),
               ["epc", "cluster", "true_block", "located_block", "x", "y", "z", "error_m", "sku", "cluster_sku",
-               "flagged_misplaced"], rows)
-    errs = np.array(errs)
-    summary = {"bag": args.bag, "coefficient": args.coefficient, "bin_width_s": args.bin_width,
-               "method": clustering.method_name(args.method), "k": res["k"], "tags": len(res["epcs"]),
-               "scores": res["scores"], "seconds": round(elapsed, 3),
-               "location_from_references": {"located": int(np.isfinite(errs).sum()),
-                                            **bayes.error_summary(errs)},
-               "flagged_misplaced": int(sum(r[-1] for r in rows)), "skipped_reads": run.skipped}
+               "flagged_misplaced", "reference"], rows)
+    if choice is not None:
+        write_csv(os.path.join(args.out_dir, "auto_choice.csv"),
+                  ["rank", "candidate", "mode", "coefficient", "bin_width_s", "method", "k", "loro_mean_m",
+                   "located", "adjacent_or_same", "references"],
+                  [[i + 1, c.name(), c.mode, c.coefficient, c.bin_width_s, c.method, c.k, round(s.mean_m, 4),
+                    s.located, s.adjacent, s.references] for i, (c, s) in enumerate(choice.table)])
+    summary = {"bag": args.bag, "mode": cand.mode, "candidate": cand.as_dict(), "coefficient": cand.coefficient,
+               "bin_width_s": cand.bin_width_s, "method": cand.method, "k": int(labels.max()) if len(labels) else 0,
+               "tags": len(epcs), "references": len(refs), "scores": result["scores"], "result": result,
+               "baselines": baselines, "auto": choice.as_dict() if choice is not None else None,
+               "seconds": round(elapsed, 3),
+               "flagged_misplaced": int(sum(r[-2] for r in rows)), "skipped_reads": run.skipped}
     write_json(summary, os.path.join(args.out_dir, "cluster.json"))
     if args.dendrogram:
-        plots.dendrogram(res["Z"], res["epcs"], res["blocks"], res["k"], os.path.join(args.out_dir,
-                                                                                      "dendrogram.png"))
-    for m, s in res["scores"].items():
+        _cluster_dendrogram(args, run, epcs, blocks, cand, choice)
+    if choice is not None:
+        print(f"auto chose {cand.name()}: {choice.why}")
+        for i, (c, s) in enumerate(choice.table[:5]):
+            print(f"  {i + 1}. {c.name():40s} LORO {s.mean_m:.3f} m, {s.adjacent}/{s.references} in their block "
+                  f"or one away")
+    print(_result_line(cand.name(), result))
+    for name, s in baselines.items():
+        print(_result_line(f"baseline {name}", s))
+    for m, s in result["scores"].items():
         print(f"membership {m:6s}: F1 {s['f1']:.3f}  P {s['precision']:.3f}  R {s['recall']:.3f}  "
               f"purity {s['purity']:.3f}")
-    print(f"results in {args.out_dir}/clusters.csv, cluster.json")
+    print(f"results in {args.out_dir}/clusters.csv, cluster.json" + (", auto_choice.csv" if choice else ""))
     return 0
+
+
+def _cluster_dendrogram(args, run, epcs, blocks, cand, choice):
+    """dendrogram.png of the chosen candidate, or of the best dendrogram auto scored when it chose another way."""
+    dend = cand if cand.mode == "dendrogram" else next(
+        (c for c, _ in (choice.table if choice else []) if c.mode == "dendrogram"), None)
+    if dend is None:
+        print("no dendrogram: the result is a direct assignment and no dendrogram was scored")
+        return
+    d = condensed_distances(bin_streams(run.reads, dend.bin_width_s, epcs=epcs).counts, dend.coefficient)
+    _, Z = clustering.cluster(d, dend.k, dend.method)
+    plots.dendrogram(Z, epcs, blocks, dend.k, os.path.join(args.out_dir, "dendrogram.png"), dend.name())
 
 
 # ------------------------------------------------------------------------------------------- sweep
@@ -542,10 +627,17 @@ def build_parser():
     p = sub.add_parser("cluster", help="cluster identification streams (§6.2), evaluate and locate from references")
     _bag_args(p)
     cluster_args(p)
-    p.add_argument("--coefficient", choices=COEFFICIENTS, default="SMC")
-    p.add_argument("--bin-width", type=float, default=9.0, help="time bin width T [s] (eq. 6.6)")
-    p.add_argument("--method", default="average", help="linkage: single, complete, average, weighted (mcquitty), "
-                                                       "centroid, median, ward (ward.D2)")
+    p.add_argument("--mode", choices=CLUSTER_MODES, default="auto",
+                   help="auto (default: chosen from the run's reference tags), dendrogram (the thesis), direct "
+                        "(each tag to its most similar reference), nearest_reference or strongest_read (baselines)")
+    p.add_argument("--coefficient", choices=references.DIRECT_COEFFICIENTS, default=None,
+                   help="similarity (BCn: Bhattacharyya of normalised histograms, direct modes only); giving it, "
+                        "--bin-width or --method without --mode means --mode dendrogram (default SMC)")
+    p.add_argument("--bin-width", type=float, default=None, help="time bin width T [s] (eq. 6.6; default 9)")
+    p.add_argument("--method", default=None, help="linkage: single, complete, average (default), weighted "
+                                                  "(mcquitty), centroid, median, ward (ward.D2)")
+    p.add_argument("--no-dendrograms", action="store_true",
+                   help="auto: do not score global dendrograms (the slow candidates on thousands of tags)")
     p.add_argument("--sku-prefix-digits", type=int, default=16, help="SKU of non-SGTIN EPCs: first N hex digits")
     p.add_argument("--dendrogram", action="store_true", help="also write dendrogram.png")
     p.set_defaults(func=cmd_cluster)

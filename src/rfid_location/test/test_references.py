@@ -1,0 +1,142 @@
+"""Direct assignment to references, the two baselines, leave-one-reference-out and `auto` (issue 19)."""
+import csv
+import json
+import os
+
+import numpy as np
+import pytest
+from scipy import sparse
+
+from rfid_location import references as refmod
+from rfid_location.cli import main
+from rfid_location.data import GroundTruth, Reads, load_ground_truth, save_ground_truth
+from rfid_location.similarity import COEFFICIENTS, pair_similarity
+
+
+def _reads(rows):
+    """Reads from (stamp, epc, antenna, rssi) tuples; poses do not matter here."""
+    n = len(rows)
+    return Reads(np.array([r[0] for r in rows], dtype=float), np.array([r[1] for r in rows]),
+                 np.array([r[2] for r in rows]), np.array([r[3] for r in rows], dtype=float), np.zeros(n),
+                 np.zeros(n, dtype=np.int64), np.zeros((n, 3)), np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)))
+
+
+def test_cross_similarity_is_the_pairwise_coefficient():
+    rng = np.random.default_rng(4)
+    A = rng.integers(0, 4, size=(6, 12)) * (rng.random((6, 12)) < 0.5)
+    B = rng.integers(0, 4, size=(3, 12)) * (rng.random((3, 12)) < 0.6)
+    for coef in COEFFICIENTS:
+        if coef == "BC":
+            continue  # normalised by its largest value: checked below
+        got = refmod.cross_similarity(sparse.csr_matrix(A), B, coef)
+        want = np.array([[pair_similarity(a, b, coef) for b in B] for a in A])
+        assert np.allclose(got, want), coef
+    p = A / np.maximum(A.sum(axis=1, keepdims=True), 1)
+    q = B / np.maximum(B.sum(axis=1, keepdims=True), 1)
+    assert np.allclose(refmod.cross_similarity(sparse.csr_matrix(A), B, "BCn"), np.sqrt(p) @ np.sqrt(q).T)
+    bc = np.sqrt(A) @ np.sqrt(B).T
+    assert np.allclose(refmod.cross_similarity(sparse.csr_matrix(A), B, "BC"), bc / bc.max())
+
+
+def test_assign_leaves_weak_matches_unassigned_and_excludes_a_column():
+    sim = np.array([[0.1, 0.8], [0.05, 0.02], [0.9, 0.3]])
+    ref, val = refmod.assign(sim, min_similarity=0.06)
+    assert ref.tolist() == [1, -1, 0] and np.isnan(val[1])
+    ref, _ = refmod.assign(sim, exclude=np.array([1, -1, 0]))
+    assert ref.tolist() == [0, 0, 1]
+
+
+def _two_groups():
+    """Two references A, B read in two time windows; tags t1 (with A) and t2 (with B); t3 is read at both windows
+    but its strongest read is with B."""
+    rows = []
+    for t in (0.1, 0.4, 0.7):
+        rows += [(t, "A", "ant1", -50), (t + 0.05, "T1", "ant1", -55)]
+    for t in (5.1, 5.4, 5.7):
+        rows += [(t, "B", "ant1", -50), (t + 0.05, "T2", "ant1", -55)]
+    rows += [(0.2, "T3", "ant1", -70), (5.5, "T3", "ant1", -52), (5.6, "T3", "ant1", -60)]
+    refs = refmod.ReferenceSet(np.array(["A", "B"]), np.array([[0.0, 0, 0], [3.0, 0, 0]]), np.array(["r:front:1:1",
+                                                                                               "r:front:1:4"]))
+    return _reads(rows), refs
+
+
+def test_baselines_and_direct_give_each_tag_its_group():
+    reads, refs = _two_groups()
+    epcs = np.array(["A", "B", "T1", "T2", "T3"])
+    for a in (refmod.nearest_reference(reads, epcs, refs, 0.5), refmod.direct(reads, epcs, refs, "SMC", 0.5),
+              refmod.strongest_read(reads, epcs, refs)):
+        assert a.reference.tolist() == [0, 1, 0, 1, 1]
+        pos, blk = refmod.locations(a, refs)
+        assert pos[2].tolist() == [0.0, 0, 0] and blk[3] == "r:front:1:4"
+        assert a.labels().tolist() == [1, 2, 1, 2, 2]
+
+
+def test_a_tag_read_with_no_reference_stays_unassigned():
+    reads, refs = _two_groups()
+    reads = _reads([*zip(reads.stamp, reads.epc, reads.antenna, reads.rssi),
+                    (9.0, "T4", "ant1", -50), (9.0, "T5", "ant2", -50)])
+    a = refmod.direct(reads, np.array(["T4"]), refs, "SMC", 0.5)
+    assert a.reference.tolist() == [-1]
+    assert refmod.strongest_read(reads, np.array(["T5"]), refs).reference.tolist() == [-1]  # no reference on ant2
+
+
+def test_loro_scores_a_clustering_by_the_other_references():
+    refs = refmod.ReferenceSet(np.array(["A", "B", "C"]), np.array([[0.0, 0, 0], [1.0, 0, 0], [5.0, 0, 0]]),
+                          np.array(["r:front:1:1", "r:front:1:2", "r:front:1:6"]))
+    epcs = np.array(["A", "B", "C", "X"])
+    s = refmod.loro_labels(np.array([1, 1, 2, 2]), epcs, refs, miss=10.0)
+    assert s.located == 2 and s.adjacent == 2
+    assert s.mean_m == pytest.approx((1.0 + 1.0 + 10.0) / 3)
+
+
+@pytest.fixture(scope="module")
+def auto_runs(synthetic, tmp_path_factory):
+    """cluster in auto mode on the synthetic run, with its ground truth and with the non-reference rows' positions
+    and blocks shuffled among themselves."""
+    bag, gtp, gt = synthetic
+    d = tmp_path_factory.mktemp("auto")
+    rng = np.random.default_rng(11)
+    nonref = np.flatnonzero(~gt.reference)
+    perm = nonref.copy()
+    rng.shuffle(perm)
+    pos, blk = gt.position.copy(), gt.block.copy()
+    pos[nonref], blk[nonref] = gt.position[perm], gt.block[perm]
+    shuffled = str(d / "shuffled.csv")
+    save_ground_truth(GroundTruth(gt.epc, pos, blk, gt.reference), shuffled)
+    assert not np.array_equal(load_ground_truth(shuffled).block, gt.block)
+    outs = []
+    for name, g in (("true", gtp), ("shuffled", shuffled)):
+        out = str(d / name)
+        assert main(["cluster", bag, "--ground-truth", g, "--out-dir", out, "--quiet"]) == 0
+        outs.append(out)
+    return outs
+
+
+def _rows(path, columns):
+    with open(path, newline="") as f:
+        return [tuple(r[c] for c in columns) for r in csv.DictReader(f)]
+
+
+def test_auto_uses_only_the_reference_rows_of_the_ground_truth(auto_runs):
+    true, shuffled = auto_runs
+    est = ["epc", "cluster", "located_block", "x", "y", "z", "reference"]
+    assert _rows(os.path.join(true, "clusters.csv"), est) == _rows(os.path.join(shuffled, "clusters.csv"), est)
+    with open(os.path.join(true, "auto_choice.csv")) as a, open(os.path.join(shuffled, "auto_choice.csv")) as b:
+        assert a.read() == b.read()
+    with open(os.path.join(true, "cluster.json")) as a, open(os.path.join(shuffled, "cluster.json")) as b:
+        ja, jb = json.load(a), json.load(b)
+    assert ja["auto"] == jb["auto"] and ja["candidate"] == jb["candidate"]
+    assert ja["result"]["error"] != jb["result"]["error"]  # the evaluation does see the ground truth
+
+
+def test_auto_reports_its_choice_and_the_baselines(auto_runs):
+    with open(os.path.join(auto_runs[0], "cluster.json")) as f:
+        s = json.load(f)
+    assert s["mode"] == s["auto"]["chosen"]["mode"]
+    assert set(s["baselines"]) == {"nearest_reference BCn 0.5 s", "strongest_read"}
+    table = s["auto"]["candidates"]
+    modes = {c["mode"] for c in table}
+    assert modes == {"nearest_reference", "strongest_read", "direct", "dendrogram"}
+    assert table[0]["loro_mean_m"] == min(c["loro_mean_m"] for c in table)
+    # on the synthetic run the references of neighbouring blocks find each other
+    assert table[0]["adjacent_or_same"] >= table[0]["references"] // 2
