@@ -229,6 +229,8 @@ def main(argv=None):
     ap.add_argument("--drive", choices=("cruise", "twist"), default="cruise",
                     help="cruise: constant speed (configuration A); twist: stop and twist on new books (C)")
     ap.add_argument("--rounds", default="inventory,training", help="which rounds to record")
+    ap.add_argument("--seed", type=int, default=1,
+                    help="seed of the inventory round (the training round: seed + 1); other seeds, other rounds")
     args = ap.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
     world = load_world(args.world)
@@ -237,7 +239,7 @@ def main(argv=None):
                      np.array([i.block for i in world.items]), np.array([i.reference for i in world.items]))
     save_ground_truth(gt, os.path.join(args.out, f"{args.world}_ground_truth.csv"))
     rec = record_twist if args.drive == "twist" else record
-    for name, seed, reverse in (("inventory", 1, False), ("training", 2, True)):
+    for name, seed, reverse in (("inventory", args.seed, False), ("training", args.seed + 1, True)):
         if name not in args.rounds.split(","):
             continue
         s = rec(world, robot, os.path.join(args.out, f"{args.world}_{name}.bag"), seed, reverse, args.speed,

@@ -9,7 +9,7 @@ from scipy import sparse
 
 from rfid_location import references as refmod
 from rfid_location.cli import main
-from rfid_location.data import GroundTruth, Reads, load_ground_truth, save_ground_truth
+from rfid_location.data import GroundTruth, LocationError, Reads, load_ground_truth, save_ground_truth
 from rfid_location.similarity import COEFFICIENTS, pair_similarity
 
 
@@ -140,3 +140,88 @@ def test_auto_reports_its_choice_and_the_baselines(auto_runs):
     assert table[0]["loro_mean_m"] == min(c["loro_mean_m"] for c in table)
     # on the synthetic run the references of neighbouring blocks find each other
     assert table[0]["adjacent_or_same"] >= table[0]["references"] // 2
+
+
+def _shuffled_gt(gt, path, seed=11):
+    """The ground truth with the non-reference rows' positions and blocks permuted among themselves."""
+    rng = np.random.default_rng(seed)
+    nonref = np.flatnonzero(~gt.reference)
+    perm = nonref.copy()
+    rng.shuffle(perm)
+    pos, blk = gt.position.copy(), gt.block.copy()
+    pos[nonref], blk[nonref] = gt.position[perm], gt.block[perm]
+    save_ground_truth(GroundTruth(gt.epc, pos, blk, gt.reference), path)
+    return path
+
+
+def test_locate_auto_uses_only_the_reference_rows(synthetic, tmp_path):
+    bag, gtp, gt = synthetic
+    shuffled = _shuffled_gt(gt, str(tmp_path / "shuffled.csv"))
+    model = str(tmp_path / "model.npz")
+    assert main(["train", bag, "--ground-truth", gtp, "--model", model, "--quiet"]) == 0
+    outs = []
+    for name, g in (("true", gtp), ("shuffled", shuffled)):
+        out = str(tmp_path / name)
+        assert main(["locate", bag, "--ground-truth", g, "--model", model, "--max-tags", "12", "--k-min", "5",
+                     "--d-max", "1.2", "--out-dir", out, "--quiet"]) == 0
+        outs.append(out)
+    cols = ["epc", "map_x", "map_y", "map_z", "mean_x", "mean_y", "mean_z", "spread_m"]
+    a, b = (_rows(os.path.join(o, "estimates.csv"), cols) for o in outs)
+    assert a == b and len(a) == 12
+    with open(os.path.join(outs[0], "estimates.json")) as f, open(os.path.join(outs[1], "estimates.json")) as g:
+        ja, jb = json.load(f), json.load(g)
+    assert ja["auto"] == jb["auto"] and ja["auto"]["chosen"]["k_min"] == 5
+    assert ja["candidate_source"] == "references"
+    assert ja["error_map"] != jb["error_map"]
+
+
+def test_evaluate_reports_auto_against_the_best_with_ground_truth(synthetic, tmp_path):
+    bag, gtp, _gt = synthetic
+    out = str(tmp_path / "ev")
+    assert main(["evaluate", bag, "--ground-truth", gtp, "--k-values", "1,5", "--d-max-values", "1.2",
+                 "--likelihoods", "gaussian", "--strongest", "0", "--max-tags", "10", "--out-dir", out,
+                 "--quiet"]) == 0
+    with open(os.path.join(out, "evaluate.json")) as f:
+        ev = json.load(f)
+    auto = ev["auto"]
+    assert auto["choice"]["chosen"]["k_min"] in (1, 5)
+    assert auto["best_with_ground_truth"]["mean_m"] <= auto["error"]["mean_m"] + 1e-9
+    assert auto["gap_mean_m"] == pytest.approx(auto["error"]["mean_m"] - auto["best_with_ground_truth"]["mean_m"],
+                                               abs=1e-3)
+    assert len(_rows(os.path.join(out, "estimates_auto.csv"), ["epc"])) == 10
+
+
+def test_rack_cells_cover_the_items_on_the_racks_only(tmp_path):
+    from rfid_location import shelves
+
+    world = tmp_path / "w.yaml"
+    world.write_text("racks:\n- id: R1\n  pose: [2.0, 1.0, 0.0]\n  size: [3.0, 0.6, 1.2]\n")
+    racks = shelves.load_racks(str(world))
+    cells = shelves.rack_cells(racks, 0.3)
+    # an item at the rack's front face (y = 1.3) and one inside are in candidate cells; the aisle is not
+    keys = {tuple(np.round(c, 6)) for c in cells}
+    for item in ((0.55, 1.29, 0.2), (3.4, 0.75, 1.1)):
+        assert tuple(np.round((np.floor(np.array(item) / 0.3) + 0.5) * 0.3, 6)) in keys
+    assert not any(c[1] > 1.3 + 0.3 or c[1] < 0.7 - 0.3 or c[2] > 1.2 for c in cells)
+    csv_path = tmp_path / "racks.csv"
+    csv_path.write_text("x,y,yaw,length,depth,height\n2.0,1.0,0,3.0,0.6,1.2\n")
+    assert np.array_equal(shelves.rack_cells(shelves.load_racks(str(csv_path)), 0.3), cells)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("x,y,yaw,length,depth,height\n2.0,1.0,0,-3.0,0.6,1.2\n")
+    with pytest.raises(LocationError, match="bad.csv:2"):
+        shelves.load_racks(str(bad))
+
+
+def test_sweep_writes_each_combinations_labels_and_reference_score(synthetic, tmp_path):
+    bag, gtp, _gt = synthetic
+    out = str(tmp_path / "sw")
+    assert main(["sweep", bag, "--ground-truth", gtp, "--coefficients", "SMC", "--bin-widths", "1,3",
+                 "--methods", "average", "--out-dir", out, "--quiet"]) == 0
+    with open(os.path.join(out, "sweep_labels.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert set(rows[0]) == {"epc", "true_block", "reference", "SMC_1s_average", "SMC_3s_average"}
+    with open(os.path.join(out, "sweep.csv"), newline="") as f:
+        sw = list(csv.DictReader(f))
+    assert all(float(r["loro_mean_m"]) >= 0 and int(r["references"]) > 0 for r in sw)
+    with open(os.path.join(out, "sweep.json")) as f:
+        assert len(json.load(f)["best_by_references"]) == 2

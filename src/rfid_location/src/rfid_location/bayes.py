@@ -134,8 +134,9 @@ class DetectionModel:
     imputed_with: tuple = (None, None)  # (K, Dmax [m]) of the last imputation
     phase_fit: phase_mod.PhaseFit = None  # von Mises fit of the references' phase residuals (None: not learned)
 
-    def impute(self, k_min=None, d_max_m=None):
-        """Fill mean/std/informed (Algorithm 3) and p_detect for given K and Dmax (defaults: the config's)."""
+    def impute(self, k_min=None, d_max_m=None, detection=True):
+        """Fill mean/std/informed (Algorithm 3) and p_detect for given K and Dmax (defaults: the config's);
+        `detection=False` leaves p_detect as it is (what only the negative information uses; auto skips it)."""
         k = self.config.k_min if k_min is None else k_min
         d = self.config.d_max_m if d_max_m is None else d_max_m
         self.imputed_with = (k, d)
@@ -144,6 +145,8 @@ class DetectionModel:
         self.mean = np.stack([o[0] for o in out])
         self.std = np.stack([o[1] for o in out])
         self.informed = np.stack([o[2] for o in out])
+        if not detection:
+            return self
         pd = []
         for a in range(len(self.antennas)):
             # the same expansion for p_detect: hits / visits over the smallest neighbourhood with K visits
@@ -184,7 +187,7 @@ def active_slots(reads, slot_s):
     return {a: np.unique(slots[reads.antenna == a]) for a in reads.antennas()}, t0
 
 
-def train(reads, positions_by_epc, config=None, tf=None, root_frame="map", progress=False):
+def train(reads, positions_by_epc, config=None, tf=None, root_frame="map", progress=False, impute=True):
     """Learn the detection model from the reads of reference tags with known positions (dict epc -> (3,)).
 
     With `tf` (the run's tf tree) the time slots where an antenna was active and a reference tag was not read
@@ -236,7 +239,7 @@ def train(reads, positions_by_epc, config=None, tf=None, root_frame="map", progr
     pf = phase_mod.fit(by_tag, positions_by_epc, cfg.phase_max_dt_s)
     model = DetectionModel(cfg, grid, antennas, count, total, total_sq, visits, hits,
                            (float(r.rssi.min()), float(r.rssi.max())), phase_fit=pf)
-    return model.impute()
+    return model.impute() if impute else model  # impute=False: the caller imputes (auto's cross-validation)
 
 
 def candidate_cells(points, resolution_m):

@@ -16,7 +16,7 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from . import bayes, clustering, csv_import, plots, references
+from . import bayes, clustering, csv_import, plots, references, shelves, tuning
 from .bag import POSE_SOURCES, read_run
 from .data import LocationError, load_ground_truth, write_csv, write_json
 from .similarity import COEFFICIENTS, condensed_distances
@@ -104,7 +104,7 @@ def _check_out_file(path, option):
         raise LocationError(f"the folder of {option} '{path}' does not exist; create it or give another path")
 
 
-_POSITIVE = ("max_gap", "bin_width", "resolution", "slot", "phase_max_dt")
+_POSITIVE = ("max_gap", "bin_width", "resolution", "slot", "phase_max_dt", "candidate_radius")
 _NOT_NEGATIVE = ("k", "max_blocks", "strongest", "max_tags", "phase_kappa", "candidate_resolution", "sku_prefix_digits",
                  "top", "d_max", "seed")
 
@@ -159,6 +159,8 @@ def check_options(args):
         _check_file(opts.get("ground_truth"), "--ground-truth")
     if args.command == "locate":
         _check_file(args.model, "--model")
+    if opts.get("shelves"):
+        _check_file(args.shelves, "--shelves")
     if args.command == "train":
         _check_out_file(args.model, "--model")
     if args.command == "evaluate":
@@ -353,21 +355,32 @@ def cmd_sweep(args):
     k = args.k or len(set(blocks.tolist()))
     combos = list(itertools.product(_floats(args.bin_widths), _words(args.coefficients)))
     methods = _words(args.methods)
-    rows = []
+    refs = references.ReferenceSet.from_ground_truth(gt, epcs)
+    miss = references.miss_distance(refs)
+    rows, label_columns, names = [], [], []
     bar = tqdm(total=len(combos) * len(methods), desc="sweep", disable=args.quiet)
     for bw, coef in combos:
         st = bin_streams(run.reads, bw, epcs=epcs)
         d = condensed_distances(st.counts, coef)
         for m in methods:
             labels, _ = clustering.cluster(d, k, m)
+            loro = references.loro_labels(labels, epcs, refs, miss)  # the reference-based accuracy
+            names.append(f"{coef}_{bw:g}s_{clustering.method_name(m)}")
+            label_columns.append(labels)
             for mem, s in clustering.evaluate_memberships(blocks, labels).items():
                 rows.append([coef, bw, clustering.method_name(m), mem, round(s["precision"], 4),
-                             round(s["recall"], 4), round(s["f1"], 4), round(s["purity"], 4)])
+                             round(s["recall"], 4), round(s["f1"], 4), round(s["purity"], 4),
+                             round(loro.mean_m, 4), loro.adjacent, loro.located, loro.references, names[-1]])
             bar.update()
     bar.close()
-    header = ["coefficient", "bin_width_s", "method", "membership", "precision", "recall", "f1", "purity"]
+    header = ["coefficient", "bin_width_s", "method", "membership", "precision", "recall", "f1", "purity",
+              "loro_mean_m", "loro_adjacent_or_same", "loro_located", "references", "labels_column"]
     os.makedirs(args.out_dir, exist_ok=True)
     write_csv(os.path.join(args.out_dir, "sweep.csv"), header, rows)
+    is_ref = gt.reference[gt.lookup(epcs)]
+    write_csv(os.path.join(args.out_dir, "sweep_labels.csv"), ["epc", "true_block", "reference", *names],
+              [[e, b, int(r), *(int(c[i]) for c in label_columns)]
+               for i, (e, b, r) in enumerate(zip(epcs.tolist(), blocks.tolist(), is_ref.tolist()))])
     best = {}
     for mem in clustering.MEMBERSHIPS:
         r = sorted([x for x in rows if x[3] == mem], key=lambda x: (-x[6], -x[7]))[: args.top]
@@ -375,8 +388,14 @@ def cmd_sweep(args):
         print(f"best for membership {mem}:")
         for x in r:
             print(f"  {x[0]:6s} bin {x[1]:5g} s  {x[2]:8s}  F1 {x[6]:.3f}  purity {x[7]:.3f}")
-    write_json({"bag": args.bag, "k": k, "tags": len(epcs), "best": best}, os.path.join(args.out_dir,
-                                                                                        "sweep.json"))
+    by_refs = sorted([x for x in rows if x[3] == "3d"], key=lambda x: (x[8], -x[9]))[: args.top]
+    if refs.epc.size:
+        print(f"best by the {len(refs)} references alone (leave-one-reference-out distance; no other ground truth):")
+        for x in by_refs:
+            print(f"  {x[0]:6s} bin {x[1]:5g} s  {x[2]:8s}  LORO {x[8]:.3f} m  (3D F1 {x[6]:.3f})")
+    write_json({"bag": args.bag, "k": k, "tags": len(epcs), "references": len(refs), "best": best,
+                "best_by_references": [dict(zip(header, x)) for x in by_refs]},
+               os.path.join(args.out_dir, "sweep.json"))
     return 0
 
 
@@ -394,8 +413,9 @@ def _phase_fit_text(model):
             f"sign {f.sign:+.0f}" + ("" if f.kappa > 0 else " (too few pairs: --phase needs --phase-kappa)"))
 
 
-def _locate_config(args, likelihood=None, negative=None, use_phase=None):
-    return bayes.LocateConfig(likelihood=likelihood or args.likelihood, strongest=args.strongest,
+def _locate_config(args, likelihood=None, negative=None, use_phase=None, strongest=None):
+    return bayes.LocateConfig(likelihood=likelihood or args.likelihood or "uniform",
+                              strongest=(args.strongest or 0) if strongest is None else strongest,
                               negative=args.negative if negative is None else negative,
                               phase=args.phase if use_phase is None else use_phase, phase_kappa=args.phase_kappa,
                               phase_subdivision=args.phase_subdivision).validate()
@@ -448,25 +468,91 @@ def _load_model(path):
                             f"{e}); train one") from e
 
 
+def _cells_for(args, gt):
+    """Candidate cells at a resolution: the rack boxes of --shelves, else the cells near the reference tags; never
+    the cells of the items' true positions."""
+    racks = shelves.load_racks(args.shelves) if args.shelves else None
+    ref_pos = gt.position[gt.reference]
+
+    def cells(resolution):
+        if racks is not None:
+            return shelves.rack_cells(racks, resolution)
+        return shelves.reference_cells(ref_pos, resolution, args.candidate_radius)
+    return cells
+
+
+def _bayes_space(args, resolutions):
+    """The auto space: every setting the options left open, a given one as a single value."""
+    one = lambda v, default: default if v is None else (v,)  # noqa: E731
+    return tuning.BayesSpace(resolutions=resolutions, k_values=one(args.k_min, tuning.AUTO_K),
+                             d_max_values=one(args.d_max, tuning.AUTO_DMAX),
+                             likelihoods=one(args.likelihood, bayes.LIKELIHOODS),
+                             strongest=one(args.strongest, tuning.AUTO_STRONGEST),
+                             estimates=tuning.ESTIMATES if args.estimate == "auto" else (args.estimate,))
+
+
+def _auto_settings(args, train_reads, test_reads, gt, cells_for, base_cfg, resolutions):
+    """(BayesSettings, BayesChoice or None): what the options give, the rest chosen from the references."""
+    space = _bayes_space(args, resolutions)
+    sizes = [len(space.resolutions), len(space.k_values), len(space.d_max_values), len(space.likelihoods),
+             len(space.strongest), len(space.estimates)]
+    if max(sizes) == 1:
+        return tuning.BayesSettings(space.resolutions[0], space.k_values[0], space.d_max_values[0],
+                                    space.likelihoods[0], space.strongest[0], space.estimates[0]), None
+    refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
+    try:
+        choice = tuning.choose(train_reads, test_reads, refs, cells_for, base_cfg, space,
+                               _locate_config(args, "uniform", False, strongest=0))
+    except ValueError as e:
+        raise LocationError(f"{e}") from None
+    print(f"auto chose {choice.chosen.name()}: {choice.why}")
+    for i, (st, m, p95, _n) in enumerate(choice.table[:5]):
+        print(f"  {i + 1}. {st.name():70s} references' error mean {m:.3f} m, p95 {p95:.3f} m")
+    return choice.chosen, choice
+
+
+def _write_choice(out_dir, choice, name="auto_bayes"):
+    if choice is None:
+        return
+    os.makedirs(out_dir, exist_ok=True)
+    write_csv(os.path.join(out_dir, f"{name}.csv"),
+              ["rank", "resolution_m", "k_min", "d_max_m", "likelihood", "strongest", "estimate", "cv_mean_m",
+               "cv_p95_m", "references"],
+              [[i + 1, st.resolution_m, st.k_min, st.d_max_m, st.likelihood, st.strongest, st.estimate,
+                round(m, 4), round(p95, 4), n] for i, (st, m, p95, n) in enumerate(choice.table)])
+
+
 def cmd_locate(args):
     gt = load_ground_truth(args.ground_truth)
-    model = _load_model(args.model).impute(args.k_min, args.d_max)
+    model = _load_model(args.model)
     run = _run(args)
     _known_epcs(run, gt, args.ground_truth, 0)
-    cands = bayes.candidate_cells(gt.position, args.candidate_resolution or model.grid.resolution)
+    cells_for = _cells_for(args, gt)
+    res = args.candidate_resolution or model.grid.resolution
+    settings, choice = _auto_settings(args, run.reads, run.reads, gt, cells_for, model.config, (res,))
+    model.impute(settings.k_min, settings.d_max_m)
+    cands = cells_for(res)
+    if len(cands) == 0:
+        raise LocationError("no candidate cells: --shelves holds no rack, or the ground truth no reference tag "
+                            "(give --shelves WORLD.yaml or mark references)")
     epcs = _test_epcs(run, gt, not args.include_references, args.max_tags, args.seed)
-    cfg = _locate_config(args)
+    cfg = _locate_config(args, settings.likelihood, strongest=settings.strongest)
     if args.phase:
         print(_phase_fit_text(model))
     t = time.time()
     est = bayes.locate(model, run.reads, cands, epcs, cfg, tf=run.tf, progress=not args.quiet)
     elapsed = time.time() - t
-    _write_estimates(args.out_dir, est, gt, {"bag": args.bag, "model": args.model, "likelihood": args.likelihood,
-                                             "strongest": args.strongest, "negative": args.negative,
+    _write_choice(args.out_dir, choice)
+    _write_estimates(args.out_dir, est, gt, {"bag": args.bag, "model": args.model, "likelihood": settings.likelihood,
+                                             "strongest": settings.strongest, "negative": args.negative,
                                              "phase": args.phase, "phase_kappa": args.phase_kappa,
                                              "phase_fit": model.phase_fit.as_dict() if model.phase_fit else None,
-                                             "k_min": args.k_min, "d_max_m": args.d_max,
-                                             "candidates": len(cands), "seconds": round(elapsed, 3)})
+                                             "k_min": settings.k_min, "d_max_m": settings.d_max_m,
+                                             "estimate": settings.estimate,
+                                             "candidates": len(cands),
+                                             "candidate_source": "shelves" if args.shelves else "references",
+                                             "auto": choice.as_dict() if choice else None,
+                                             "seconds": round(elapsed, 3)})
     return 0
 
 
@@ -502,8 +588,13 @@ def cmd_evaluate(args):
     train_run = read_run(args.train_bag, pose_source=args.pose_source, progress=not args.quiet) \
         if args.train_bag else run
     refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
+    if not refs:
+        raise LocationError(f"no reference tags in '{args.ground_truth}': set reference=1 on the training items")
     base = bayes.train(train_run.reads, refs, _model_config(args), tf=train_run.tf, progress=not args.quiet)
-    cands = bayes.candidate_cells(gt.position, base.grid.resolution)
+    cells_for = _cells_for(args, gt)
+    cands = cells_for(base.grid.resolution)
+    if len(cands) == 0:
+        raise LocationError("no candidate cells: --shelves holds no rack (give --shelves WORLD.yaml or a CSV)")
     epcs = _test_epcs(run, gt, True, args.max_tags, args.seed)
     results, panels = [], {}
     print(_phase_fit_text(base))
@@ -522,7 +613,7 @@ def cmd_evaluate(args):
         s = bayes.error_summary(err)
         sm = bayes.error_summary(bayes.errors(est, gt, "mean"))
         results.append({"likelihood": lik, "k_min": k, "d_max_m": dm, "negative": neg, "phase": ph,
-                        "strongest": args.strongest, "seconds": round(time.time() - t, 3), "error_map": s,
+                        "strongest": args.strongest or 0, "seconds": round(time.time() - t, 3), "error_map": s,
                         "error_mean": sm, "phase_pairs_mean": float(np.mean([e.phase_pairs for e in est]))
                         if est else 0.0})
         tag = (" +neg" if neg else "") + (" +phase" if ph else "")
@@ -530,9 +621,12 @@ def cmd_evaluate(args):
         print(f"{lik:8s} K={k:2d} Dmax={dm:.2f} m neg={int(neg)} phase={int(ph)}: MAP mean "
               f"{s.get('mean_m', float('nan')):.3f} m "
               f"p95 {s.get('p95_m', float('nan')):.3f} m | posterior mean {sm.get('mean_m', float('nan')):.3f} m")
+    auto = _evaluate_auto(args, train_run, run, gt, refs, cells_for, epcs) if not args.no_auto else None
     os.makedirs(args.out_dir, exist_ok=True)
     write_json({"bag": args.bag, "train_bag": args.train_bag or args.bag, "tags": len(epcs),
-                "phase_fit": base.phase_fit.as_dict() if base.phase_fit else None, "results": results},
+                "candidates": len(cands), "candidate_source": "shelves" if args.shelves else "references",
+                "phase_fit": base.phase_fit.as_dict() if base.phase_fit else None, "results": results,
+                "auto": auto},
                os.path.join(args.out_dir, "evaluate.json"))
     write_csv(os.path.join(args.out_dir, "evaluate.csv"),
               ["likelihood", "k_min", "d_max_m", "negative", "phase", "strongest", "mean_m", "median_m", "p95_m",
@@ -543,8 +637,49 @@ def cmd_evaluate(args):
     for (lik, neg, ph), pan in panels.items():
         plots.error_histograms(pan, os.path.join(args.out_dir,
                                                  f"errors_{lik}{'_neg' if neg else ''}{'_phase' if ph else ''}.png"))
-    print(f"results in {args.out_dir}/evaluate.csv, evaluate.json, errors_*.png")
+    print(f"results in {args.out_dir}/evaluate.csv, evaluate.json, errors_*.png"
+          + (", estimates_auto.csv, auto_bayes.csv" if auto else ""))
     return 0
+
+
+def _evaluate_auto(args, train_run, run, gt, refs, cells_for, epcs):
+    """auto's choice from the references (K, Dmax, likelihood from the grid's lists; grid, strongest and estimate
+    from tuning's), its estimates of the test tags, and the gap to the best of the same candidates found with the
+    test tags' ground truth."""
+    space = tuning.BayesSpace(resolutions=tuple(sorted(set(tuning.AUTO_RESOLUTIONS) | {args.resolution})),
+                              k_values=tuple(_ints(args.k_values)),
+                              d_max_values=tuple(_floats(args.d_max_values, "d-max-values")),
+                              likelihoods=tuple(_words(args.likelihoods)),
+                              strongest=tuning.AUTO_STRONGEST if args.strongest is None else (args.strongest,),
+                              estimates=tuning.ESTIMATES if args.estimate == "auto" else (args.estimate,))
+    lc = _locate_config(args, "uniform", False, strongest=0)
+    try:
+        choice = tuning.choose(train_run.reads, run.reads, refs, cells_for, _model_config(args), space, lc)
+    except ValueError as e:
+        raise LocationError(f"{e}") from None
+    st = choice.chosen
+    print(f"auto chose {st.name()}: {choice.why}")
+    cfg = bayes.ModelConfig(resolution_m=st.resolution_m, k_min=st.k_min, d_max_m=st.d_max_m, slot_s=args.slot,
+                            phase_max_dt_s=args.phase_max_dt).validate()
+    model = bayes.train(train_run.reads, refs, cfg, tf=train_run.tf, progress=False)
+    est = bayes.locate(model, run.reads, cells_for(st.resolution_m), epcs,
+                       _locate_config(args, st.likelihood, strongest=st.strongest), tf=run.tf, progress=False)
+    err = bayes.error_summary(bayes.errors(est, gt, st.estimate))
+    row = gt.lookup(epcs)
+    targets = {e: gt.position[r] for e, r in zip(epcs.tolist(), row.tolist()) if r >= 0}
+    best = tuning.oracle(train_run.reads, run.reads, refs, targets, cells_for, _model_config(args), space, lc)
+    _write_choice(args.out_dir, choice)
+    _write_estimates(args.out_dir, est, gt, {"bag": args.bag, "settings": st.as_dict()}, name="estimates_auto")
+    out = {"choice": choice.as_dict(), "error": err}
+    if best:
+        b = best[0]
+        out["best_with_ground_truth"] = dict(b[0].as_dict(), mean_m=round(b[1], 4), p95_m=round(b[2], 4), n=b[3])
+        out["gap_mean_m"] = round(err.get("mean_m", float("nan")) - b[1], 4)
+        out["gap_p95_m"] = round(err.get("p95_m", float("nan")) - b[2], 4)
+        print(f"auto: {st.estimate} error mean {err.get('mean_m', float('nan')):.3f} m, p95 "
+              f"{err.get('p95_m', float('nan')):.3f} m; best with the ground truth ({b[0].name()}): {b[1]:.3f} / "
+              f"{b[2]:.3f} m (negative information and phase off in both)")
+    return out
 
 
 # ------------------------------------------------------------------------------------------- plot
@@ -660,8 +795,17 @@ def build_parser():
 
     def locate_args(p):
         p.add_argument("--ground-truth", required=True, help="CSV epc,x,y,z,...: candidate cells and errors")
-        p.add_argument("--likelihood", choices=bayes.LIKELIHOODS, default="uniform")
-        p.add_argument("--strongest", type=int, default=0, help="use only the N strongest reads per tag (0: all)")
+        p.add_argument("--likelihood", choices=bayes.LIKELIHOODS, default=None,
+                       help="RSSI likelihood (default: auto, chosen from the reference tags)")
+        p.add_argument("--strongest", type=int, default=None,
+                       help="use only the N strongest reads per tag (0: all; default: auto)")
+        p.add_argument("--estimate", choices=("auto", "map", "mean"), default="auto",
+                       help="estimate whose error auto minimises: MAP or posterior mean (default: auto)")
+        p.add_argument("--shelves", default="",
+                       help="world YAML (racks: pose, size) or CSV x,y,yaw,length,depth,height: the candidate "
+                            "cells are the cells overlapping a rack (default: the cells near reference tags)")
+        p.add_argument("--candidate-radius", type=float, default=1.0,
+                       help="without --shelves: candidate cells within this horizontal distance of a reference [m]")
         p.add_argument("--negative", action="store_true", help="also use slots where the tag was not read")
         p.add_argument("--phase", action="store_true",
                        help="also use the differential phase of consecutive reads (same antenna and channel)")
@@ -690,6 +834,7 @@ def build_parser():
     p.add_argument("--k-values", default="1,5,10")
     p.add_argument("--d-max-values", default="0.6,1.2,1.8", help="[m]")
     p.add_argument("--likelihoods", default="uniform,gaussian")
+    p.add_argument("--no-auto", action="store_true", help="only the grid: no auto choice and no estimates_auto")
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("plot", help="figures: streams, dendrogram, model slices, error histogram (PNG)")
