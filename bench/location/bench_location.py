@@ -23,6 +23,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.normpath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, os.path.join(TOP, "src", "rfid_location", "src"))
+WORLD = os.path.join(TOP, "src", "advanrobot_sim", "worlds", "library_full.yaml")
 
 
 def task_cluster(data, coefficient, bin_width_s, method):
@@ -73,7 +74,10 @@ def task_bayes(data, tags, likelihood, k_min, d_max_m, strongest, negative, phas
     refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
     model = bayes.train(train_run.reads, refs, bayes.ModelConfig(k_min=k_min, d_max_m=d_max_m), tf=train_run.tf)
     t2 = time.perf_counter()
-    cands = bayes.candidate_cells(gt.position, model.grid.resolution)
+    from rfid_location import shelves
+
+    # the cells of the world's rack boxes, never the cells that hold a book of the ground truth (issue 19)
+    cands = shelves.rack_cells(shelves.load_racks(WORLD), model.grid.resolution)
     epcs = np.unique(run.reads.epc)
     row = gt.lookup(epcs)
     epcs = epcs[(row >= 0) & ~gt.reference[np.maximum(row, 0)]]
