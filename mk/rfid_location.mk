@@ -2,8 +2,12 @@
 LOCATION_DATA := out/bench/location/data
 LOCATION_BAGS := $(LOCATION_DATA)/library_full_inventory.bag $(LOCATION_DATA)/library_full_training.bag
 LOCATION_TWIST := $(LOCATION_DATA)/twist
+# auto against the best combination found with the ground truth (issue 19): three seeds of each drive
+LOCATION_SEEDS := 11 21
+LOCATION_AUTO_BAGS := $(foreach s,$(LOCATION_SEEDS),$(LOCATION_DATA)/seed$(s)/library_full_inventory.bag \
+	$(LOCATION_DATA)/twist_seed$(s)/library_full_inventory.bag) $(LOCATION_TWIST)/library_full_inventory.bag
 
-.PHONY: bench-location bench-location-bags bench-location-twist bench-location-twist-bags
+.PHONY: bench-location bench-location-bags bench-location-twist bench-location-twist-bags bench-location-auto
 
 $(LOCATION_BAGS):
 	@$(RUN) python bench/location/make_library_full_bags.py --out $(LOCATION_DATA)
@@ -11,8 +15,24 @@ $(LOCATION_BAGS):
 bench-location-bags: $(STAMP) ## record the simulated library_full bags for rfid_location (cruise, a few minutes)
 	@$(RUN) python bench/location/make_library_full_bags.py --out $(LOCATION_DATA)
 
-bench-location: $(STAMP) $(LOCATION_BAGS) ## rfid_location bench: clustering and Bayesian location on library_full
+bench-location: $(STAMP) $(LOCATION_BAGS) ## rfid_location bench: clustering and Bayesian location on library_full, then auto vs the best with ground truth
 	@$(RUN) python bench/location/bench_location.py --data $(LOCATION_DATA) --out out/bench/location.json
+	@$(MAKE) --no-print-directory bench-location-auto
+
+$(LOCATION_DATA)/seed%/library_full_inventory.bag:
+	@$(RUN) python bench/location/make_library_full_bags.py --out $(LOCATION_DATA)/seed$* --seed $*
+
+$(LOCATION_DATA)/twist_seed%/library_full_inventory.bag:
+	@$(RUN) python bench/location/make_library_full_bags.py --out $(LOCATION_DATA)/twist_seed$* --seed $* \
+		--drive twist --rounds inventory
+
+bench-location-auto: $(STAMP) $(LOCATION_BAGS) $(LOCATION_AUTO_BAGS) ## auto vs the best combination with ground truth and the baselines, 3 seeds per drive
+	@$(RUN) python bench/location/bench_auto.py --data $(LOCATION_DATA) \
+		$(foreach s,$(LOCATION_SEEDS),--data $(LOCATION_DATA)/seed$(s)) --tags 200 \
+		--out out/bench/location_auto_cruise.json
+	@$(RUN) python bench/location/bench_auto.py --data $(LOCATION_TWIST) \
+		$(foreach s,$(LOCATION_SEEDS),--data $(LOCATION_DATA)/twist_seed$(s)) --tags 200 \
+		--out out/bench/location_auto_twist.json
 
 $(LOCATION_TWIST)/library_full_inventory.bag:
 	@$(RUN) python bench/location/make_library_full_bags.py --out $(LOCATION_TWIST) --drive twist --rounds inventory
