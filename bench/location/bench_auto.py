@@ -41,6 +41,7 @@ WORLD = os.path.join(TOP, "src", "advanrobot_sim", "worlds", "library_full.yaml"
 # the dendrogram candidates of the bench (the full default space takes minutes per round on the shared machine)
 BENCH_SPACE = references.AutoSpace(dendrogram_coefficients=("SMC", "BMC"), dendrogram_bin_widths=(1.0, 9.0),
                                    methods=("average", "ward"))
+QUICK_SPACE = references.AutoSpace(dendrogram=False)
 THESIS = tuning.BayesSettings(0.3, 5, 1.2, "uniform", 10, "map")  # the bench's fixed defaults before issue 19
 
 
@@ -71,13 +72,13 @@ def _group_scores(cand, run, epcs, refs, gt, miss, cache):
             "error_located_mean_m": round(float(np.nanmean(err)), 4) if np.isfinite(err).any() else None}
 
 
-def bench_grouping(run, gt):
+def bench_grouping(run, gt, space=BENCH_SPACE):
     epcs = np.unique(run.reads.epc)
     epcs = epcs[gt.lookup(epcs) >= 0]
     refs = references.ReferenceSet.from_ground_truth(gt, epcs)
     miss = references.miss_distance(refs)
     t = time.process_time()
-    choice = references.choose(run.reads, epcs, refs, BENCH_SPACE)
+    choice = references.choose(run.reads, epcs, refs, space)
     cpu = time.process_time() - t
     cache = {}
     scored = [(c, s, _group_scores(c, run, epcs, refs, gt, miss, cache)) for c, s in choice.table]
@@ -96,12 +97,12 @@ def bench_grouping(run, gt):
             "table": [dict(c.as_dict(), loro_mean_m=round(s.mean_m, 4), **g) for c, s, g in scored]}
 
 
-def bench_bayes(run, train_run, gt, tags, seed):
+def bench_bayes(run, train_run, gt, tags, seed, space=None):
     refs = {e: p for e, p, r in zip(gt.epc, gt.position, gt.reference) if r}
     racks = shelves.load_racks(WORLD)
     cells_for = lambda res: shelves.rack_cells(racks, res)  # noqa: E731
     base = bayes.ModelConfig()
-    space = tuning.BayesSpace()
+    space = space or tuning.BayesSpace()
     t = time.process_time()
     choice = tuning.choose(train_run.reads, run.reads, refs, cells_for, base, space)
     cpu = time.process_time() - t
@@ -131,6 +132,8 @@ def main(argv=None):
     ap.add_argument("--data", action="append", required=True, help="folder of one round (repeatable)")
     ap.add_argument("--out", default=os.path.join(TOP, "out", "bench", "location_auto.json"))
     ap.add_argument("--tags", type=int, default=300, help="books located for the Bayes comparison")
+    ap.add_argument("--quick", action="store_true",
+                    help="no dendrogram candidates and the 0.30 m grid only (for a loaded machine)")
     args = ap.parse_args(argv)
     rounds = []
     for d in args.data:
@@ -145,8 +148,10 @@ def main(argv=None):
         t = time.time()
         r = {"data": os.path.relpath(d, TOP), "drive": "twist" if "twist" in d else "cruise",
              "train_round": "training" if os.path.isfile(train_bag) else "inventory (its own references)",
-             "reads": len(run.reads), "grouping": bench_grouping(run, gt),
-             "bayes": bench_bayes(run, train_run, gt, args.tags, 0)}
+             "reads": len(run.reads), "quick": args.quick,
+             "grouping": bench_grouping(run, gt, QUICK_SPACE if args.quick else BENCH_SPACE),
+             "bayes": bench_bayes(run, train_run, gt, args.tags, 0,
+                                  tuning.BayesSpace(resolutions=(0.3,)) if args.quick else None)}
         r["wall_s"] = round(time.time() - t, 1)
         rounds.append(r)
         g, b = r["grouping"], r["bayes"]
