@@ -191,6 +191,11 @@ def test_reads_carry_phase_rssi_and_hopping_frequency():
     ({"fading_paths": 2.5}, "fading_paths"),
     ({"material_extinction_m2": {"granite": 1.0}}, "material_extinction_m2"),
     ({"dwel_time_s": 0.2}, "dwel_time_s"),
+    ({"phase_wrap": "tau"}, "phase_wrap"),
+    ({"geometry_update_deg": 0}, "geometry_update_deg"),
+    ({"reach_fading_margin_db": -1}, "reach_fading_margin_db"),
+    ({"pattern_table_size": 3}, "pattern_table_size"),
+    ({"tag_backscatter_spread_db": -0.5}, "tag_backscatter_spread_db"),
 ])
 def test_config_refuses_bad_values_naming_the_key(params, key):
     with pytest.raises(ValueError, match=f"'?{key}'?"):
@@ -202,3 +207,21 @@ def test_config_from_dict_accepts_documented_keys():
                                 "material_detuning_db": {"books": 9}})
     assert cfg.session == "S1" and cfg.dwell_time_s == 0.5 and cfg.material_detuning_db["books"] == 9
     assert cfg.material_detuning_db["apparel"] == RfidConfig().material_detuning_db["apparel"]
+
+
+def test_every_config_field_has_a_row_with_a_source_in_the_docs():
+    """docs/rfid_model.md's parameter table names every RfidConfig field and gives each a source."""
+    import dataclasses
+    import pathlib
+
+    doc = (pathlib.Path(__file__).resolve().parents[1] / "docs" / "rfid_model.md").read_text()
+    rows = [line for line in doc.splitlines() if line.startswith("| `")]
+    named = {}
+    for line in rows:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        for name in cells[0].replace("`", "").split(" / "):
+            named[name.strip()] = cells
+    missing = [f.name for f in dataclasses.fields(RfidConfig) if f.name not in named]
+    assert not missing, f"parameters without a row in docs/rfid_model.md: {missing}"
+    unsourced = [n for n, cells in named.items() if len(cells) < 4 or not cells[3]]
+    assert not unsourced, f"rows without a source: {unsourced}"

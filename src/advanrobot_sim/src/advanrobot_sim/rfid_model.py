@@ -37,8 +37,6 @@ SPEED_OF_LIGHT_M_S = 299_792_458.0
 ETSI_CHANNELS_KHZ = (865_700, 866_300, 866_900, 867_500)      # ETSI EN 302 208, 4 high-power channels
 FCC_CHANNELS_KHZ = tuple(902_750 + 500 * i for i in range(50))  # FCC part 15.247, 50 hopping channels
 DB_PER_NEPER_POWER = 10.0 / math.log(10.0)                      # 4.343 dB of power per neper of extinction
-_PATTERN_LUT_SIZE = 2049                                         # antenna pattern table over cos(θ) in [-1, 1]
-_GEOMETRY_TURN_RAD = math.radians(8.0)                           # antenna turn before the link geometry is redone
 
 
 def _default_extinction():
@@ -56,13 +54,16 @@ def _default_detuning():
     return {"books": 19.0, "apparel": 4.0, "liquid": 14.0, "metal_foil": 18.0, "plastic": 2.0, "cardboard": 3.0}
 
 
-_CHOICES = (("session", ("S1", "S2")), ("region", ("ETSI", "FCC")))
+_CHOICES = (("session", ("S1", "S2")), ("region", ("ETSI", "FCC")), ("phase_wrap", ("2pi", "pi")))
 _POSITIVE = ("antenna_hpbw_deg", "brownout_margin_db", "dwell_time_s", "max_singulation_rate_hz", "empty_slot_s",
              "collision_slot_s", "s1_persistence_s", "s2_persistence_s", "fading_excess_path_m", "rssi_resolution_db",
-             "max_range_m", "geometry_update_m", "fading_time_step_s")
+             "max_range_m", "geometry_update_m", "fading_time_step_s", "geometry_update_deg", "rssi_skew_shape",
+             "fading_vertical_scale")
 _NON_NEGATIVE = ("fading_doppler_hz", "cable_loss_db", "detuning_spread_db", "antenna_front_to_back_db",
                  "polarisation_loss_db", "tag_sensitivity_spread_db", "backscatter_loss_db", "query_s",
-                 "rssi_noise_db", "rssi_skew_db", "phase_noise_rad")
+                 "rssi_noise_db", "rssi_skew_db", "phase_noise_rad", "tag_backscatter_spread_db",
+                 "brownout_offset_db", "persistence_spread", "reach_fading_margin_db", "cull_tag_pattern_margin_db",
+                 "cull_margin_db")
 
 
 @dataclass(frozen=True)
@@ -90,8 +91,10 @@ class RfidConfig:
     tag_sensitivity_spread_db: float = 1.0   # standard deviation of the threshold across tags
     detuning_spread_db: float = 0.5          # mean of the exponential per-tag extra detuning
     brownout_margin_db: float = 3.0          # scale of the reply probability above the activation threshold
+    brownout_offset_db: float = 0.05         # added to the margin: a tag right at its threshold replies now and then
     reader_sensitivity_dbm: float = -84.0
     backscatter_loss_db: float = 8.0         # modulation loss of the tag's reply
+    tag_backscatter_spread_db: float = 1.0   # std across tags of the reply's strength (modulation efficiency)
     dwell_time_s: float = 0.25               # time a reader stays on one port before switching
     max_singulation_rate_hz: float = 400.0   # singulations per second when every slot succeeds (cap per reader)
     empty_slot_s: float = 0.0004             # airtime of an empty slot (QueryRep + timeout)
@@ -101,17 +104,27 @@ class RfidConfig:
     q_step: float = 0.3                      # Gen2 Q algorithm: C (0.1 .. 0.5)
     s1_persistence_s: float = 2.0            # S1 inventoried flag persistence (0.5 .. 5 s)
     s2_persistence_s: float = 2.0            # S2 flag persistence after the tag loses power (>= 2 s)
+    persistence_spread: float = 0.0          # std of ln(persistence) across tags (chips differ; Gen2 gives bounds)
     fading_k_factor_db: float = -6.0         # Rice K: line-of-sight power over scattered power
     fading_paths: int = 8                    # scattered plane waves per tag
+    fading_vertical_scale: float = 0.5       # vertical part of the waves' directions scaled by this (< 1: flatter)
     fading_excess_path_m: float = 2.0        # mean excess length of a scattered path (frequency selectivity)
     fading_doppler_hz: float = 0.05          # max drift of the scattered waves' phases: people, the swaying mast
     fading_time_step_s: float = 0.25         # the time-varying part of the fading is re-evaluated this often
     rssi_noise_db: float = 0.5               # Gaussian part of the RSSI noise (std)
     rssi_skew_db: float = 0.8                # scale of the left-skewed (gamma) part of the RSSI noise
-    rssi_resolution_db: float = 0.5
+    rssi_skew_shape: float = 2.0             # shape of that gamma part (smaller: more skewed)
+    rssi_resolution_db: float = 1.0          # reported RSSI step: the thesis' reader reports whole dBm (eq. 6.2)
     phase_noise_rad: float = 0.1
+    phase_wrap: str = "2pi"                  # reported phase in [0, 2π) ("2pi") or [0, π) ("pi", the thesis' reader)
     max_range_m: float = 8.0                 # tags farther than this are never considered (beyond the mean reach)
     geometry_update_m: float = 0.08          # antenna travel before the slowly varying link terms are recomputed
+    geometry_update_deg: float = 8.0         # antenna turn before they are recomputed [deg]
+    # culling (speed only: margins of the bounds that drop tags which cannot reach their threshold)
+    reach_fading_margin_db: float = 6.0      # constructive fading allowed for in the reach radius
+    cull_tag_pattern_margin_db: float = 1.0  # change of the tag pattern within geometry_update_m
+    cull_margin_db: float = 0.5              # extra margin of the per-geometry bound
+    pattern_table_size: int = 2049           # samples of the antenna pattern table over cos(θ) in [-1, 1]
     material_extinction_m2: dict = field(default_factory=_default_extinction)
     material_detuning_db: dict = field(default_factory=_default_detuning)
 
@@ -163,6 +176,9 @@ class RfidConfig:
             raise ValueError(f"rfid config: 'q_initial' must be in [0, 15], got {self.q_initial}")
         if not 0.1 <= self.q_step <= 0.5:
             raise ValueError(f"rfid config: 'q_step' must be in [0.1, 0.5] (Gen2 C), got {self.q_step}")
+        if not 17 <= self.pattern_table_size <= 1_000_001:
+            raise ValueError(f"rfid config: 'pattern_table_size' must be in [17, 1000001], "
+                             f"got {self.pattern_table_size}")
         if not 0 <= self.fading_paths <= 16:
             raise ValueError(f"rfid config: 'fading_paths' must be in [0, 16], got {self.fading_paths}")
         if 1.0 / self.max_singulation_rate_hz <= 0:
@@ -265,11 +281,12 @@ class RfidSimulator:
         self._sens_dbm = cfg.tag_sensitivity_dbm + cfg.tag_sensitivity_spread_db * static.standard_normal(n)
         self._dipole = self._tag_dipoles(world, items, materials, static)
         self._tag_phase = static.uniform(0, 2 * np.pi, n)
-        self._tag_backscatter_db = 1.0 * static.standard_normal(n)  # modulation efficiency varies across tags
+        # modulation efficiency varies across tags
+        self._tag_backscatter_db = cfg.tag_backscatter_spread_db * static.standard_normal(n)
         # fading: M scattered plane waves per tag (direction, amplitude, excess path, phase)
         m = cfg.fading_paths
         dirs = static.standard_normal((n, m, 3))
-        dirs[..., 2] *= 0.5  # scatterers are mostly around, less above and below
+        dirs[..., 2] *= cfg.fading_vertical_scale  # scatterers are mostly around, less above and below
         dirs /= np.linalg.norm(dirs, axis=2, keepdims=True) + 1e-12
         self._wave_dir = dirs
         amp = static.rayleigh(1.0, (n, m))
@@ -286,22 +303,27 @@ class RfidSimulator:
         self._wave_omega = 2 * np.pi * cfg.fading_doppler_hz * static.uniform(-1.0, 1.0, (n, m))
         # antenna pattern exponent: cos(θ)^q is -3 dB at HPBW/2
         self._pattern_q = math.log(0.5) / math.log(math.cos(math.radians(cfg.antenna_hpbw_deg / 2)))
-        cos_grid = np.linspace(-1.0, 1.0, _PATTERN_LUT_SIZE)
+        cos_grid = np.linspace(-1.0, 1.0, cfg.pattern_table_size)
         floor = 10 ** (-cfg.antenna_front_to_back_db / 10)
         self._pattern_lut = np.sqrt(np.maximum(np.clip(cos_grid, 0, 1) ** self._pattern_q, floor))
         self._extinction = _RackExtinction(world, items, materials, cfg)
         self._tree = cKDTree(self.positions) if n else None
         # the best case decides which tags can ever be energised from a distance d (culling only):
-        # FSPL(d) <= budget  <=>  d <= λ/(4π) 10^(budget/20), with 6 dB of constructive fading
+        # FSPL(d) <= budget  <=>  d <= λ/(4π) 10^(budget/20), with reach_fading_margin_db of constructive fading
         lam_max = SPEED_OF_LIGHT_M_S / (min(cfg.channels_khz) * 1e3)
         best = (cfg.tx_power_dbm - cfg.cable_loss_db + cfg.antenna_gain_dbic + cfg.tag_gain_dbi
-                - cfg.polarisation_loss_db + 6.0)
+                - cfg.polarisation_loss_db + cfg.reach_fading_margin_db)
         reach_tag = lam_max / (4 * math.pi) * 10 ** ((best - self._detune_db - self._sens_dbm) / 20)
         self._lambda_min_m = SPEED_OF_LIGHT_M_S / (max(cfg.channels_khz) * 1e3)
         self._reach_max_m = min(float(reach_tag.max(initial=0.0)), cfg.max_range_m)
         # session state, shared by all readers (the inventoried flag lives in the tag)
         self._flagged = np.zeros(n, dtype=bool)
         self._flag_time = np.full(n, -np.inf)
+        # each chip's flag decays at its own pace: S1 median s1_persistence_s; S2 at least s2_persistence_s
+        # (the Gen2 minimum), longer for half the chips. A stream of its own: the world's radio stays the same
+        spread = np.exp(cfg.persistence_spread * np.random.default_rng([self.seed, 2]).standard_normal(n))
+        self._persist_s = (cfg.s1_persistence_s * spread if cfg.session == "S1"
+                           else cfg.s2_persistence_s * np.maximum(spread, 1.0))
         self._last_powered = np.full(n, -np.inf)
         self._ever_energised = np.zeros(n, dtype=bool)
         self._ever_read = np.zeros(n, dtype=bool)
@@ -391,7 +413,7 @@ class RfidSimulator:
 
     def _geometry(self, rd, port_i, pos_a, boresight):
         """Slowly varying terms of the active port's links, recomputed when the antenna moved geometry_update_m
-        or turned more than _GEOMETRY_TURN_RAD.
+        or turned more than geometry_update_deg.
 
         Returns a _Geometry: the tags that can be energised from near this pose, their losses that vary
         smoothly with the antenna position (items along the line of sight, detuning, polarisation, cable,
@@ -400,8 +422,9 @@ class RfidSimulator:
         """
         cfg = self.config
         geo = rd.geometry.get(port_i)
+        turn_rad = math.radians(cfg.geometry_update_deg)
         if (geo is not None and np.sum((geo.pos_a - pos_a) ** 2) < cfg.geometry_update_m**2
-                and float(geo.boresight @ boresight) > math.cos(_GEOMETRY_TURN_RAD)):
+                and float(geo.boresight @ boresight) > math.cos(turn_rad)):
             return geo
         if self._tree is None:
             cand = np.zeros(0, dtype=int)
@@ -414,15 +437,15 @@ class RfidSimulator:
         t_los = self._tag_pattern_amp(np.einsum("ij,ij->i", self._dipole[cand], u))
         static = (self._detune_db[cand] - cfg.tag_gain_dbi + cfg.polarisation_loss_db + cfg.cable_loss_db
                   - cfg.antenna_gain_dbic)
-        # best case while this geometry holds: the boresight up to 2 x _GEOMETRY_TURN_RAD closer to the tag,
+        # best case while this geometry holds: the boresight up to 2 x geometry_update_deg closer to the tag,
         # every scattered wave in phase, the antenna geometry_update_m closer
         theta = np.arccos(np.clip(u @ boresight, -1.0, 1.0))
-        g_best = self._pattern_amp(np.cos(np.maximum(theta - 2 * _GEOMETRY_TURN_RAD, 0.0)))
+        g_best = self._pattern_amp(np.cos(np.maximum(theta - 2 * turn_rad, 0.0)))
         d_min = np.maximum(d - cfg.geometry_update_m, 0.01)
-        # (the tag pattern towards the antenna also changes a little within geometry_update_m: +1 dB)
-        best = (cfg.tx_power_dbm - static + 1.0
+        # (the tag pattern towards the antenna also changes a little within geometry_update_m)
+        best = (cfg.tx_power_dbm - static + cfg.cull_tag_pattern_margin_db
                 + 20 * np.log10(g_best * t_los + np.sqrt(g_best) * self._wave_amp_sum[cand])
-                - 20 * np.log10(4 * np.pi * d_min / self._lambda_min_m) + 0.5) - self._sens_dbm[cand]
+                - 20 * np.log10(4 * np.pi * d_min / self._lambda_min_m) + cfg.cull_margin_db) - self._sens_dbm[cand]
         keep = best >= 0
         cand, static, best, t_los = cand[keep], static[keep], best[keep], t_los[keep]
         # the items along the line of sight, only for the tags that free space alone leaves in reach
@@ -487,7 +510,8 @@ class RfidSimulator:
 
     def _pattern_amp(self, cos_theta):
         """Amplitude pattern of the patch relative to its peak: cos^q(θ) in power, floored behind the patch."""
-        idx = np.clip(((cos_theta + 1.0) * (_PATTERN_LUT_SIZE - 1) / 2.0).astype(int), 0, _PATTERN_LUT_SIZE - 1)
+        size = self.config.pattern_table_size
+        idx = np.clip(((cos_theta + 1.0) * (size - 1) / 2.0).astype(int), 0, size - 1)
         return self._pattern_lut[idx]
 
     def _inventory(self, rd, port_i, dwell_no, t0, t1, poses):
@@ -516,10 +540,12 @@ class RfidSimulator:
         ph = phase[powered]
         # a tag close to its threshold browns out during the reader's amplitude modulation and misses the
         # round: it replies with probability 1 - exp(-margin / brownout_margin_db)
-        p_reply = 1.0 - np.exp(-(p_tag[powered] - self._sens_dbm[idx] + 0.05) / cfg.brownout_margin_db)
+        p_reply = 1.0 - np.exp(-(p_tag[powered] - self._sens_dbm[idx] + cfg.brownout_offset_db)
+                               / cfg.brownout_margin_db)
         reads = []
         t = t0
         t_succ = 1.0 / cfg.max_singulation_rate_hz
+        wrap_rad = np.pi if cfg.phase_wrap == "pi" else 2 * np.pi
         rng = self._rng
         while True:
             if t + cfg.query_s + t_succ > t1:
@@ -576,7 +602,8 @@ class RfidSimulator:
             single = eligible[sel]
             if single.size:
                 noise = (cfg.rssi_noise_db * rng.standard_normal(single.size)
-                         - (rng.gamma(2.0, cfg.rssi_skew_db, single.size) - 2.0 * cfg.rssi_skew_db))
+                         - (rng.gamma(cfg.rssi_skew_shape, cfg.rssi_skew_db, single.size)
+                            - cfg.rssi_skew_shape * cfg.rssi_skew_db))
                 rssi = rssi_mean[single] + noise
                 ok = rssi >= cfg.reader_sensitivity_dbm
                 rd.decode_failures += int((~ok).sum())
@@ -588,7 +615,7 @@ class RfidSimulator:
                 self._ever_read[tags] = True
                 rssi_q = np.round(rssi / cfg.rssi_resolution_db) * cfg.rssi_resolution_db
                 phases = np.mod(ph[single] + self._tag_phase[tags] + rd.port_phase_rad[port_i, ch_i]
-                                + cfg.phase_noise_rad * rng.standard_normal(single.size), 2 * np.pi)
+                                + cfg.phase_noise_rad * rng.standard_normal(single.size), wrap_rad)
                 freq = channels[ch_i]
                 for j, tag in enumerate(tags):
                     reads.append(SimRead(float(stamps[j]), self.epcs[tag], rd.name, port.port, port.frame,
@@ -601,9 +628,9 @@ class RfidSimulator:
     def _expire_flags(self, idx, t):
         cfg = self.config
         if cfg.session == "S1":
-            expired = self._flagged & (t - self._flag_time >= cfg.s1_persistence_s)
+            expired = self._flagged & (t - self._flag_time >= self._persist_s)
         else:
-            expired = self._flagged & (t - self._last_powered >= cfg.s2_persistence_s)
+            expired = self._flagged & (t - self._last_powered >= self._persist_s)
         self._flagged[expired] = False
 
     @staticmethod
