@@ -2,7 +2,8 @@
 """Calibration bench of the simulated RFID readers on library_aisle, without ROS (thesis Table 5.4).
 
 Scripts base trajectories along the aisle (A: cruise at 0.3 m/s without stopping; B: stop while new
-tags appear; C: stop and twist), composes the 12 antenna poses from config/robot.yaml, calls
+tags appear; C: stop and twist; when to stop and how to twist are rfid_driven_nav's own NavControl and
+TwistGenerator with the node's config yaml, Table 5.3), composes the 12 antenna poses from config/robot.yaml, calls
 RfidSimulator.step() and compares the EPCs read with the world's ground truth (zone 'aisle'). Each run
 draws its own world radio (seed) and its own small path errors, like a real base that never retraces a
 line exactly. Prints a table laid out like Table 5.4 (mean, max, min accuracy after each pass) and writes
@@ -15,39 +16,20 @@ import argparse
 import json
 import os
 import sys
-import time
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from advanrobot_sim.rfid_model import RfidConfig, RfidSimulator
-from advanrobot_sim.rfid_scenarios import drive_passes, robot_antennas
-from advanrobot_sim.world import load_world
-
-THESIS_TABLE_5_4 = {"A": [86.2, 96.4, 97.2, 97.7], "B": [97.3, 98.9, 99.1, 99.1],
-                    "C": [99.2, 99.6, 99.6, 99.7]}  # mean accuracy [%] after passes 1..4
+from advanrobot_sim.rfid_model import RfidConfig
+from advanrobot_sim.rfid_scenarios import PATH_OFFSET_STD_M, PATH_WOBBLE_M, THESIS_TABLE_5_4, calibration_run
 
 
 def one_run(job):
     """One scenario, one seed: accuracy after each pass and the cost of the model."""
     world_name, zone_name, scen, passes, seed, overrides, path = job
-    world = load_world(world_name)
-    ports, mounts = robot_antennas()
-    truth = {i.epc for i in world.items if i.zone == zone_name}
-    zone = world.zone(zone_name)
-    sim = RfidSimulator(world, ports, RfidConfig.from_dict(overrides), seed=seed)
-    kw = {} if scen == "A" else {"stop_and_twist": True, "twist": scen == "C"}
-    cpu0 = time.process_time()
-    r = drive_passes(sim, mounts, zone.start.x, zone.end.x, zone.start.y, passes=passes, seed=seed,
-                     path_offset_std_m=path[0], path_wobble_m=path[1], **kw)
-    cpu = time.process_time() - cpu0
-    read = r.read_epcs_per_pass[-1]
-    return {"scenario": scen, "seed": seed,
-            "accuracy_pct_per_pass": [round(100.0 * len(s & truth) / len(truth), 2) for s in r.read_epcs_per_pass],
-            "sim_time_s": round(r.sim_time_s, 1), "reads": r.reads,
-            "reads_per_tag": round(r.reads / max(1, len(read)), 2), "other_tags_read": len(read - truth),
-            "cpu_ms_per_step": round(1e3 * cpu / max(r.steps, 1), 3), "steps": r.steps,
-            "real_time_factor_rfid_only": round(r.sim_time_s / max(cpu, 1e-9), 1)}
+    run = calibration_run(scen, seed, passes, overrides, world_name, zone_name, path[0], path[1])
+    run.pop("reads_per_tag_per_pass")
+    return run
 
 
 def main(argv=None):
@@ -59,8 +41,9 @@ def main(argv=None):
     ap.add_argument("--runs", type=int, default=3, help="runs per scenario (seeds seed .. seed+runs-1)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2, help="parallel processes")
-    ap.add_argument("--path-offset-std", type=float, default=0.05, help="lateral offset of each pass, std [m]")
-    ap.add_argument("--path-wobble", type=float, default=0.03, help="amplitude of the path's slow weave [m]")
+    ap.add_argument("--path-offset-std", type=float, default=PATH_OFFSET_STD_M,
+                    help="lateral offset of each pass, std [m]")
+    ap.add_argument("--path-wobble", type=float, default=PATH_WOBBLE_M, help="amplitude of the path's slow weave [m]")
     ap.add_argument("--set", action="append", default=[], help="RfidConfig override key=value (JSON value)")
     ap.add_argument("--out", default=os.path.join("out", "bench", "sim_rfid.json"))
     args = ap.parse_args(argv)

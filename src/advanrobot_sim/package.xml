@@ -26,6 +26,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <test_depend>rfid_driven_nav</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
 </package>
