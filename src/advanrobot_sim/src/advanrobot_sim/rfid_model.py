@@ -114,7 +114,7 @@ class RfidConfig:
     rssi_noise_db: float = 0.5               # Gaussian part of the RSSI noise (std)
     rssi_skew_db: float = 0.8                # scale of the left-skewed (gamma) part of the RSSI noise
     rssi_skew_shape: float = 2.0             # shape of that gamma part (smaller: more skewed)
-    rssi_resolution_db: float = 1.0          # reported RSSI step: the thesis' reader reports whole dBm (eq. 6.2)
+    rssi_resolution_db: float = 0.5          # reported RSSI step (the thesis' reader: 1, whole dBm, eq. 6.2)
     phase_noise_rad: float = 0.1
     phase_wrap: str = "2pi"                  # reported phase in [0, 2π) ("2pi") or [0, π) ("pi", the thesis' reader)
     max_range_m: float = 8.0                 # tags farther than this are never considered (beyond the mean reach)
