@@ -10,16 +10,13 @@ from rfid_location import msgdefs
 from rfid_location.bag import READS_TOPIC, BagWriter, read_run
 from rfid_location.cli import main
 from rfid_location.csv_import import import_csv
-from rfid_location.data import LocationError
+from rfid_location.data import LocationError, write_csv
 
 T0 = 1510944342382526  # epoch microseconds
 
 
 def _write(path, header, rows):
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
+    write_csv(str(path), header, rows)
     return str(path)
 
 

@@ -1,18 +1,14 @@
-import csv
 
 import numpy as np
 import pytest
 
 from rfid_location.bag import read_run
 from rfid_location.csv_import import import_csv
-from rfid_location.data import LocationError, load_ground_truth
+from rfid_location.data import LocationError, load_ground_truth, write_csv
 
 
 def _write(path, header, rows):
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
+    write_csv(str(path), header, rows)
     return str(path)
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from rfid_location.bag import read_run
 from rfid_location.cli import main
-from rfid_location.data import LocationError, load_ground_truth
+from rfid_location.data import LocationError, load_ground_truth, write_csv
 from rfid_location.log_import import LogOptions, import_log, stamps_s
 
 SAMPLES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "samples")
@@ -21,10 +21,7 @@ def sample(name):
 
 
 def _write(path, header, rows):
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
+    write_csv(str(path), header, rows)
     return str(path)
 
 
