@@ -27,18 +27,13 @@ class RackBox:
 
 
 def _load_yaml(path):
-    """The parsed YAML file (PyYAML, else ruamel.yaml that rosbags installs); a LocationError when not YAML."""
+    """The parsed YAML file; a LocationError when not YAML. PyYAML is imported here: only a world file needs it."""
     try:
         import yaml
-
-        load, errors = yaml.safe_load, (yaml.YAMLError,)
     except ImportError:
-        try:
-            from ruamel.yaml import YAML, YAMLError
-        except ImportError:
-            raise LocationError(f"--shelves '{path}': reading a world file needs PyYAML or ruamel.yaml; give a CSV "
-                                "x,y,yaw,length,depth,height instead") from None
-        load, errors = YAML(typ="safe").load, (YAMLError,)
+        raise LocationError(f"--shelves '{path}': reading a world file needs PyYAML (pip install PyYAML); or give a "
+                            "CSV x,y,yaw,length,depth,height instead") from None
+    load, errors = yaml.safe_load, (yaml.YAMLError,)
     try:
         with open(path, encoding="utf-8") as f:
             return load(f)
