@@ -312,15 +312,21 @@ def _result_line(name, s):
             f"located {s['located']}/{s['non_reference_tags']}, error mean {e.get('mean_m', float('nan')):.2f} m")
 
 
-def cmd_cluster(args):
-    gt = load_ground_truth(args.ground_truth)
-    run = _run(args)
+def _clustered_epcs(args, run, gt):
+    """The tags `cluster` and `sweep` group: read in the run, with a block in the ground truth (`--max-blocks`)."""
     _known_epcs(run, gt, args.ground_truth, 2)
     epcs = np.unique(run.reads.epc)
     epcs = epcs[_select(epcs, gt, args.max_blocks, args.seed)]
     if len(epcs) < 2:
         raise LocationError(f"only {len(epcs)} tag(s) of the bag have a block in the ground truth; clustering needs "
                             "2 or more (fill the 'block' column)")
+    return epcs
+
+
+def cmd_cluster(args):
+    gt = load_ground_truth(args.ground_truth)
+    run = _run(args)
+    epcs = _clustered_epcs(args, run, gt)
     refs = references.ReferenceSet.from_ground_truth(gt, epcs)
     cand = _cluster_candidate(args, refs, len(set(gt.block[gt.lookup(epcs)].tolist())))
     if len(refs) < (2 if cand is None else 1):
@@ -399,12 +405,7 @@ def _cluster_dendrogram(args, run, epcs, blocks, cand, choice):
 def cmd_sweep(args):
     gt = load_ground_truth(args.ground_truth)
     run = _run(args)
-    _known_epcs(run, gt, args.ground_truth, 2)
-    epcs = np.unique(run.reads.epc)
-    epcs = epcs[_select(epcs, gt, args.max_blocks, args.seed)]
-    if len(epcs) < 2:
-        raise LocationError(f"only {len(epcs)} tag(s) of the bag have a block in the ground truth; clustering needs "
-                            "2 or more (fill the 'block' column)")
+    epcs = _clustered_epcs(args, run, gt)
     blocks = gt.block[gt.lookup(epcs)]
     k = args.k or len(set(blocks.tolist()))
     combos = list(itertools.product(_floats(args.bin_widths), _words(args.coefficients)))
