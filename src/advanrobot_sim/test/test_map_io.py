@@ -104,3 +104,23 @@ def test_world_to_map_cli_writes_files_and_reports_unknown_world(tmp_path, capsy
     assert (tmp_path / "out" / "map.yaml").is_file() and (tmp_path / "out" / "map.pgm").is_file()
     assert map_io.main(["--world", "no_such_world", "--out", str(tmp_path)]) == 2
     assert "unknown world 'no_such_world'" in capsys.readouterr().err
+
+
+def test_frame_record_beside_the_map_round_trips_and_is_optional(tmp_path):
+    """The simulator's record of a saved map's frame in the world (the mapping stand-in's; real nodes ignore it)."""
+    basename = str(tmp_path / "zone")
+    yaml_path = save_map(_sample_map(), basename)
+    assert map_io.read_frame_record(yaml_path) is None   # a map without a record (a world plan, real gmapping's)
+    written = map_io.write_frame_record(basename, (0.6, 1.1, 0.4))
+    assert written == basename + ".sim_frame.yaml" == map_io.frame_record_path(yaml_path)
+    assert map_io.read_frame_record(yaml_path) == pytest.approx((0.6, 1.1, 0.4))
+    assert load_map(yaml_path).width == 60   # the map itself is untouched
+
+
+@pytest.mark.parametrize("text", ["map_frame_in_world: [1, 2]\n", "other: 1\n", "map_frame_in_world: [1, x, 0]\n",
+                                  "map_frame_in_world: [.nan, 0, 0]\n", "[unclosed\n"])
+def test_a_bad_frame_record_is_refused_naming_the_file(tmp_path, text):
+    yaml_path = save_map(_sample_map(), str(tmp_path / "zone"))
+    (tmp_path / "zone.sim_frame.yaml").write_text(text)
+    with pytest.raises(MapError, match="zone.sim_frame.yaml"):
+        map_io.read_frame_record(yaml_path)

@@ -28,26 +28,37 @@ def test_new_goal_preempts_the_current_one(ros_client, nav_stack, nav_tools):
 
 
 def test_map_server_static_map_change_map_and_errors(ros_client, spawn, rack_room_map, tmp_path):
+    from geometry_msgs.msg import PoseStamped
     from nav_msgs.msg import OccupancyGrid
     from nav_msgs.srv import GetMap, LoadMap, LoadMapResponse
 
-    from advanrobot_sim.map_io import OccupancyMap, save_map
+    from advanrobot_sim.map_io import OccupancyMap, save_map, write_frame_record
 
     server = spawn(["rosrun", "advanrobot_sim", "map_server", rack_room_map], name="map_server")
     ros_client.wait_for_service("/static_map", 30)
     first = ros_client.ServiceProxy("/static_map", GetMap)().map
     assert (first.info.width, first.info.height) == (180, 120)
-    maps = []
+    maps, frames = [], []
     sub = ros_client.Subscriber("/map", OccupancyGrid, maps.append)
-    wait_for(lambda: maps, 10, what="latched /map")
+    frame_sub = ros_client.Subscriber("/sim/served_map_frame", PoseStamped, frames.append)
+    wait_for(lambda: maps and frames, 10, what="latched /map and /sim/served_map_frame")
+    # simulation only: each served map's recorded frame in the world, stamped as its /map; none for a world plan
+    assert frames[-1].header.stamp == maps[-1].header.stamp and frames[-1].header.frame_id == ""
     import numpy as np
 
     other = save_map(OccupancyMap(np.zeros((30, 40), dtype=np.int8), 0.1, (1.0, 2.0, 0.0)), str(tmp_path / "other"))
+    write_frame_record(str(tmp_path / "other"), (0.6, 1.1, 0.4))   # as the map_saver stand-in writes it
     change = ros_client.ServiceProxy("/change_map", LoadMap)
     res = change(other)
     assert res.result == LoadMapResponse.RESULT_SUCCESS
     assert res.map.info.width == 0  # map_server noetic leaves the response's map empty
     wait_for(lambda: maps[-1].info.width == 40, 10, what="/map republished after change_map")
+    wait_for(lambda: frames[-1].header.stamp == maps[-1].header.stamp, 10, what="the new map's frame record")
+    assert frames[-1].header.frame_id == "world"
+    p = frames[-1].pose
+    assert (p.position.x, p.position.y, 2 * math.atan2(p.orientation.z, p.orientation.w)) == \
+        pytest.approx((0.6, 1.1, 0.4))
+    frame_sub.unregister()
     # every failure is RESULT_UNDEFINED_FAILURE in map_server noetic (main.cpp, changeMapCallback)
     assert change(str(tmp_path / "missing.yaml")).result == LoadMapResponse.RESULT_UNDEFINED_FAILURE
     (tmp_path / "bad.yaml").write_text("image: other.pgm\n")

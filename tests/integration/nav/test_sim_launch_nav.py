@@ -178,7 +178,7 @@ def test_demo_store_mapping_run_and_map_saver(ros_client, sim_nav, spawn, tmp_pa
     import tf2_ros
     from nav_msgs.msg import MapMetaData
 
-    from advanrobot_sim.map_io import load_map, map_from_world
+    from advanrobot_sim.map_io import load_map, map_from_world, read_frame_record
     from advanrobot_sim.se2 import compose, inverse
     from advanrobot_sim.world import load_world
 
@@ -215,6 +215,8 @@ def test_demo_store_mapping_run_and_map_saver(ros_client, sim_nav, spawn, tmp_pa
     assert saver.returncode() == 0, saver.log_tail()
     text = (tmp_path / "demo_store_mapped.yaml").read_text()
     assert text.startswith(f"image: {basename}.pgm\n") and "mode" not in text   # map_saver.cpp's YAML
+    # simulation only: beside it, the map frame's pose in the world (the start pose), for the amcl stand-in
+    assert read_frame_record(basename + ".yaml") == pytest.approx(start, abs=0.02)
     built = load_map(basename + ".yaml")
     assert built.width % 32 == 0 and built.height % 32 == 0
     truth = map_from_world(load_world("demo_store"))

@@ -168,6 +168,51 @@ def save_map(occ_map, basename):
     return yaml_path
 
 
+FRAME_RECORD_SUFFIX = ".sim_frame.yaml"
+
+
+def frame_record_path(map_yaml_or_basename):
+    """Where the simulator keeps a saved map's frame: `<basename>.sim_frame.yaml` beside `<basename>.yaml`."""
+    base = map_yaml_or_basename[:-5] if map_yaml_or_basename.endswith(".yaml") else map_yaml_or_basename
+    return base + FRAME_RECORD_SUFFIX
+
+
+def write_frame_record(basename, map_in_world):
+    """Record where a map's frame lies in the simulated world (x, y [m], yaw [rad]).
+
+    Real gmapping puts its map frame at the robot's pose when mapping starts, so a saved map's frame is not the
+    world's. The simulator's localisation stand-in needs that pose to give amcl's estimate in the map's frame; the
+    mapping stand-in knows it exactly, and this file carries it with the map (real nodes never read it; a site
+    folder moved with its maps keeps it). Returns the path written.
+    """
+    path = frame_record_path(basename)
+    x, y, yaw = (float(v) for v in map_in_world)
+    with open(path, "w") as f:
+        f.write("# advanrobot_sim: the pose of this map's frame in the simulated world, recorded by the mapping\n"
+                "# stand-in; only the simulator reads it (real map_server ignores this file)\n"
+                f"map_frame_in_world: [{x:.6f}, {y:.6f}, {yaw:.6f}]\n")
+    return path
+
+
+def read_frame_record(map_yaml):
+    """The recorded (x, y, yaw) of a map's frame in the world, or None when the map has no record (a world plan,
+    a map made by the real gmapping). A record that cannot be read raises MapError naming the file."""
+    path = frame_record_path(map_yaml)
+    if not os.path.exists(path):
+        return None
+    try:
+        with open(path) as f:
+            meta = yaml.safe_load(f)
+        pose = meta["map_frame_in_world"]
+        x, y, yaw = (float(v) for v in pose)
+    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError) as e:
+        raise MapError(f"{path}: not a map frame record (want 'map_frame_in_world: [x, y, yaw]'): {e}",
+                       kind="metadata") from e
+    if not all(math.isfinite(v) for v in (x, y, yaw)):
+        raise MapError(f"{path}: map_frame_in_world must be finite numbers", kind="metadata")
+    return (x, y, yaw)
+
+
 def map_from_world(world, resolution=0.05, margin=0.5, include_obstacles=False):
     """The static map of a World: walls, racks (and, if asked, obstacles) occupied, the floor free.
 

@@ -2,8 +2,12 @@
 
 The amcl stand-in takes its estimate from a ground truth; real amcl localises against the map, in that map's frame,
 whatever its origin. This node gives the stand-in that: it follows /map (map_server's, after each change_map),
-finds where the map's frame lies in the world (`map_alignment.MapAligner`, around the last accepted pose or the one
-an /initialpose implies) and republishes /sim/ground_truth expressed in that frame. While the believed frame fits the
+takes where the map's frame lies in the world from the simulator's record of it, and republishes /sim/ground_truth
+expressed in that frame. The record: the mapping stand-in knows its frame exactly, map_saver keeps it beside the
+map (`<map>.sim_frame.yaml`), and map_server's stand-in publishes it with each map it serves
+(`/sim/served_map_frame`, stamped as that /map). Only a map without a record (a map made by the real gmapping;
+a world plan is found at the identity at once) is laid on the world by a search (`map_alignment.MapAligner`, around
+the last accepted pose or the one an /initialpose implies). While the believed frame fits the
 served map, an /initialpose changes nothing here (a wrong one is the amcl stand-in's to converge from); when it does
 not (a map of another mapping run), the frame the /initialpose implies is believed at once (the truth is then given
 as if the robot were where it says, as amcl believes it) until the alignment, about a second of wall time,
@@ -15,6 +19,7 @@ corrects it. Before any map fits and any
 | sub | `map` | nav_msgs/OccupancyGrid | the map being served |
 | sub | `initialpose` | geometry_msgs/PoseWithCovarianceStamped | where the robot is said to be, in the map frame |
 | sub | `/sim/ground_truth` | nav_msgs/Odometry | world frame |
+| sub | `/sim/served_map_frame` | geometry_msgs/PoseStamped | the served map's frame in the world, stamped as its /map |
 | pub | `~output` (`/sim/ground_truth_map`) | nav_msgs/Odometry | the truth in the map's frame (frame `map`) |
 | param | `~world` | str | the world (default: the simulator's `/simulator/world`) |
 """
@@ -24,7 +29,7 @@ import threading
 import time
 
 import rospy
-from geometry_msgs.msg import PoseWithCovarianceStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Odometry
 
 from advanrobot_common.shutdown import ShutdownGuard, install_signal_shutdown, spin
@@ -44,6 +49,9 @@ class MapTruthNode:
         self._map = None
         self._truth = None
         self._pose_hint = None   # the map frame's pose in the world implied by the last /initialpose
+        self._records = {}       # /map stamp (s) -> the served map frame's recorded pose in the world, or None
+        self._recorded = False   # the current frame is the simulator's record (exact: no search, no hints)
+        self._waiting = None     # (map, stamp) still waiting for its record
 
     def setup(self, wait_s=60.0):
         self._guard = ShutdownGuard.for_node(rospy)
@@ -65,6 +73,10 @@ class MapTruthNode:
         rospy.Subscriber("/sim/ground_truth", Odometry, self._guard(self._on_truth), queue_size=5)
         rospy.Subscriber("map", OccupancyGrid, self._guard(self._on_map), queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber("initialpose", PoseWithCovarianceStamped, self._guard(self._on_initial_pose), queue_size=1)
+        rospy.Subscriber(conv.SERVED_MAP_FRAME_TOPIC, PoseStamped, self._guard(self._on_record), queue_size=5)
+        self.record_wait_s = float(rospy.get_param("~record_wait", 2.0))
+        if self.record_wait_s < 0:
+            raise ValueError("parameter '~record_wait' must not be negative [s]")
 
     def _adopt(self, occ, hints, why):
         """Align `occ` trying each hint in turn; the first fit becomes the map's frame. Without a fit the current
@@ -87,10 +99,53 @@ class MapTruthNode:
             rospy.loginfo(f"map_truth: the map's frame lies at ({frame[0]:.3f}, {frame[1]:.3f}, {frame[2]:.3f}) in "
                           f"the world (mean distance {score:.3f} m)")
 
+    def _on_record(self, msg):
+        stamp = msg.header.stamp.to_sec()
+        with self._lock:
+            self._records[stamp] = conv.map_frame_from_msg(msg)
+            while len(self._records) > 8:
+                del self._records[min(self._records)]
+            waiting = self._waiting
+        if waiting is not None and waiting[1] == stamp:
+            self._use_record(*waiting)
+
+    def _use_record(self, occ, stamp):
+        """The served map's recorded frame, when map_server sent one for this map: True when it was used."""
+        with self._lock:
+            if occ is not self._map or stamp not in self._records:
+                return False
+            self._waiting = None
+            frame = self._records[stamp]
+            if frame is None:
+                return False
+            self._frame = self._last_frame = frame
+            self._recorded = True
+        rospy.loginfo(f"map_truth: the map's frame lies at ({frame[0]:.3f}, {frame[1]:.3f}, {frame[2]:.3f}) in the "
+                      "world (the mapping stand-in's record)")
+        return True
+
     def _on_map(self, msg):
         occ = conv.occupancy_map_from_msg(msg)
+        stamp = msg.header.stamp.to_sec()
         with self._lock:
             self._map = occ
+            self._recorded = False
+            self._waiting = (occ, stamp)
+        # map_server's stand-in publishes the record just before the map; a map from elsewhere has none
+        deadline = time.monotonic() + self.record_wait_s
+        while True:
+            if self._use_record(occ, stamp):
+                return
+            with self._lock:
+                if occ is not self._map or (stamp in self._records and self._records[stamp] is None):
+                    break   # a newer map, or map_server says this one has no record
+            if time.monotonic() >= deadline or rospy.is_shutdown():
+                break
+            time.sleep(0.02)
+        with self._lock:
+            if occ is not self._map:
+                return
+            self._waiting = None
             # the last map's frame (a zone of the same mapping run), then where the last /initialpose put the robot
             # (it may arrive before this map: change_map answers, then the mission sends it)
             hints = [self._last_frame] + ([self._pose_hint] if self._pose_hint is not None else [])
@@ -105,6 +160,8 @@ class MapTruthNode:
         with self._lock:
             self._pose_hint = hint
             occ, frame = self._map, self._frame
+            if self._recorded:
+                return   # the frame is the simulator's record: a wrong initial pose is amcl's to converge from
         if occ is None:
             return
         if frame is not None and self.aligner.score(occ, frame) <= self.aligner.config.accept_m:

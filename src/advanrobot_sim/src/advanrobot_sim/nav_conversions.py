@@ -111,3 +111,30 @@ def occupancy_map_from_msg(msg):
     grid = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
     return OccupancyMap(grid=grid, resolution=info.resolution, origin=pose_to_tuple(info.origin),
                         source=f"{msg.header.frame_id} OccupancyGrid")
+
+
+# the simulator's record of where a map's frame lies in the world (map_io.write_frame_record), on a topic
+WORLD_FRAME = "world"
+#: where the mapping stand-in's map frame lies in the world (latched, published when the frame is fixed)
+MAPPING_FRAME_TOPIC = "/sim/mapping_frame"
+#: where the frame of the map map_server's stand-in serves lies in the world, stamped as that /map (frame_id empty
+#: when the map has no record: a world plan, or a map made by the real gmapping)
+SERVED_MAP_FRAME_TOPIC = "/sim/served_map_frame"
+
+
+def map_frame_msg(map_in_world, stamp):
+    """PoseStamped of a map frame's pose in the world; `map_in_world` None (not known) gives an empty frame_id."""
+    msg = PoseStamped()
+    msg.header.stamp = stamp
+    if map_in_world is None:
+        msg.pose.orientation.w = 1.0
+        return msg
+    msg.header.frame_id = WORLD_FRAME
+    msg.pose = tuple_to_pose(map_in_world)
+    return msg
+
+
+def map_frame_from_msg(msg):
+    """(x, y, yaw) of the map frame in the world, or None when the sender does not know it."""
+    return pose_to_tuple(msg.pose) if msg.header.frame_id == WORLD_FRAME else None
+

@@ -34,7 +34,7 @@ from advanrobot_sim import nav_conversions as conv
 from advanrobot_sim.costmap import CostmapConfig
 from advanrobot_sim.follower import FollowerConfig
 from advanrobot_sim.localization_standin import AmclUpdateRule, LocalizationConfig, LocalizationStandin
-from advanrobot_sim.map_io import MapError, load_map, save_map
+from advanrobot_sim.map_io import MapError, load_map, read_frame_record, save_map, write_frame_record
 from advanrobot_sim.mapping_standin import GmappingFrame, MapperConfig, OccupancyMapper, beam_angles
 from advanrobot_sim.move_base_standin import ABORTED, SUCCEEDED, MoveBaseConfig, MoveBaseCore
 from advanrobot_sim.planner import GlobalPlannerConfig, PlanningError
@@ -119,18 +119,22 @@ class MapServerNode:
         if not isinstance(self.frame_id, str) or not self.frame_id:
             raise ValueError("parameter '~frame_id' must be a non-empty frame name")
         occ = load_map(self.map_yaml)  # MapError names the file
+        record = read_frame_record(self.map_yaml)
         self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
         self.meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)
-        self._publish(occ)
+        self.frame_pub = rospy.Publisher(conv.SERVED_MAP_FRAME_TOPIC, PoseStamped, queue_size=1, latch=True)
+        self._publish(occ, record)
         rospy.Service("static_map", GetMap, self._guard(self._on_static_map))
         rospy.Service("change_map", LoadMap, self._guard(self._on_change_map))
         rospy.loginfo("map_server stand-in: serving %s (%d x %d cells of %.3f m)", self.map_yaml, occ.width,
                       occ.height, occ.resolution)
 
-    def _publish(self, occ):
+    def _publish(self, occ, record):
+        """/map, /map_metadata and (simulation only) the map frame's recorded pose in the world, one stamp."""
         msg = conv.occupancy_grid_msg(occ, self.frame_id, rospy.Time.now())
         with self._lock:
             self._grid_msg = msg
+        self.frame_pub.publish(conv.map_frame_msg(record, msg.header.stamp))
         self.meta_pub.publish(msg.info)
         self.map_pub.publish(msg)
 
@@ -146,11 +150,12 @@ class MapServerNode:
         """
         try:
             occ = load_map(req.map_url)
+            record = read_frame_record(req.map_url)
         except (MapError, OSError, ValueError) as e:
             rospy.logerr("map_server stand-in: change_map failed for '%s': %s", req.map_url, e)
             return LoadMapResponse(result=LoadMapResponse.RESULT_UNDEFINED_FAILURE)
         self.map_yaml = req.map_url
-        self._publish(occ)
+        self._publish(occ, record)
         rospy.loginfo("map_server stand-in: Changed map to %s", req.map_url)
         return LoadMapResponse(result=LoadMapResponse.RESULT_SUCCESS)
 
@@ -747,6 +752,7 @@ class SlamGmappingNode:
         self._last_tf_stamp = None
         self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
         self.meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)
+        self.frame_pub = rospy.Publisher(conv.MAPPING_FRAME_TOPIC, PoseStamped, queue_size=1, latch=True)
         rospy.Subscriber(self.truth_topic, Odometry, self._guard(self._on_truth), queue_size=5)
         rospy.Subscriber("scan", LaserScan, self._guard(self._on_scan), queue_size=1, buff_size=2 ** 20)
         rospy.Service("dynamic_map", GetMap, self._guard(self._on_dynamic_map))
@@ -797,6 +803,8 @@ class SlamGmappingNode:
                 return
             with self._lock:
                 self.frame.fix(truth, odom)
+            # simulation only: map_saver records it beside the map (map_io.write_frame_record)
+            self.frame_pub.publish(conv.map_frame_msg(self.frame.map_in_world, msg.header.stamp))
             rospy.loginfo("slam_gmapping stand-in: map frame = the odom frame now (robot at %.2f, %.2f, %.2f in it)",
                           *odom)
         laser = compose(self.frame.robot_in_map(truth), self._base_to_laser[frame])
@@ -881,6 +889,9 @@ def map_saver_main():
         got.set()
 
     sub = rospy.Subscriber("map", OccupancyGrid, on_map, queue_size=1)
+    # simulation only: the mapping stand-in's frame in the world, recorded beside the map for the simulator
+    frames = []
+    frame_sub = rospy.Subscriber(conv.MAPPING_FRAME_TOPIC, PoseStamped, frames.append, queue_size=1)
     deadline = time.monotonic() + args.timeout
     # short waits, not one: a Ctrl-C (rospy's shutdown) must end the wait at once, as it ends map_saver's
     while not got.wait(0.05) and not rospy.is_shutdown() and time.monotonic() < deadline:
@@ -893,6 +904,12 @@ def map_saver_main():
                        "(is map_server or slam_gmapping running?)")
         sys.exit(1)
     sub.unregister()
+    published = {t for t, _ in rospy.get_published_topics()} if not frames else set()
+    if conv.MAPPING_FRAME_TOPIC in published:   # a mapping stand-in runs: its latched frame comes on connection
+        end = time.monotonic() + 5.0
+        while not frames and time.monotonic() < end and not rospy.is_shutdown():
+            time.sleep(0.02)
+    frame_sub.unregister()
     occ = conv.occupancy_map_from_msg(holder["map"])
     import numpy as np
 
@@ -906,6 +923,9 @@ def map_saver_main():
             f.write(f"image: {args.basename}.pgm\nresolution: {occ.resolution:f}\n"
                     f"origin: [{occ.origin[0]:f}, {occ.origin[1]:f}, {occ.origin[2]:f}]\n"
                     "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n\n")
+        record = conv.map_frame_from_msg(frames[-1]) if frames else None
+        if record is not None:
+            write_frame_record(args.basename, record)
     except (MapError, OSError) as e:
         rospy.logfatal(f"map_saver stand-in: cannot write '{args.basename}': {e}")
         sys.exit(1)
