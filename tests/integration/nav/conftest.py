@@ -54,6 +54,17 @@ def rack_room_map(tmp_path):
     return save_map(map_from_world(rack_room_world()), str(tmp_path / "rack_room"))
 
 
+def _load_standin_params(ros_client):
+    """config/nav_standins.yaml onto the parameter server, each top-level key a node's private namespace."""
+    import rospkg
+    import yaml
+
+    path = rospkg.RosPack().get_path("advanrobot_sim") + "/config/nav_standins.yaml"
+    with open(path) as f:
+        for node, params in yaml.safe_load(f).items():
+            ros_client.set_param("/" + node, params)
+
+
 @pytest.fixture
 def nav_stack(ros_client, spawn, rack_room_map):
     started = {}
@@ -63,6 +74,10 @@ def nav_stack(ros_client, spawn, rack_room_map):
         ros_client.set_param("/use_sim_time", True)
         started["sim"] = spawn([sys.executable, "-m", "advanrobot_sim.mock", "_world:=rack_room", f"_rtf:={RTF}",
                                 f"_start:=[{start[0]}, {start[1]}, {start[2]}]", "__name:=sim"], name="mock_sim")
+        # the stand-ins' shipped parameters, as sim.launch loads them (config/nav_standins.yaml: the field's planner,
+        # footprint and amcl values): with GlobalPlanner's defaults (the gradient path on A* potentials) the
+        # stand-in fails to plan where the real planner fails too; the command line below overrides a few
+        _load_standin_params(ros_client)
         common = ["_controller_frequency:=10.0", "_planner_patience:=3.0", *move_base_args]
         if mode == "amcl":
             started["map_server"] = spawn(["rosrun", "advanrobot_sim", "map_server", rack_room_map], name="map_server")
