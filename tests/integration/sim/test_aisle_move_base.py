@@ -86,6 +86,11 @@ def test_stops_and_twists_read_more_tags_than_cruising(ros_client, sim_launch, a
     assert len(cruise) > 0.2 * len(aisle_epcs), f"cruise read only {len(cruise)} of {len(aisle_epcs)}"
     client.cancel_all_goals()
     proc.stop()                      # the second run starts from a fresh simulator (same seed)
+    # and a fresh robot: amcl (as the stand-in) saves its pose on the parameter server (~initial_pose_*, every
+    # 1/save_pose_rate s) and starts from it at the next launch; here the robot is back at the start, not there
+    for name in ("initial_pose_x", "initial_pose_y", "initial_pose_a"):
+        if ros_client.has_param(f"/amcl/{name}"):
+            ros_client.delete_param(f"/amcl/{name}")
 
     # Run B: the same aisle, stopping every metre and twisting +-0.5 rad on the spot.
     _proc, client, clock = _start_nav(ros_client, sim_launch)

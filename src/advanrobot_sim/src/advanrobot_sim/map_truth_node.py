@@ -69,14 +69,14 @@ class MapTruthNode:
         except WorldError as e:
             raise ValueError(f"parameter '~world': {e}") from e
         self.aligner = MapAligner(world)
+        self.record_wait_s = float(rospy.get_param("~record_wait", 2.0))   # before any callback can run
+        if self.record_wait_s < 0:
+            raise ValueError("parameter '~record_wait' must not be negative [s]")
         self.pub = rospy.Publisher(rospy.get_param("~output", "/sim/ground_truth_map"), Odometry, queue_size=5)
         rospy.Subscriber("/sim/ground_truth", Odometry, self._guard(self._on_truth), queue_size=5)
         rospy.Subscriber("map", OccupancyGrid, self._guard(self._on_map), queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber("initialpose", PoseWithCovarianceStamped, self._guard(self._on_initial_pose), queue_size=1)
         rospy.Subscriber(conv.SERVED_MAP_FRAME_TOPIC, PoseStamped, self._guard(self._on_record), queue_size=5)
-        self.record_wait_s = float(rospy.get_param("~record_wait", 2.0))
-        if self.record_wait_s < 0:
-            raise ValueError("parameter '~record_wait' must not be negative [s]")
 
     def _adopt(self, occ, hints, why):
         """Align `occ` trying each hint in turn; the first fit becomes the map's frame. Without a fit the current
