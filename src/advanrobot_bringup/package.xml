@@ -34,6 +34,7 @@
   <exec_depend>dwa_local_planner</exec_depend>
   <exec_depend>twist_mux</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
