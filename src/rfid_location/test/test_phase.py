@@ -97,6 +97,33 @@ def test_mirror_positions_are_phase_ambiguous():
     assert ll[0] == pytest.approx(ll[1])
 
 
+def _vonmises_log_likelihood(res, kappa, loc):
+    return float(np.sum(kappa * np.cos(res - loc) - np.log(2 * np.pi * i0(kappa))))
+
+
+@pytest.mark.parametrize("kappa", [0.3, 1.0, 4.0, 30.0])
+def test_vonmises_fit_is_the_maximum_likelihood(kappa):
+    # the closed form (circular mean, I1/I0 = mean resultant length) against the likelihood itself: no step in
+    # kappa or in loc does better; on a large sample it finds the kappa and loc drawn
+    rng = np.random.default_rng(11)
+    res = phase.wrap(rng.vonmises(2.9, kappa, 4000))    # loc near pi: the wrap must not split the sample
+    k, loc = phase._vonmises_kappa(res, kappa_max=50.0)
+    assert k == pytest.approx(kappa, rel=0.1) and abs(phase.wrap(loc - 2.9)) < 3 / np.sqrt(4000 * kappa)
+    assert -np.pi <= loc < np.pi
+    best = _vonmises_log_likelihood(res, k, loc)
+    for dk, dl in ((1e-4, 0), (-1e-4, 0), (0, 1e-4), (0, -1e-4)):
+        assert _vonmises_log_likelihood(res, k * (1 + dk), loc + dl) < best
+    # kappa is clipped to kappa_max; too few residuals give no fit
+    assert phase._vonmises_kappa(res, kappa_max=0.5 * kappa)[0] == 0.5 * kappa
+    assert phase._vonmises_kappa(res[:9], kappa_max=50.0) == (0.0, 0.0)
+
+
+def test_vonmises_fit_of_degenerate_residuals():
+    # all equal: as concentrated as allowed; balanced opposite pairs: no concentration at all
+    assert phase._vonmises_kappa(np.full(12, 0.4), kappa_max=50.0) == (50.0, pytest.approx(0.4))
+    assert phase._vonmises_kappa(np.array([0.0, np.pi] * 6), kappa_max=50.0)[0] == pytest.approx(0.0, abs=1e-12)
+
+
 def test_fit_recovers_concentration_and_sign():
     rng = np.random.default_rng(5)
     tags, positions = [], {}
