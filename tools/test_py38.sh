@@ -4,7 +4,8 @@
 # requirements-noetic.txt at the versions of constraints-py38.txt, then runs on it, with Debian's pure-Python ROS
 # (rospy, actionlib, rosbag, ...) on the path:
 #   - every unit test of every package (the ones needing no ROS master), and
-#   - tests/unit/test_node_imports.py: an import of every node executable's modules.
+#   - tests/unit/test_node_imports.py: an import of every node executable's modules,
+# but not the tests marked skip_py38_layer (no 3.8-specific path, their code runs here through cheaper tests).
 # Compiled ROS modules built for Debian's 3.11 cannot load on 3.8: tests/py38/stubs stands in for those (listed in
 # README.md). Without a 3.8 interpreter the layer is skipped, loudly; under CI=true that is a failure.
 # Usage: tools/test_py38.sh [pytest args]. Exit 0 passed, 3 skipped (no 3.8 and not CI), else failed.
@@ -64,7 +65,11 @@ stubs=$(cd tests/py38/stubs && ls)
 say "stubs for compiled modules: $(echo $stubs)"
 say "unit tests and node imports on Python 3.8"
 mkdir -p out/test-results
-"$venv/bin/python" -m pytest -m "not integration and not quarantine" -p no:cacheprovider \
+# Tests marked skip_py38_layer exercise no 3.8-specific path (their code runs here through cheaper tests; the
+# reasons are in their markers and README.md): run by the 3.11 layer only.
+say "not run on 3.8 (marker skip_py38_layer; the 3.11 layer runs them):" \
+  "$(grep -rl --include='test_*.py' 'mark.skip_py38_layer' src tests | sort | tr '\n' ' ')"
+"$venv/bin/python" -m pytest -m "not integration and not quarantine and not skip_py38_layer" -p no:cacheprovider \
   --junitxml=out/test-results/pytest-py38.xml -q "$@"
 rc=$?
 say "pytest exit $rc"

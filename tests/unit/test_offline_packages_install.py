@@ -50,6 +50,8 @@ INTERPRETERS = [pytest.param("/usr/bin/python3", id="debian-python3"), pytest.pa
 
 
 @pytest.mark.slow
+@pytest.mark.skip_py38_layer(reason="the venvs are made with the interpreters named here (Debian's 3.11 and a 3.8), "
+                             "never with the one running pytest: the 3.11 layer runs exactly the same")
 @pytest.mark.timeout(600)
 @pytest.mark.parametrize("python", INTERPRETERS)
 def test_pip_install_without_ros_and_run(tmp_path, python):

@@ -25,7 +25,10 @@ BANDS = {
 }
 
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.skip_py38_layer(
+    reason="numbers of a numeric model, the same on any Python; calibration_run, node_nav_config and drive_passes "
+           "under the control run on 3.8 in test_rfid_scenarios.py and test_rfid_read_statistics.py (a second "
+           "against a minute)")]
 
 
 @pytest.fixture(scope="module")
