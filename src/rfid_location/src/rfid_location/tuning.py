@@ -129,15 +129,33 @@ def _levels(model, d_max_m):
     """Algorithm 3's neighbourhood sums (count, sum, sum of squares; (L, A, V)) at every ring 0..Dmax, computed
     once per model so that each (K, Dmax) is a look-up (the same numbers as bayes.impute)."""
     res = model.grid.resolution
+    shape = model.grid.shape
     n_levels = int(np.floor(d_max_m / res + 1e-9)) + 1
-    n_levels = min(n_levels, max(model.grid.shape) + 2)
-    out = np.zeros((3, n_levels, len(model.antennas), int(np.prod(model.grid.shape))))
+    n_levels = min(n_levels, max(shape) + 2)
+    out = np.zeros((3, n_levels, len(model.antennas), int(np.prod(shape))))
+    pad = n_levels - 1
     for a in range(len(model.antennas)):
-        tables = [bayes._integral(v[a]) for v in (model.count, model.total, model.total_sq)]
+        tables = np.stack([bayes._integral(v[a]) for v in (model.count, model.total, model.total_sq)])
+        padded = np.pad(tables, [(0, 0)] + [(pad, pad)] * 3, mode="edge")
         for lv in range(n_levels):
-            for q in range(3):
-                out[q, lv, a] = bayes._box_sums(tables[q], model.grid.shape, lv).reshape(-1)
+            out[:, lv, a] = _box_sums3(padded, pad, shape, lv).reshape(3, -1)
     return out
+
+
+def _box_sums3(padded, pad, shape, half):
+    """bayes._box_sums of three stacked summed-volume tables at once, by slices instead of gathers.
+
+    `padded`: the tables (3, nx+1, ny+1, nz+1) with `pad` >= `half` copies of their first and last planes added
+    on each spatial axis. The clipped corner indices of bayes._box_sums, max(i - half, 0) and
+    min(i + half + 1, n), are then the slices starting at pad - half and pad + half + 1: each term holds the same
+    table entries, added in the same order, so the sums are the same, a few times faster.
+    """
+    lo = tuple(slice(pad - half, pad - half + n) for n in shape)
+    hi = tuple(slice(pad + half + 1, pad + half + 1 + n) for n in shape)
+    c = padded
+    (x0, y0, z0), (x1, y1, z1) = lo, hi
+    return (c[:, x1, y1, z1] - c[:, x0, y1, z1] - c[:, x1, y0, z1] - c[:, x1, y1, z0]
+            + c[:, x0, y0, z1] + c[:, x0, y1, z0] + c[:, x1, y0, z0] - c[:, x0, y0, z0])
 
 
 def _imputed(levels, k_min, d_max_m, res, sigma_min_db):
