@@ -51,17 +51,20 @@ def test_tiny_run_end_to_end(synthetic, tmp_path, capsys):
                  "--max-tags", "8", *common]) == 0
     ev = _load(os.path.join(out, "evaluate.json"))
     assert len(ev["results"]) == 2 and os.path.exists(os.path.join(out, "errors_uniform.png"))
+    assert ev["auto"]["choice"]["chosen"]["k_min"] == 5 and ev["auto"]["choice"]["chosen"]["d_max_m"] == 1.2
     assert main(["locate", bag, "--ground-truth", gtp, "--model", model, "--phase", "--max-tags", "10",
                  *common]) == 0
     est = _load(os.path.join(out, "estimates.json"))
     assert est["phase"] and est["phase_fit"]["kappa"] > 0
     with open(os.path.join(out, "estimates.csv"), newline="") as f:
         assert all(int(r["phase_pairs"]) > 0 for r in csv.DictReader(f))
+    # (auto's choice ran in the first evaluate, which test_references checks; here only the grid)
     assert main(["evaluate", bag, "--ground-truth", gtp, "--k-values", "5", "--d-max-values", "1.2",
-                 "--likelihoods", "uniform", "--phase", "--negative", "--max-tags", "6", *common]) == 0
+                 "--likelihoods", "uniform", "--phase", "--negative", "--max-tags", "6", "--no-auto", *common]) == 0
     ev = _load(os.path.join(out, "evaluate.json"))
     assert [(r["negative"], r["phase"]) for r in ev["results"]] == [(False, False), (True, False), (False, True),
                                                                      (True, True)]
+    assert ev["auto"] is None
     assert os.path.exists(os.path.join(out, "errors_uniform_neg_phase.png"))
     assert main(["plot", "model", "--model", model, "--k-values", "5", "--d-max-values", "1.2",
                  "--antenna", "antenna_1_1", *common]) == 0
