@@ -80,6 +80,46 @@ def test_a_tag_read_with_no_reference_stays_unassigned():
     assert refmod.strongest_read(reads, np.array(["T5"]), refs).reference.tolist() == [-1]  # no reference on ant2
 
 
+
+def test_direct_fallback_gives_a_tag_without_shared_bins_the_strongest_read_reference():
+    reads, refs = _two_groups()
+    reads = _reads([*zip(reads.stamp, reads.epc, reads.antenna, reads.rssi), (9.0, "T4", "ant1", -50)])
+    epcs = np.array(["T4"])
+    assert refmod.direct(reads, epcs, refs, "SMC", 0.5).reference.tolist() == [-1]
+    got = refmod.direct(reads, epcs, refs, "SMC", 0.5, fallback=True).reference.tolist()
+    assert got == refmod.strongest_read(reads, epcs, refs).reference.tolist() == [1]  # B's read is nearest in time
+
+
+def test_direct_over_several_bin_widths_sums_the_similarities():
+    reads, refs = _two_groups()
+    epcs = np.array(["T1", "T2", "T3"])
+    one = [refmod.cross_similarity(refmod.histograms(reads, epcs, w, True), refmod.histograms(reads, refs.epc, w, True),
+                                   "BCn") for w in (0.5, 1.5, 4.5)]
+    a = refmod.direct(reads, epcs, refs, "BCn", 0.5, extra_bin_widths=(1.5, 4.5))
+    assert a.reference.tolist() == np.argmax(sum(one), axis=1).tolist()
+    assert np.allclose(a.score, sum(one).max(axis=1))
+
+
+def test_auto_keeps_the_naive_rule_unless_the_winner_beats_it_with_confidence():
+    better = refmod.LoroScore(1.0, 4, 0, 4, 2.0, np.array([0.5, 0.5, 1.5, 1.5]))
+    naive = refmod.LoroScore(1.1, 4, 0, 4, 2.0, np.array([0.5, 0.9, 1.5, 1.5]))
+    assert refmod.confidence_over(better, naive) > 0.6
+    assert refmod.confidence_over(better, better) == 0.5
+    noisy = refmod.LoroScore(1.0, 4, 0, 4, 2.0, np.array([0.1, 0.1, 0.1, 3.7]))
+    flat = refmod.LoroScore(1.1, 4, 0, 4, 2.0, np.array([1.1, 1.1, 1.1, 1.1]))
+    assert 0.5 < refmod.confidence_over(noisy, flat) < 0.9  # one reference carries the whole difference
+    # a direct winner that is not clearly better than the best nearest_reference gives way to it
+    nr = refmod.Candidate("nearest_reference", "BCn", 0.5)
+    d = refmod.Candidate("direct", "SMC", 3.0, fallback=True)
+    choice = refmod.pick([(nr, flat), (d, noisy)], miss=2.0)
+    assert choice.table[0][0] == d and choice.chosen == nr == choice.naive
+    assert choice.as_dict()["confidence_over_naive"] < refmod.AUTO_CONFIDENCE and "naive rule is kept" in choice.why
+    many = refmod.LoroScore(0.5, 4, 0, 4, 2.0, np.array([0.6, 0.5, 0.4, 0.5]))
+    choice = refmod.pick([(nr, flat), (d, many)], miss=2.0)
+    assert choice.chosen == d and choice.confidence == 1.0
+    choice = refmod.pick([(d, flat), (nr, many)], miss=2.0)
+    assert choice.chosen == nr and choice.as_dict()["confidence_over_naive"] is None
+
 def test_loro_scores_a_clustering_by_the_other_references():
     refs = refmod.ReferenceSet(np.array(["A", "B", "C"]), np.array([[0.0, 0, 0], [1.0, 0, 0], [5.0, 0, 0]]),
                           np.array(["r:front:1:1", "r:front:1:2", "r:front:1:6"]))

@@ -14,7 +14,13 @@ than a naive rule, so three ways of giving each tag the group of a reference liv
 `auto` scores every candidate (coefficient, bin width, linkage, k, direct or dendrogram, the baselines) by
 leave-one-reference-out: each reference in turn is treated as an unknown tag and located with the others; its
 score is the distance from its true position to the position given (the mean of the references it is grouped
-with). Only the reference rows of the ground truth enter that choice, so shuffling the other rows changes nothing.
+with). With one reference per group the held-out reference's own group has no other reference, so the score is
+a position, not a block: a candidate whose most similar other reference is the physically nearest one scores
+well (on the simulated library with one reference per block this ranks the candidates as their share of tags in
+the right block does). A candidate other than the naive rule is chosen only when it beats the best
+`nearest_reference` with confidence (a paired bootstrap over the references), because few references make the
+score noisy and a choice worse than the naive rule is the worst outcome on real recordings (issue 19). Only the
+reference rows of the ground truth enter that choice, so shuffling the other rows changes nothing.
 Nothing here imports rospy or reads files.
 """
 from __future__ import annotations
@@ -31,12 +37,14 @@ from .similarity import COEFFICIENTS, condensed_distances
 from .streams import bin_streams
 
 DIRECT_COEFFICIENTS = (*COEFFICIENTS, "BCn")
-AUTO_BIN_WIDTHS = (0.25, 0.5, 1.0, 3.0, 9.0)
+AUTO_BIN_WIDTHS = (0.25, 0.5, 1.0, 3.0, 9.0, 27.0)
 AUTO_DENDROGRAM_COEFFICIENTS = ("SMC", "BMC", "WBMC", "WwSMC")
 AUTO_DENDROGRAM_BIN_WIDTHS = (0.5, 1.0, 3.0, 9.0)
 AUTO_METHODS = ("average", "ward", "complete", "weighted")
 AUTO_K_FACTORS = (1, 2, 4)
 BASELINE_BIN_WIDTHS = (0.25, 0.5, 1.0)
+AUTO_CONFIDENCE = 0.9       # bootstrap share a candidate must beat the naive rule in to be chosen over it
+AUTO_BOOTSTRAP = 2000       # resamples of the references (fixed seed: the choice is deterministic)
 
 
 @dataclass
@@ -169,13 +177,23 @@ def assign(similarity, min_similarity=0.0, exclude=None):
     return np.where(ok, best, -1), np.where(ok, val, np.nan)
 
 
-def direct(reads, epcs, refs, coefficient, bin_width_s, min_similarity=0.0, per_antenna=True):
-    """`direct` assignment of `epcs` to the references `refs` (ReferenceSet) by one coefficient and bin width."""
+def direct(reads, epcs, refs, coefficient, bin_width_s, min_similarity=0.0, per_antenna=True, extra_bin_widths=(),
+           fallback=False):
+    """`direct` assignment of `epcs` to the references `refs` (ReferenceSet) by one coefficient and bin width.
+
+    `extra_bin_widths`: the similarity is the sum of the coefficient at `bin_width_s` and at these widths (a tag
+    near its reference shares both the short and the long bins; one that only shares long bins is farther).
+    `fallback`: a tag that shares no bin with any reference gets the `strongest_read` rule's reference instead of
+    staying unassigned (on a fast drive many tags have one or two reads)."""
     all_epcs = np.asarray(epcs)
-    sim = cross_similarity(histograms(reads, all_epcs, bin_width_s, per_antenna),
-                           histograms(reads, refs.epc, bin_width_s, per_antenna), coefficient)
+    sim = 0.0
+    for bw in (bin_width_s, *extra_bin_widths):
+        sim = sim + cross_similarity(histograms(reads, all_epcs, bw, per_antenna),
+                                     histograms(reads, refs.epc, bw, per_antenna), coefficient)
     own = _own_reference(all_epcs, refs)
     ref, val = assign(sim, min_similarity, exclude=None)
+    if fallback:
+        ref = np.where(ref >= 0, ref, strongest_read(reads, all_epcs, refs).reference)
     ref = np.where(own >= 0, own, ref)  # a reference is its own group
     return Assignment(all_epcs, ref, np.where(own >= 0, 1.0, val))
 
@@ -268,6 +286,7 @@ class LoroScore:
     adjacent: int         # ... whose block is theirs or one away (3D membership)
     references: int
     miss_m: float
+    distances: np.ndarray = field(default=None, repr=False)  # (r,) per reference, unlocated ones `miss_m`
 
     def as_dict(self):
         return {"loro_mean_m": round(self.mean_m, 4), "located": self.located, "adjacent_or_same": self.adjacent,
@@ -286,8 +305,8 @@ def _score(pred_pos, pred_blk, refs, miss):
     d = np.linalg.norm(pred_pos - refs.position, axis=1)
     ok = np.isfinite(d)
     adj = sum(bool(b) and _adjacent(b, t) for b, t in zip(pred_blk.tolist(), refs.block.tolist()))
-    return LoroScore(float(np.where(ok, d, miss).mean()) if len(d) else float("inf"), int(ok.sum()), int(adj),
-                     len(refs), miss)
+    dist = np.where(ok, d, miss)
+    return LoroScore(float(dist.mean()) if len(d) else float("inf"), int(ok.sum()), int(adj), len(refs), miss, dist)
 
 
 def _adjacent(a, b):
@@ -297,10 +316,13 @@ def _adjacent(a, b):
         return a == b
 
 
-def loro_similarity(sim_refs, refs, miss, min_similarity=0.0):
-    """LORO of direct assignment given the (r, r) similarity of the references to each other."""
+def loro_similarity(sim_refs, refs, miss, min_similarity=0.0, fallback=None):
+    """LORO of direct assignment given the (r, r) similarity of the references to each other; `fallback` (r,):
+    the reference each one gets when it shares no bin with another (the strongest-read rule's), -1 for none."""
     r = len(refs)
     j, _ = assign(sim_refs, min_similarity, exclude=np.arange(r))
+    if fallback is not None:
+        j = np.where(j >= 0, j, fallback)
     pos = np.where((j >= 0)[:, None], refs.position[np.maximum(j, 0)], np.nan)
     blk = np.where(j >= 0, refs.block[np.maximum(j, 0)], "")
     return _score(pos, blk, refs, miss)
@@ -323,10 +345,15 @@ def loro_labels(labels, epcs, refs, miss):
     return _score(pos, blk.astype(str), refs, miss)
 
 
-def loro_strongest(reads, refs, miss):
+def strongest_loro_references(reads, refs):
+    """(r,) the reference each reference gets from the strongest-read rule among the others (-1: none)."""
     best, per_ant = _strongest(reads, set(refs.epc.tolist()))
     js = [_nearest_in_time(best.get(e), per_ant, refs, j)[0] for j, e in enumerate(refs.epc.tolist())]
-    js = np.array(js, dtype=int)
+    return np.array(js, dtype=int)
+
+
+def loro_strongest(reads, refs, miss):
+    js = strongest_loro_references(reads, refs)
     pos = np.where((js >= 0)[:, None], refs.position[np.maximum(js, 0)], np.nan)
     blk = np.where(js >= 0, refs.block[np.maximum(js, 0)], "")
     return _score(pos, blk, refs, miss)
@@ -340,6 +367,8 @@ class Candidate:
     bin_width_s: float = 0.0
     method: str = ""
     k: int = 0
+    extra_bin_widths: tuple = ()  # direct: the similarity summed over these widths too
+    fallback: bool = False        # direct: a tag sharing no bin with a reference takes the strongest-read rule's
 
     def name(self):
         if self.mode == "strongest_read":
@@ -347,29 +376,36 @@ class Candidate:
         if self.mode == "nearest_reference":
             return f"nearest_reference BCn {self.bin_width_s:g} s"
         if self.mode == "direct":
-            return f"direct {self.coefficient} {self.bin_width_s:g} s"
+            widths = "+".join(f"{w:g}" for w in (self.bin_width_s, *self.extra_bin_widths))
+            return f"direct {self.coefficient} {widths} s" + (" (fallback strongest_read)" if self.fallback else "")
         return f"dendrogram {self.coefficient} {self.bin_width_s:g} s {self.method} k={self.k}"
 
     def as_dict(self):
         return {"mode": self.mode, "coefficient": self.coefficient, "bin_width_s": self.bin_width_s,
-                "method": self.method, "k": self.k, "name": self.name()}
+                "method": self.method, "k": self.k, "extra_bin_widths": list(self.extra_bin_widths),
+                "fallback": self.fallback, "name": self.name()}
 
 
 @dataclass
 class AutoChoice:
     chosen: Candidate
-    table: list = field(default_factory=list)  # (Candidate, LoroScore), best first
+    table: list = field(default_factory=list)  # (Candidate, LoroScore), lowest LORO distance first
     why: str = ""
+    naive: Candidate = None                    # the best nearest_reference candidate (the naive rule)
+    confidence: float = float("nan")           # bootstrap share in which the LORO winner beats the naive rule
 
     def as_dict(self):
         return {"chosen": self.chosen.as_dict(), "why": self.why,
+                "naive": self.naive.as_dict() if self.naive else None,
+                "confidence_over_naive": None if not np.isfinite(self.confidence) else round(self.confidence, 4),
                 "candidates": [dict(c.as_dict(), **s.as_dict()) for c, s in self.table]}
 
 
 @dataclass(frozen=True)
 class AutoSpace:
     """The candidates auto tries (defaults above); `dendrogram=False` skips the global dendrograms (the costly
-    part on thousands of tags)."""
+    part on thousands of tags). Direct candidates: each coefficient at each bin width, alone and summed with the
+    widths 3 and 9 times larger when the list has them, each with and without the strongest-read fallback."""
 
     bin_widths: tuple = AUTO_BIN_WIDTHS
     direct_coefficients: tuple = DIRECT_COEFFICIENTS
@@ -379,11 +415,29 @@ class AutoSpace:
     methods: tuple = AUTO_METHODS
     k_factors: tuple = AUTO_K_FACTORS
     baseline_bin_widths: tuple = BASELINE_BIN_WIDTHS
+    confidence: float = AUTO_CONFIDENCE
+
+    def scale_sets(self):
+        """(bin width, extra widths) of the direct candidates."""
+        out = [(w, ()) for w in self.bin_widths]
+        have = set(self.bin_widths)
+        out += [(w, (3 * w, 9 * w)) for w in self.bin_widths if 3 * w in have and 9 * w in have]
+        return out
+
+
+def confidence_over(better, worse, n=AUTO_BOOTSTRAP, seed=0):
+    """Share of bootstrap resamples of the references in which `better`'s mean LORO distance is below `worse`'s
+    (paired: the same references for both); 0.5 for equal scores."""
+    diff = np.asarray(worse.distances, dtype=float) - np.asarray(better.distances, dtype=float)
+    if len(diff) == 0 or not np.any(diff):
+        return 0.5
+    idx = np.random.default_rng(seed).integers(0, len(diff), size=(n, len(diff)))
+    means = diff[idx].mean(axis=1)
+    return float(np.mean(means > 0) + 0.5 * np.mean(means == 0))
 
 
 def choose(reads, epcs, refs, space=None, progress=None):
-    """Score every candidate by leave-one-reference-out on `refs` and return the AutoChoice (lowest mean distance,
-    then most references one block away or closer, then the simplest: baselines, direct, dendrogram)."""
+    """Score every candidate by leave-one-reference-out on `refs` and return the AutoChoice (see `pick`)."""
     space = space or AutoSpace()
     if len(refs) < 2:
         raise ValueError(f"auto needs 2 or more reference tags read in the run, got {len(refs)}; mark reference "
@@ -394,11 +448,19 @@ def choose(reads, epcs, refs, space=None, progress=None):
         H = histograms(reads, refs.epc, bw, per_antenna=False)
         table.append((Candidate("nearest_reference", "BCn", bw), loro_similarity(cross_similarity(H, H, "BCn"),
                                                                                refs, miss)))
+    strongest = strongest_loro_references(reads, refs)
     table.append((Candidate("strongest_read"), loro_strongest(reads, refs, miss)))
+    sims = {}
     for bw in space.bin_widths:
         X = histograms(reads, refs.epc, bw, per_antenna=True)
         for coef in space.direct_coefficients:
-            table.append((Candidate("direct", coef, bw), loro_similarity(cross_similarity(X, X, coef), refs, miss)))
+            sims[(bw, coef)] = cross_similarity(X, X, coef)
+    for bw, extra in space.scale_sets():
+        for coef in space.direct_coefficients:
+            sim = sum(sims[(w, coef)] for w in (bw, *extra))
+            for fb in (False, True):
+                table.append((Candidate("direct", coef, bw, extra_bin_widths=extra, fallback=fb),
+                              loro_similarity(sim, refs, miss, fallback=strongest if fb else None)))
     if space.dendrogram:
         all_epcs = np.asarray(epcs)
         ks = sorted({min(len(all_epcs), max(2, f * refs.n_blocks())) for f in space.k_factors})
@@ -417,13 +479,34 @@ def choose(reads, epcs, refs, space=None, progress=None):
                                       loro_labels(labels, all_epcs, refs, miss)))
                     if progress is not None:
                         progress()
+    return pick(table, miss, space.confidence)
+
+
+def pick(table, miss, confidence=AUTO_CONFIDENCE):
+    """The AutoChoice of a scored table [(Candidate, LoroScore)] with at least one nearest_reference candidate:
+    ranked by the mean distance, then by the references put in their block or one away, then the simplest
+    (baselines, direct, dendrogram); the first is chosen when it is a naive rule or beats the best naive rule in
+    at least `confidence` of the bootstrap resamples of the references, otherwise that naive rule."""
     rank = {"nearest_reference": 0, "strongest_read": 0, "direct": 1, "dendrogram": 2}
-    table.sort(key=lambda cs: (round(cs[1].mean_m, 6), -cs[1].adjacent, rank[cs[0].mode], cs[0].bin_width_s))
+    table = sorted(table, key=lambda cs: (round(cs[1].mean_m, 6), -cs[1].adjacent, rank[cs[0].mode],
+                                          cs[0].bin_width_s, len(cs[0].extra_bin_widths), cs[0].fallback))
     best, s = table[0]
-    why = (f"lowest leave-one-reference-out distance over {len(refs)} references ({s.mean_m:.3f} m; "
-           f"{s.adjacent} of {s.references} put in their block or one away; {s.located} located) among "
-           f"{len(table)} candidates; an unlocated reference counts {miss:.2f} m")
-    return AutoChoice(best, table, why)
+    naive, ns = next((c, sc) for c, sc in table if c.mode == "nearest_reference")
+    conf = confidence_over(s, ns) if best.mode != "nearest_reference" else float("nan")
+    lead = (f"lowest leave-one-reference-out distance over {s.references} references: {best.name()} "
+            f"({s.mean_m:.3f} m; {s.adjacent} of {s.references} put in their block or one away; {s.located} located) "
+            f"among {len(table)} candidates; an unlocated reference counts {miss:.2f} m")
+    if best.mode == "nearest_reference":
+        why = lead
+    elif conf >= confidence:
+        why = (f"{lead}; it beats the naive rule {naive.name()} ({ns.mean_m:.3f} m) in {conf:.0%} of "
+               f"{AUTO_BOOTSTRAP} bootstrap resamples of the references (>= {confidence:.0%})")
+    else:
+        why = (f"{lead}; it beats the naive rule {naive.name()} ({ns.mean_m:.3f} m) in only {conf:.0%} of "
+               f"{AUTO_BOOTSTRAP} bootstrap resamples of the references (< {confidence:.0%}), so the naive "
+               "rule is kept")
+        best = naive
+    return AutoChoice(best, table, why, naive, conf)
 
 
 def apply(candidate, reads, epcs, refs):
@@ -439,6 +522,7 @@ def apply(candidate, reads, epcs, refs):
     elif candidate.mode == "nearest_reference":
         a = nearest_reference(reads, epcs, refs, candidate.bin_width_s)
     else:
-        a = direct(reads, epcs, refs, candidate.coefficient, candidate.bin_width_s)
+        a = direct(reads, epcs, refs, candidate.coefficient, candidate.bin_width_s,
+                   extra_bin_widths=candidate.extra_bin_widths, fallback=candidate.fallback)
     pos, blk = locations(a, refs)
     return a.labels(), pos, blk
