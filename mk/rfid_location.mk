@@ -26,13 +26,13 @@ $(LOCATION_DATA)/twist_seed%/library_full_inventory.bag:
 	@$(RUN) python bench/location/make_library_full_bags.py --out $(LOCATION_DATA)/twist_seed$* --seed $* \
 		--drive twist --rounds inventory
 
-bench-location-auto: $(STAMP) $(LOCATION_BAGS) $(LOCATION_AUTO_BAGS) ## auto vs the best combination with ground truth and the baselines, 3 seeds per drive
-	@$(RUN) python bench/location/bench_auto.py --data $(LOCATION_DATA) \
-		$(foreach s,$(LOCATION_SEEDS),--data $(LOCATION_DATA)/seed$(s)) --tags 200 \
-		--out out/bench/location_auto_cruise.json
-	@$(RUN) python bench/location/bench_auto.py --data $(LOCATION_TWIST) \
-		$(foreach s,$(LOCATION_SEEDS),--data $(LOCATION_DATA)/twist_seed$(s)) --tags 200 \
-		--out out/bench/location_auto_twist.json
+# --quick: direct and baseline candidates only, Bayes on the 0.30 m grid (what results.md reports; the full space
+# with dendrograms and three grids is many times slower on two shared cores: BENCH_AUTO_FLAGS= runs it)
+BENCH_AUTO_FLAGS ?= --quick
+bench-location-auto: $(STAMP) $(LOCATION_BAGS) $(LOCATION_AUTO_BAGS) ## auto vs the best combination with ground truth and the baselines, 3 seeds per drive, 24 references and one per block
+	@$(RUN) python bench/location/bench_auto.py $(BENCH_AUTO_FLAGS) --tags 200 --out out/bench/location_auto.json \
+		--data $(LOCATION_DATA) --data $(LOCATION_TWIST) \
+		$(foreach s,$(LOCATION_SEEDS),--data $(LOCATION_DATA)/seed$(s) --data $(LOCATION_DATA)/twist_seed$(s))
 
 $(LOCATION_TWIST)/library_full_inventory.bag:
 	@$(RUN) python bench/location/make_library_full_bags.py --out $(LOCATION_TWIST) --drive twist --rounds inventory
