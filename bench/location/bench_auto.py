@@ -47,6 +47,7 @@ WORLD = os.path.join(TOP, "src", "advanrobot_sim", "worlds", "library_full.yaml"
 BENCH_SPACE = references.AutoSpace(dendrogram_coefficients=("SMC", "BMC"), dendrogram_bin_widths=(1.0, 9.0),
                                    methods=("average", "ward"))
 QUICK_SPACE = references.AutoSpace(dendrogram=False)
+TABLE_KEPT = 20  # candidates of the LORO ranking kept in the JSON (the baselines and the best ones always)
 THESIS = tuning.BayesSettings(0.3, 5, 1.2, "uniform", 10, "map")  # the bench's fixed defaults before issue 19
 
 
@@ -129,7 +130,10 @@ def bench_grouping(run, gt, space=BENCH_SPACE):
             "gap_same_block": round(auto["same_block"] - best_same[2]["same_block"], 4),
             "gap_error_m": round(auto["error_mean_m"] - best_err[2]["error_mean_m"], 4),
             "baseline_nearest_reference": base.get(nr), "baseline_strongest_read": base.get("strongest_read"),
-            "table": [dict(c.as_dict(), loro_mean_m=round(s.mean_m, 4), **g) for c, s, g in scored]}
+            "candidates_kept": TABLE_KEPT,
+            "table": [dict(c.as_dict(), loro_mean_m=round(s.mean_m, 4), **g) for i, (c, s, g) in enumerate(scored)
+                      if i < TABLE_KEPT or c.mode in ("nearest_reference", "strongest_read")
+                      or c in (choice.chosen, best_f1[0], best_same[0], best_err[0])]}
 
 
 def one_reference_per_block(gt, epcs, seed=0):
