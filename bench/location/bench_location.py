@@ -5,10 +5,11 @@ Two tasks, each in its own child process so that its peak memory (ru_maxrss) and
 clustering of every book with one coefficient, bin width and method (aim: < 60 s, < 4 GB), and Bayesian
 location of 1,000 books not used for training (aim: < 30 s). Then, on the same bags and books, the Bayesian
 location with each combination of the two additions beyond the thesis (negative information, differential
-phase) on and off, to say whether each helps. Wall time depends on the machine's load, so the CPU time and the
+phase) on and off, to say whether each helps; with --ablation also without the shelves (candidate cells near
+the references instead of the rack boxes) and with two passes (the training round's reads added). Wall time depends on the machine's load, so the CPU time and the
 load average are recorded too. Results go to out/bench/location.json; nothing here is a test.
 
-    tools/run python bench/location/bench_location.py [--data out/bench/location/data] [--train-round training]
+    tools/run python bench/location/bench_location.py [--data out/bench/location/data] [--train-round training] [--ablation]
 """
 from __future__ import annotations
 
@@ -58,7 +59,10 @@ def task_cluster(data, coefficient, bin_width_s, method):
 
 
 def task_bayes(data, tags, likelihood, k_min, d_max_m, strongest, negative, phase=False,
-               train_round="training"):
+               train_round="training", shelves_cells=True, passes=1):
+    """`shelves_cells`: candidate cells from the rack boxes (else the cells within 1 m of a reference book, as
+    `locate` without --shelves); `passes` 2: the books are located from the reads of the inventory round and of
+    the training round (the route driven the other way; its stamps shifted to follow the first pass)."""
     import numpy as np
 
     from rfid_location import bayes
@@ -77,17 +81,27 @@ def task_bayes(data, tags, likelihood, k_min, d_max_m, strongest, negative, phas
     from rfid_location import shelves
 
     # the cells of the world's rack boxes, never the cells that hold a book of the ground truth (issue 19)
-    cands = shelves.rack_cells(shelves.load_racks(WORLD), model.grid.resolution)
+    cands = shelves.rack_cells(shelves.load_racks(WORLD), model.grid.resolution) if shelves_cells else \
+        shelves.reference_cells(np.array(list(refs.values())), model.grid.resolution, 1.0)
+    reads = run.reads
+    if passes == 2:
+        if negative or train_round != "training":
+            raise SystemExit("two passes need the training round and no negative information (one tf tree)")
+        second = train_run.reads
+        shift = float(reads.stamp.max() - second.stamp.min()) + 60.0
+        reads = type(reads)(*(np.concatenate([getattr(reads, f), getattr(second, f) + shift if f == "stamp"
+                                              else getattr(second, f)]) for f in reads.__dataclass_fields__))
     epcs = np.unique(run.reads.epc)
     row = gt.lookup(epcs)
     epcs = epcs[(row >= 0) & ~gt.reference[np.maximum(row, 0)]]
     epcs = np.sort(np.random.default_rng(0).choice(epcs, size=min(tags, len(epcs)), replace=False))
-    est = bayes.locate(model, run.reads, cands, epcs, bayes.LocateConfig(likelihood=likelihood, strongest=strongest,
+    est = bayes.locate(model, reads, cands, epcs, bayes.LocateConfig(likelihood=likelihood, strongest=strongest,
                                                                          negative=negative, phase=phase),
                        tf=run.tf, progress=False)
     t3 = time.perf_counter()
     return {"task": "bayes", "likelihood": likelihood, "k_min": k_min, "d_max_m": d_max_m, "strongest": strongest,
-            "negative": negative, "phase": phase, "train_round": train_round,
+            "negative": negative, "phase": phase, "train_round": train_round, "shelves_cells": shelves_cells,
+            "passes": passes,
             "phase_fit": model.phase_fit.as_dict() if model.phase_fit else None,
             "reads_per_tag": float(np.mean([e.n_reads for e in est])) if not strongest else None,
             "phase_pairs_per_tag": float(np.mean([e.phase_pairs for e in est])),
@@ -142,6 +156,8 @@ def main(argv=None):
     ap.add_argument("--train-round", choices=("training", "inventory"), default="training",
                     help="round whose reference books train the model (inventory: the test round's own references)")
     ap.add_argument("--no-variants", action="store_true", help="skip the negative/phase on/off comparison")
+    ap.add_argument("--ablation", action="store_true",
+                    help="also: candidate cells near the references instead of the rack boxes; two passes")
     args = ap.parse_args(argv)
     need = ["library_full_inventory.bag", "library_full_ground_truth.csv"]
     need += ["library_full_training.bag"] if args.train_round == "training" else []
@@ -162,6 +178,11 @@ def main(argv=None):
                 variants.append(b)
             else:
                 variants.append(run_child("bayes", args.data, dict(bayes_params, negative=negative, phase=phase)))
+    ablation = []
+    if args.ablation:
+        ablation = [run_child("bayes", args.data, dict(bayes_params, negative=False, phase=args.phase,
+                                                       shelves_cells=False)),
+                    run_child("bayes", args.data, dict(bayes_params, negative=False, phase=args.phase, passes=2))]
     print(f"{'task':10s} {'wall s':>8s} {'cpu s':>8s} {'peak MB':>8s}  result")
     s3 = c["scores"]["3d"]
     print(f"{'cluster':10s} {c['wall_s']:8.1f} {c['cpu_s']:8.1f} {c['peak_rss_mb']:8.0f}  {c['tags']} tags, "
@@ -179,12 +200,17 @@ def main(argv=None):
             em, en = v["error_map"], v["error_mean"]
             print(f"{int(v['negative']):8d} {int(v['phase']):5d} {em['mean_m']:9.3f} {em['p95_m']:8.3f} "
                   f"{en['mean_m']:10.3f} {en['p95_m']:6.3f} {v['cpu_s']:6.1f} {v['phase_pairs_per_tag']:9.1f}")
+    for v in ablation:
+        em, en = v["error_map"], v["error_mean"]
+        what = "cells near the references" if not v["shelves_cells"] else f"{v['passes']} passes"
+        print(f"{what:26s} ({v['candidates']} cells): MAP {em['mean_m']:.3f} / {em['p95_m']:.3f} m, posterior mean "
+              f"{en['mean_m']:.3f} / {en['p95_m']:.3f} m")
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     tmp = args.out + ".part"
     with open(tmp, "w") as f:
         json.dump({"bench": "rfid_location", "machine_cpus": os.cpu_count(), "max_rss_self_mb":
                    round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1), "data": args.data,
-                   "results": results, "bayes_variants": variants}, f, indent=2)
+                   "results": results, "bayes_variants": variants, "bayes_ablation": ablation}, f, indent=2)
     os.replace(tmp, args.out)
     print(f"wrote {args.out}")
     return 0
