@@ -6,10 +6,12 @@ clustering of every book with one coefficient, bin width and method (aim: < 60 s
 location of 1,000 books not used for training (aim: < 30 s). Then, on the same bags and books, the Bayesian
 location with each combination of the two additions beyond the thesis (negative information, differential
 phase) on and off, to say whether each helps; with --ablation also without the shelves (candidate cells near
-the references instead of the rack boxes) and with two passes (the training round's reads added). Wall time depends on the machine's load, so the CPU time and the
-load average are recorded too. Results go to out/bench/location.json; nothing here is a test.
+the references instead of the rack boxes) and with two passes (the training round's reads added). Wall time
+depends on the machine's load, so the CPU time and the load average are recorded too. Results go to
+out/bench/location.json; nothing here is a test.
 
-    tools/run python bench/location/bench_location.py [--data out/bench/location/data] [--train-round training] [--ablation]
+    tools/run python bench/location/bench_location.py [--data out/bench/location/data] [--train-round training]
+        [--ablation]
 """
 from __future__ import annotations
 
