@@ -6,9 +6,10 @@
 set -uo pipefail
 what=${1:-all}; shift || true
 mkdir -p out/test-results
-# no test may change a tracked file (issue 20): the state of the tracked files now, compared at the end
-tracked_state() { git status --porcelain --untracked-files=no 2>/dev/null; git diff HEAD 2>/dev/null | sha256sum; }
-tracked_before=$(tracked_state)
+# no test may change a tracked file (issue 20): the tracked files that differ from HEAD now, with their hashes,
+# compared at the end (tools/tracked_files.py; outside a git checkout it says so and the check is skipped)
+tracked_snapshot=out/test-results/tracked-before.json
+python tools/tracked_files.py snapshot "$tracked_snapshot"
 lint_rc=0
 py38_rc=0
 if [ "$what" = all ]; then bash tools/lint.sh; lint_rc=$?; fi
@@ -42,12 +43,11 @@ if [ "$what" = all ] || [ "$what" = integration ]; then
   [ $rostest_rc -eq 0 ] || rostest_line="FAILED (${rostest_line:-exit $rostest_rc})"
 fi
 echo
-tracked_rc=0
-if [ "$(tracked_state)" != "$tracked_before" ]; then
-  echo; echo "==> tracked files changed while the tests ran (a test wrote into the repository):"
-  git status --short --untracked-files=no; tracked_rc=1
-fi
+echo "==> tracked files (none may change while the tests run)"
+python tools/tracked_files.py check "$tracked_snapshot" --what "make test ($what)"
+tracked_rc=$?
+tracked_line=$(case $tracked_rc in 0) echo unchanged ;; 3) echo "not checked (not a git checkout)" ;; 1) echo CHANGED ;; *) echo "CHECK FAILED" ;; esac)
 py38_line=$(case $py38_rc in 0) echo ok ;; 3) echo SKIPPED ;; *) echo FAILED ;; esac)
 [ "$what" = all ] || py38_line="not run"
-echo "==> summary: lint $([ $lint_rc = 0 ] && echo ok || echo FAILED), python 3.8 layer ${py38_line}, pytest exit $py_rc, rostest ${rostest_line}$([ $tracked_rc = 0 ] || echo ", TRACKED FILES CHANGED")"
-[ $lint_rc -eq 0 ] && { [ $py38_rc -eq 0 ] || [ $py38_rc -eq 3 ]; } && { [ $py_rc -eq 0 ] || [ $py_rc -eq 5 ]; } && [ $rostest_rc -eq 0 ] && [ $tracked_rc -eq 0 ]
+echo "==> summary: lint $([ $lint_rc = 0 ] && echo ok || echo FAILED), python 3.8 layer ${py38_line}, pytest exit $py_rc, rostest ${rostest_line}, tracked files ${tracked_line}"
+[ $lint_rc -eq 0 ] && { [ $py38_rc -eq 0 ] || [ $py38_rc -eq 3 ]; } && { [ $py_rc -eq 0 ] || [ $py_rc -eq 5 ]; } && [ $rostest_rc -eq 0 ] && { [ $tracked_rc -eq 0 ] || [ $tracked_rc -eq 3 ]; }
