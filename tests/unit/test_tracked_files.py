@@ -114,7 +114,8 @@ def test_make_demo_fails_when_the_demo_wrote_a_tracked_file(clone, tmp_path, wri
     (bin_dir / "python").symlink_to(sys.executable)
     env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ.get('PATH', '')}",
            "PYTHONPATH": str(tmp_path / "stub")}
-    proc = subprocess.run(["bash", "tools/demo.sh", *args], cwd=clone, env=env, capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(["bash", "tools/demo.sh", *args], cwd=clone, env=env, capture_output=True, text=True,
+                          timeout=120)
     assert proc.returncode == expected_rc, proc.stdout + proc.stderr
     assert (f"{writes}: modified" in proc.stdout) == (expected_rc == 1), proc.stdout
 
