@@ -48,5 +48,5 @@ clean: ## remove build products (build/, devel/, out/test-results); keeps .venv
 
 bench: $(STAMP) ## every benchmark (the demo, simulator, its readers vs Table 5.4, navigation control, QR, location, assessment, web interface), then docs/benchmarks.md
 	$(MAKE) bench-sim bench-nav bench-qr bench-location bench-assessment-quick bench-hri bench-demo
-	@$(RUN) python bench/sim_rfid.py --runs 3
+	@$(RUN) python bench/sim_rfid.py --runs 5
 	@$(RUN) python tools/benchmarks.py

@@ -6,13 +6,16 @@ tags appear; C: stop and twist; when to stop and how to twist are rfid_driven_na
 TwistGenerator with the node's config yaml, Table 5.3), composes the 12 antenna poses from config/robot.yaml, calls
 RfidSimulator.step() and compares the EPCs read with the world's ground truth (zone 'aisle'). Each run
 draws its own world radio (seed) and its own small path errors, like a real base that never retraces a
-line exactly. Prints a table laid out like Table 5.4 (mean, max, min accuracy after each pass) and writes
-out/bench/sim_rfid.json: accuracy per pass and scenario, reads per tag, reads per second generated, CPU
-time per step. Calibrate against these aggregate figures only, never per tag.
+line exactly. Prints a table laid out like Table 5.4 (mean, max, min accuracy after each pass) and, for every
+accuracy and time, its mean and range over the runs (seeds seed .. seed+runs-1; at least 5 for a result that is
+quoted, issue 20 item 5), and writes out/bench/sim_rfid.json: accuracy per pass and scenario, the inventory's
+simulated time and time stopped, reads per tag, CPU time per step, each as mean/min/max, and every run.
+Calibrate against these aggregate figures only, never per tag.
 
-    tools/run python bench/sim_rfid.py [--scenarios A,B,C] [--passes 2] [--runs 3] [--seed 1] [--set key=value ...]
+    tools/run python bench/sim_rfid.py [--scenarios A,B,C] [--passes 2] [--runs 5] [--seed 1] [--set key=value ...]
 """
 import argparse
+import datetime
 import json
 import os
 import sys
@@ -32,13 +35,19 @@ def one_run(job):
     return run
 
 
+def _spread(values):
+    """Mean, min and max of one figure over the runs (a result is quoted with its range, issue 20 item 5)."""
+    v = np.asarray(values, dtype=float)
+    return {"mean": round(float(v.mean()), 3), "min": round(float(v.min()), 3), "max": round(float(v.max()), 3)}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--world", default="library_aisle")
     ap.add_argument("--zone", default="aisle")
     ap.add_argument("--scenarios", default="A,B,C")
     ap.add_argument("--passes", type=int, default=2)
-    ap.add_argument("--runs", type=int, default=3, help="runs per scenario (seeds seed .. seed+runs-1)")
+    ap.add_argument("--runs", type=int, default=5, help="runs per scenario (seeds seed .. seed+runs-1)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2, help="parallel processes")
     ap.add_argument("--path-offset-std", type=float, default=PATH_OFFSET_STD_M,
@@ -59,28 +68,39 @@ def main(argv=None):
         runs = list(ex.map(one_run, jobs))
     summary = []
     print(f"{'conf':4} {'pass':>4} {'mean(Acc)':>9} {'max':>6} {'min':>6} {'thesis':>7}   "
-          f"{'sim s':>6} {'reads/tag':>9} {'cpu ms/step':>11}")
+          f"{'sim s (min-max)':>17} {'stopped s (min-max)':>19} {'reads/tag':>9} {'cpu ms/step':>11}")
     for s in scenarios:
         rs = [r for r in runs if r["scenario"] == s]
         acc = np.array([r["accuracy_pct_per_pass"] for r in rs])
         thesis = THESIS_TABLE_5_4.get(s, [])
+        spread = {k: _spread([r[k] for r in rs]) for k in ("sim_time_s", "stopped_s", "reads_per_tag",
+                                                            "cpu_ms_per_step")}
         for p in range(args.passes):
             ref = f"{thesis[p]:7.1f}" if p < len(thesis) else f"{'-':>7}"
-            means = [np.mean([r[k] for r in rs]) for k in ("sim_time_s", "reads_per_tag", "cpu_ms_per_step")]
-            extra = f"   {means[0]:6.0f} {means[1]:9.2f} {means[2]:11.2f}" if p == 0 else ""
+            extra = ""
+            if p == 0:
+                t, st = spread["sim_time_s"], spread["stopped_s"]
+                extra = (f"   {t['mean']:5.0f} ({t['min']:.0f}-{t['max']:.0f}) {st['mean']:8.0f} ({st['min']:.0f}-"
+                         f"{st['max']:.0f}) {spread['reads_per_tag']['mean']:9.2f} "
+                         f"{spread['cpu_ms_per_step']['mean']:11.2f}")
             print(f"{s if p == 0 else '':4} {p + 1:4d} {acc[:, p].mean():9.2f} {acc[:, p].max():6.2f} "
                   f"{acc[:, p].min():6.2f} {ref}{extra}")
-        summary.append({"scenario": s, "mean_pct_per_pass": [round(float(v), 2) for v in acc.mean(axis=0)],
+        summary.append({"scenario": s, "runs": len(rs), "seeds": [r["seed"] for r in rs],
+                        "mean_pct_per_pass": [round(float(v), 2) for v in acc.mean(axis=0)],
                         "max_pct_per_pass": [round(float(v), 2) for v in acc.max(axis=0)],
                         "min_pct_per_pass": [round(float(v), 2) for v in acc.min(axis=0)],
                         "thesis_mean_pct_per_pass": thesis[:args.passes],
-                        "mean_sim_time_s": round(float(np.mean([r["sim_time_s"] for r in rs])), 1),
-                        "mean_reads_per_tag": round(float(np.mean([r["reads_per_tag"] for r in rs])), 2),
-                        "mean_cpu_ms_per_step": round(float(np.mean([r["cpu_ms_per_step"] for r in rs])), 3)})
+                        "mean_sim_time_s": spread["sim_time_s"]["mean"],
+                        "mean_reads_per_tag": spread["reads_per_tag"]["mean"],
+                        "mean_cpu_ms_per_step": spread["cpu_ms_per_step"]["mean"],
+                        "sim_time_s": spread["sim_time_s"], "stopped_s": spread["stopped_s"],
+                        "reads_per_tag": spread["reads_per_tag"], "cpu_ms_per_step": spread["cpu_ms_per_step"]})
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
     with open(args.out, "w") as f:
         command = "tools/run python bench/sim_rfid.py " + " ".join(argv or sys.argv[1:])
         json.dump({"bench": "sim_rfid", "command": command,
+                   "when": datetime.datetime.utcnow().isoformat(timespec="seconds"),
+                   "load_average": [round(v, 2) for v in os.getloadavg()],
                    "world": args.world, "zone": args.zone, "seed": args.seed, "runs": args.runs,
                    "path_offset_std_m": args.path_offset_std, "path_wobble_m": args.path_wobble,
                    "config_overrides": overrides, "summary": summary, "runs_detail": runs}, f, indent=2)

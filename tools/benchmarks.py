@@ -146,17 +146,30 @@ def sim_rfid_section():
     d, when = _load("sim_rfid.json")
     if d is None or "summary" not in d:
         return None
+
+    def spread(sc, key):   # "mean (min-max)" of a time over the runs; older results have the mean only
+        v = sc.get(key)
+        if isinstance(v, dict):
+            return f"{v['mean']:.0f} ({v['min']:.0f}-{v['max']:.0f})"
+        return f"{sc['mean_sim_time_s']:.0f}" if key == "sim_time_s" and "mean_sim_time_s" in sc else "-"
+
     rows = []
     for sc in d["summary"]:
         thesis = sc.get("thesis_mean_pct_per_pass") or []
         for p, mean in enumerate(sc["mean_pct_per_pass"]):
-            rows.append([sc["scenario"] if p == 0 else "", p + 1, mean, sc["max_pct_per_pass"][p],
+            first = p == 0
+            rows.append([sc["scenario"] if first else "", p + 1, mean, sc["max_pct_per_pass"][p],
                          sc["min_pct_per_pass"][p], thesis[p] if p < len(thesis) else "-",
-                         sc["mean_reads_per_tag"] if p == 0 else "", sc["mean_cpu_ms_per_step"] if p == 0 else ""])
+                         spread(sc, "sim_time_s") if first else "", spread(sc, "stopped_s") if first else "",
+                         sc["mean_reads_per_tag"] if first else "", sc["mean_cpu_ms_per_step"] if first else ""])
+    load = d.get("load_average")
     return "Simulated readers against Table 5.4 (library_aisle, no ROS)", (
-        f"`{d.get('command', 'tools/run python bench/sim_rfid.py')}` ({when}; {d.get('runs')} runs per configuration)"
-        "\n\n" + _table(["conf", "pass", "mean(Acc) [%]", "max", "min", "thesis mean", "reads/tag",
-                          "CPU ms/step"], rows))
+        f"`{d.get('command', 'tools/run python bench/sim_rfid.py')}` ({when}; {d.get('runs')} runs per configuration, "
+        f"seeds {d.get('seed')}..{d.get('seed', 1) + d.get('runs', 1) - 1}"
+        + (f", load average {load}" if load else "") + "). Accuracy after each pass: mean, max and min over the runs;"
+        " times of the whole inventory (both passes) in simulated seconds: mean (min-max)."
+        "\n\n" + _table(["conf", "pass", "mean(Acc) [%]", "max", "min", "thesis mean", "sim time [s]",
+                          "stopped [s]", "reads/tag", "CPU ms/step"], rows))
 
 
 def hri_section():
