@@ -31,8 +31,20 @@ def one_run(job):
     """One scenario, one seed: accuracy after each pass and the cost of the model."""
     world_name, zone_name, scen, passes, seed, overrides, path = job
     run = calibration_run(scen, seed, passes, overrides, world_name, zone_name, path[0], path[1])
-    run.pop("reads_per_tag_per_pass")
+    run["pass1_reads_per_tag"] = _count_shape(list(run.pop("reads_per_tag_per_pass")[0].values()))
     return run
+
+
+def _count_shape(counts):
+    """Shape of the reads per tag in pass 1 (docs/rfid_model.md, "Read statistics": is the tail heavy?)."""
+    from scipy.stats import skew
+
+    c = np.asarray(counts, dtype=float)
+    if c.size < 3:
+        return {"tags": int(c.size)}
+    p50, p90, p99 = np.percentile(c, [50, 90, 99])
+    return {"tags": int(c.size), "median": float(p50), "p90": float(p90), "p99": float(p99), "max": float(c.max()),
+            "skewness": round(float(skew(c)), 3)}
 
 
 def _spread(values):
@@ -94,7 +106,15 @@ def main(argv=None):
                         "mean_reads_per_tag": spread["reads_per_tag"]["mean"],
                         "mean_cpu_ms_per_step": spread["cpu_ms_per_step"]["mean"],
                         "sim_time_s": spread["sim_time_s"], "stopped_s": spread["stopped_s"],
-                        "reads_per_tag": spread["reads_per_tag"], "cpu_ms_per_step": spread["cpu_ms_per_step"]})
+                        "reads_per_tag": spread["reads_per_tag"], "cpu_ms_per_step": spread["cpu_ms_per_step"],
+                        "pass1_reads_per_tag": {k: _spread([r["pass1_reads_per_tag"][k] for r in rs])
+                                                for k in ("median", "p99", "skewness")
+                                                if all(k in r["pass1_reads_per_tag"] for r in rs)}})
+    for sc in summary:
+        shape = sc["pass1_reads_per_tag"]
+        if shape:
+            print(f"{sc['scenario']}: reads per tag in pass 1 (mean over runs): median {shape['median']['mean']:.1f}, "
+                  f"99th percentile {shape['p99']['mean']:.1f}, skewness {shape['skewness']['mean']:.2f}")
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
     with open(args.out, "w") as f:
         command = "tools/run python bench/sim_rfid.py " + " ".join(argv or sys.argv[1:])
