@@ -24,12 +24,15 @@ numbers: every point sees the same worlds' radio and path errors, so differences
 3. Evaluate the new point; keep it when the residuals' norm fell, else halve Δ once more (a line search of
    --halvings evaluations). Repeat from 1 for --iterations.
 Prints per target: thesis, start, fit, residual; per parameter: start, fit, sensitivity per target; writes
-JSON (out/bench/calibrate_rfid.json). The fit is not applied: change RfidConfig's defaults by hand, then
+JSON (out/bench/calibrate_rfid.json) and the same as a markdown table next to it (calibrate_rfid.md; remade
+from a JSON alone with --table-from). The fit is not applied: change RfidConfig's defaults by hand, then
 re-measure (bench/sim_rfid.py) and update the guard's bands (test_rfid_calibration.py).
 
     tools/run python bench/calibrate_rfid.py [--seeds 1,2] [--iterations 1] [--jobs 2] [--start k=v ...]
+    tools/run python bench/calibrate_rfid.py --table-from out/bench/calibrate_rfid.json
 """
 import argparse
+import datetime
 import json
 import os
 import sys
@@ -95,6 +98,42 @@ def evaluate(points, seeds, jobs):
     return out
 
 
+def markdown(result):
+    """The fit's result (the JSON written by main) as markdown: residuals per target, sensitivities, the point."""
+    names, targets = result["parameters"], result["targets"]
+    jac = np.array(result["sensitivity_points_per_unit"])
+    when = f"{result['when']} UTC, " if result.get("when") else ""
+    load = f", load average {result['load_average']}" if result.get("load_average") else ""
+    lines = ["# Joint fit of the RFID model against thesis Table 5.4 (bench/calibrate_rfid.py)", "",
+             f"`{result['command']}`, seeds {', '.join(str(s) for s in result['seeds'])} "
+             f"({when}{result['wall_s']:.0f} s of wall time{load}).", "",
+             "Accuracy [%] (mean over the seeds) and d accuracy / d parameter [points per unit of the parameter] "
+             "at the start point (forward differences on common seeds):", "",
+             "| target | thesis | start | fit | residual (fit - thesis) | "
+             + " | ".join(f"d/d {n}" for n in names) + " |",
+             "|---|---|---|---|---|" + "---|" * len(names)]
+    for k, t in enumerate(targets):
+        lines.append(f"| {t[0]} pass {t[1:]} | {result['thesis'][k]:.1f} | {result['model_start'][k]:.2f} | "
+                     f"{result['model_fit'][k]:.2f} | {result['residual'][k]:+.2f} | "
+                     + " | ".join(f"{jac[k, j]:+.2f}" for j in range(len(names))) + " |")
+    start_norm = float(np.linalg.norm(np.array(result["model_start"]) - np.array(result["thesis"])))
+    fit_norm = float(np.linalg.norm(result["residual"]))
+    lines += ["", f"Residual norm: {start_norm:.2f} points at the start, {fit_norm:.2f} at the fit. "
+              f"Ordering A < B < C after passes 1 and 2 at the fit: {'yes' if result['ordering_ok'] else 'no'}; "
+              "gaps " + ", ".join(f"{k} {v:+.2f}" for k, v in result["gaps"].items())
+              + " (thesis B1-A1 +11.1, C1-B1 +1.9, B2-A2 +2.5, C2-B2 +0.7).", "",
+              "| parameter | start | fit |", "|---|---|---|"]
+    lines += [f"| `{n}` | {result['start'][j]:g} | {result['fit'][j]:.3f} |" for j, n in enumerate(names)]
+    lines += ["", "The base point of each iteration and every trial step (the Jacobian's points: its columns):", "",
+              "| point | " + " | ".join(targets) + " | residual norm |", "|---|" + "---|" * (len(targets) + 1)]
+    for h in result["history"]:
+        point = h.get("point") or h.get("trial")
+        label = ("start" if "point" in h else "trial") + " " + ", ".join(f"{n.split('.')[-1]} {v:.3g}"
+                                                                            for n, v in point.items())
+        lines.append(f"| {label} | " + " | ".join(f"{v:.2f}" for v in h["model"]) + f" | {h['norm']:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", default="1,2", help="comma-separated seeds (common to every point)")
@@ -105,7 +144,16 @@ def main(argv=None):
     ap.add_argument("--start", action="append", default=[], help="start value name=value (default: RfidConfig's)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default=os.path.join("out", "bench", "calibrate_rfid.json"))
+    ap.add_argument("--table-from", metavar="JSON", help="only write the markdown table of an earlier fit's JSON")
     args = ap.parse_args(argv)
+    if args.table_from:
+        with open(args.table_from) as f:
+            result = json.load(f)
+        md = os.path.splitext(args.table_from)[0] + ".md"
+        with open(md, "w") as f:
+            f.write(markdown(result))
+        print(f"wrote {md}")
+        return 0
     names = [n for n in args.params.split(",") if n]
     unknown = [n for n in names if n not in PARAMETERS]
     if unknown:
@@ -189,8 +237,14 @@ def main(argv=None):
                    "model_start": model_start.tolist(), "model_fit": model.tolist(), "residual": resid.tolist(),
                    "sensitivity_points_per_unit": jac.tolist(), "ordering_ok": order,
                    "gaps": {k: round(float(v), 2) for k, v in gaps.items()}, "history": history,
-                   "wall_s": round(time.time() - t0, 1)}, f, indent=2)
-    print(f"wrote {args.out} ({time.time() - t0:.0f} s)")
+                   "wall_s": round(time.time() - t0, 1),
+                   "when": datetime.datetime.utcnow().isoformat(timespec="seconds"),
+                   "load_average": [round(v, 2) for v in os.getloadavg()]}, f, indent=2)
+    with open(args.out) as f:
+        written = json.load(f)
+    with open(os.path.splitext(args.out)[0] + ".md", "w") as f:
+        f.write(markdown(written))
+    print(f"wrote {args.out} and its table ({time.time() - t0:.0f} s)")
     return 0
 
 
