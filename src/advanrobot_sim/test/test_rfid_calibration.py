@@ -3,11 +3,12 @@
 The scenario is rfid_scenarios.calibration_run (library_aisle, two passes, rfid_driven_nav's own control
 and twist with the node's config yaml, thesis Table 5.3's configurations A/B/C). The mean over SEEDS of each
 configuration's accuracy after passes 1 and 2 must stay inside its band, and A < B < C after each pass.
-BANDS are the spread measured over the seeds with the current defaults (min and max over seeds 1 to 3 for A
-and B, 1 and 2 for C, widened by 0.1 point and rounded outwards to 0.1; `bench/sim_rfid.py --runs 3`,
-docs/rfid_model.md "Calibration guard"): a model change that moves a configuration's mean outside the
-seeds' own spread, or breaks the ordering, fails here. After a deliberate recalibration, re-measure and
-update them together with docs/rfid_model.md. About 50 s of CPU per seed; the runs use two processes.
+BANDS are the spread measured over the seeds with the current defaults (min and max over seeds 1 to 5 of each
+configuration after each pass, widened by 0.1 point and rounded outwards to 0.1; `bench/sim_rfid.py --runs 5`
+of 2026-12-20, out/bench/sim_rfid.json, docs/rfid_model.md "Calibration guard"): a model change that moves a
+configuration's mean outside the seeds' own spread, or breaks the ordering, fails here. After a deliberate
+recalibration, re-measure and update them together with docs/rfid_model.md. About 50 s of CPU per seed; the
+runs use two processes.
 """
 from concurrent.futures import ProcessPoolExecutor
 
@@ -19,9 +20,9 @@ from advanrobot_sim.rfid_scenarios import calibration_run
 SEEDS = (1, 2)
 #: (configuration, pass) -> (low, high) accuracy [%]
 BANDS = {
-    ("A", 1): (91.5, 92.6), ("A", 2): (96.8, 97.3),
+    ("A", 1): (91.5, 92.6), ("A", 2): (96.5, 97.3),
     ("B", 1): (97.8, 98.8), ("B", 2): (98.6, 99.3),
-    ("C", 1): (97.9, 99.1), ("C", 2): (98.8, 99.4),
+    ("C", 1): (97.9, 99.2), ("C", 2): (98.7, 99.6),
 }
 
 
