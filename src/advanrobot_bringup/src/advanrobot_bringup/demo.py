@@ -334,13 +334,18 @@ def inventory(rospy, stack, site, start_zone, zones, args, recorder=None):
 
 
 # ------------------------------------------------------------------------------------------ analysis
-def ground_truth_files(world, out_dir, reference_share, seed):
+def ground_truth_files(world, out_dir, reference_share, seed, map_in_world=None):
     """Ground truth of the world: a zone CSV for the assessment, a location CSV with reference tags marked.
 
     The demo worlds have no reference tags of their own, so a seeded share of the items is marked as
     references (their positions known, as the thesis' 24 reference books) to train the detection model.
+    The location CSV is in the frame of the robot's map (`map_in_world`: that frame's pose in the world, x, y [m],
+    yaw [rad]), where the bag's antenna poses are: on a site the reference tags are surveyed in the map the robot
+    localises in, and gmapping's map frame is the robot's start pose, not the world's origin. None: the world frame.
     """
     import numpy as np
+
+    to_map = navtrace.inverse(map_in_world) if map_in_world is not None else (0.0, 0.0, 0.0)
 
     rng = np.random.default_rng(seed)
     refs = {i.epc for i in world.items if i.reference}
@@ -356,7 +361,8 @@ def ground_truth_files(world, out_dir, reference_share, seed):
     with open(loc_csv, "w") as f:
         f.write("epc,x,y,z,block,reference\n")
         for i in world.items:
-            f.write(f"{i.epc},{i.x:.4f},{i.y:.4f},{i.z:.4f},{i.block},{int(i.epc in refs)}\n")
+            x, y, _ = navtrace.compose(to_map, (i.x, i.y, 0.0))
+            f.write(f"{i.epc},{x:.4f},{y:.4f},{i.z:.4f},{i.block},{int(i.epc in refs)}\n")
     return zone_csv, loc_csv, refs
 
 
@@ -700,7 +706,11 @@ def _close(stack):
 def assess_and_report(args, world, out, result, selected, t_start, recognition_wall_s, nav=None):
     """Accuracy against the world's ground truth, location from the bag, the report and the summary."""
     say("assessing the inventory against the world's ground truth")
-    zone_csv, loc_csv, refs = ground_truth_files(world, out, 0.1, args.seed)
+    map_in_world = (nav or {}).get("map_in_world")
+    if map_in_world is None:
+        say("warning: the map frame's pose in the world is unknown: the items' positions are compared in the world "
+            "frame")
+    zone_csv, loc_csv, refs = ground_truth_files(world, out, 0.1, args.seed, map_in_world)
     rows = inventory_rows(out / "tasks.sqlite", result.task_id)
     if not rows:
         raise DemoError(f"the task database holds no inventory for task {result.task_id}")
