@@ -7,7 +7,10 @@ reads. Two drives: `cruise` (constant speed, no stops: Table 5.3's configuration
 autonomous rounds: along the aisles the base stops while new books appear and twists, Algorithm 2 with
 thJourney = 0 and thTwist = 1 per second as in configuration C; the drive reacts to the reads it gets).
 The bag has /rfid/reads, /tf (map->odom, odom->base_footprint), /tf_static (the robot's frames from
-config/robot.yaml) and /amcl_pose; a ground-truth CSV comes with it. This script lives outside the package so
+config/robot.yaml) and /amcl_pose; a ground-truth CSV comes with it. The poses are the amcl stand-in's, with its
+error model (advanrobot_sim.localization_standin.OfflineAmcl on the world's map, seeded with the round's seed; issue
+19 item 5: "the localisation noise a real amcl has"): map->odom changes at amcl's updates as amcl's does, and
+/amcl_pose is that estimate; `--amcl-noise-scale 0` records perfect poses. This script lives outside the package so
 that rfid_location never imports advanrobot_sim.
 
     tools/run python bench/location/make_library_full_bags.py --out out/bench/location/data [--drive twist]
@@ -27,8 +30,11 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.normpath(os.path.join(HERE, "..", ".."))
 sys.path[:0] = [os.path.join(TOP, "src", "advanrobot_sim", "src"), os.path.join(TOP, "src", "rfid_location", "src")]
 
+from advanrobot_sim.localization_standin import LocalizationConfig, OfflineAmcl  # noqa: E402
+from advanrobot_sim.map_io import map_from_world  # noqa: E402
 from advanrobot_sim.rfid_model import AntennaPort, RfidConfig, RfidSimulator  # noqa: E402
 from advanrobot_sim.robot_model import RobotModel  # noqa: E402
+from advanrobot_sim.se2 import compose, inverse  # noqa: E402
 from advanrobot_sim.world import load_world  # noqa: E402
 from rfid_location.bag import BagWriter  # noqa: E402
 from rfid_location.data import GroundTruth, save_ground_truth  # noqa: E402
@@ -133,24 +139,36 @@ class StopAndTwist:
         return self.step(dt_s, new_rate) if self.seg < len(self.points) else False
 
 
-def record_twist(world, robot, bag_path, seed, reverse, speed_mps, session, step_s, t0_s=1_700_000_000.0):
+def _amcl(world, seed, noise_scale):
+    """The amcl stand-in's estimate for this round (its error model seeded with the round's seed)."""
+    return OfflineAmcl(map_from_world(world), LocalizationConfig(noise_scale=noise_scale), seed=seed)
+
+
+def _poses(amcl, mo, x, y, yaw):
+    """(odom->base, map->odom as amcl estimates it, amcl's pose) for the robot truly at (x, y, yaw) in the map."""
+    odom = compose(inverse(tuple(mo)), (x, y, yaw))
+    m2o = amcl.map_to_odom((x, y, yaw), odom)
+    return odom, m2o, compose(m2o, odom)
+
+
+def record_twist(world, robot, bag_path, seed, reverse, speed_mps, session, step_s, t0_s=1_700_000_000.0,
+                 amcl_noise_scale=1.0):
     """A stop-and-twist round: the drive reacts to the reads, so poses and reads are written step by step."""
     ports = [AntennaPort(a.reader, a.port, a.frame) for a in robot.antennas]
     sim = RfidSimulator(world, ports, RfidConfig(session=session), seed=seed)
     drive = StopAndTwist(waypoints(reverse), speed_mps, 0.6)
     mo = np.array(MAP_TO_ODOM)
-    c, s = math.cos(mo[2]), math.sin(mo[2])
+    amcl = _amcl(world, seed, amcl_noise_scale)
     statics = [(f.parent, f.frame, f.xyz, Rotation.from_euler("xyz", f.rpy).as_quat()) for f in robot.frames]
     seen, new_times = set(), []
     n_reads, t, k, rate = 0, 0.0, 0, 0.0
     wall = time.time()
 
     def write_pose(w, t, x, y, yaw):
-        dx, dy = x - mo[0], y - mo[1]
-        w.write_tf(t0_s + t, [("odom", "base_footprint", (c * dx + s * dy, -s * dx + c * dy, 0.0),
-                               quat_from_yaw(yaw - mo[2])[0]), ("map", "odom", (mo[0], mo[1], 0.0),
-                                                                quat_from_yaw(mo[2])[0])])
-        w.write_amcl(t0_s + t, (x, y, 0.0), quat_from_yaw(yaw)[0])
+        odom, m2o, est = _poses(amcl, mo, x, y, yaw)
+        w.write_tf(t0_s + t, [("odom", "base_footprint", (odom[0], odom[1], 0.0), quat_from_yaw(odom[2])[0]),
+                              ("map", "odom", (m2o[0], m2o[1], 0.0), quat_from_yaw(m2o[2])[0])])
+        w.write_amcl(t0_s + t, (est[0], est[1], 0.0), quat_from_yaw(est[2])[0])
 
     with BagWriter(bag_path) as w:
         w.write_static(t0_s, statics)
@@ -182,26 +200,26 @@ def record_twist(world, robot, bag_path, seed, reverse, speed_mps, session, step
             "sim_s": round(t, 1), "wall_s": round(time.time() - wall, 1), "session": session, "seed": seed}
 
 
-def record(world, robot, bag_path, seed, reverse, speed_mps, session, step_s, t0_s=1_700_000_000.0):
+def record(world, robot, bag_path, seed, reverse, speed_mps, session, step_s, t0_s=1_700_000_000.0,
+           amcl_noise_scale=1.0):
     ports = [AntennaPort(a.reader, a.port, a.frame) for a in robot.antennas]
     sim = RfidSimulator(world, ports, RfidConfig(session=session), seed=seed)
     ts, xs, ys, yaws = trajectory(waypoints(reverse), speed_mps, 0.6)
     mo = np.array(MAP_TO_ODOM)
-    c, s = math.cos(mo[2]), math.sin(mo[2])
+    amcl = _amcl(world, seed, amcl_noise_scale)
     statics = [(f.parent, f.frame, f.xyz, Rotation.from_euler("xyz", f.rpy).as_quat()) for f in robot.frames]
     n_reads = 0
     wall = time.time()
     with BagWriter(bag_path) as w:
         w.write_static(t0_s, statics)
         for k, t in enumerate(ts):
-            dx, dy = xs[k] - mo[0], ys[k] - mo[1]
-            odom_xy = (c * dx + s * dy, -s * dx + c * dy, 0.0)
-            tf = [("odom", "base_footprint", odom_xy, quat_from_yaw(yaws[k] - mo[2])[0])]
+            odom, m2o, est = _poses(amcl, mo, xs[k], ys[k], yaws[k])
+            tf = [("odom", "base_footprint", (odom[0], odom[1], 0.0), quat_from_yaw(odom[2])[0])]
             if k % 2 == 0:
-                tf.append(("map", "odom", (mo[0], mo[1], 0.0), quat_from_yaw(mo[2])[0]))
+                tf.append(("map", "odom", (m2o[0], m2o[1], 0.0), quat_from_yaw(m2o[2])[0]))
             w.write_tf(t0_s + t, tf)
             if k % 10 == 0:
-                w.write_amcl(t0_s + t, (xs[k], ys[k], 0.0), quat_from_yaw(yaws[k])[0])
+                w.write_amcl(t0_s + t, (est[0], est[1], 0.0), quat_from_yaw(est[2])[0])
         t = 0.0
         end = ts[-1] - 1.0
         while t < end:
@@ -229,6 +247,8 @@ def main(argv=None):
     ap.add_argument("--drive", choices=("cruise", "twist"), default="cruise",
                     help="cruise: constant speed (configuration A); twist: stop and twist on new books (C)")
     ap.add_argument("--rounds", default="inventory,training", help="which rounds to record")
+    ap.add_argument("--amcl-noise-scale", type=float, default=1.0,
+                    help="scale of the amcl stand-in's error model on the recorded poses (0: perfect poses)")
     ap.add_argument("--seed", type=int, default=1,
                     help="seed of the inventory round (the training round: seed + 1); other seeds, other rounds")
     args = ap.parse_args(argv)
@@ -243,7 +263,7 @@ def main(argv=None):
         if name not in args.rounds.split(","):
             continue
         s = rec(world, robot, os.path.join(args.out, f"{args.world}_{name}.bag"), seed, reverse, args.speed,
-                args.session, args.step)
+                args.session, args.step, amcl_noise_scale=args.amcl_noise_scale)
         print(s, flush=True)
     return 0
 

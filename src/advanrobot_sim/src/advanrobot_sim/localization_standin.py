@@ -237,3 +237,52 @@ class AmclUpdateRule:
         self._resample_count += 1
         resampled = self._resample_count % self.resample_interval == 0
         return True, resampled, (math.hypot(dx, dy), da)
+
+
+def on_free_cell(occ, pose):
+    """Whether (x, y) of `pose` lies on a free cell of the occupancy map `occ` (map_io.OccupancyMap)."""
+    r, c = occ.world_to_cell(pose[0], pose[1])
+    r, c = int(r), int(c)
+    return 0 <= r < occ.height and 0 <= c < occ.width and 0 <= int(occ.grid[r][c]) < 50
+
+
+def obstacle_ahead_or_behind(occ, pose, reach_m):
+    """Whether an occupied cell of `occ` lies straight ahead of or behind `pose` within `reach_m` [m]: where the
+    laser fixes the along-heading position (an aisle's end, a wall)."""
+    t = np.arange(0.3, reach_m, occ.resolution * 0.7)
+    grid = np.asarray(occ.grid)
+    for direction in (0.0, math.pi):
+        xs = pose[0] + np.cos(pose[2] + direction) * t
+        ys = pose[1] + np.sin(pose[2] + direction) * t
+        r, c = occ.world_to_cell(xs, ys)
+        inside = (r >= 0) & (r < occ.height) & (c >= 0) & (c < occ.width)
+        if (grid[r[inside], c[inside]] >= 50).any():
+            return True
+    return False
+
+
+class OfflineAmcl:
+    """The amcl stand-in's map→odom along a trajectory, without ROS: for recordings made offline (bench bags).
+
+    Each call is one scan: the update rule of amcl_node.cpp decides whether the filter updates (the error model
+    moves on) and whether map→odom is recomputed; between updates map→odom is held, so the believed pose follows
+    the odometry, as amcl's does. Defaults: the field's update_min_d 0.1 m, update_min_a 0.2 rad, resample_interval
+    1 (config/nav_standins.yaml).
+    """
+
+    def __init__(self, occ, config=None, seed=None, update_min_d=0.1, update_min_a=0.2, resample_interval=1):
+        self.occ = occ
+        self.loc = LocalizationStandin(config, seed)
+        self.rule = AmclUpdateRule(update_min_d, update_min_a, resample_interval)
+        self._map_to_odom = None
+
+    def map_to_odom(self, truth, odom):
+        """map→odom (x, y, yaw) after a scan with the robot truly at `truth` (map frame) and `odom` (odom frame)."""
+        updated, publish, (d_trans, d_rot) = self.rule.on_scan(odom)
+        if updated:
+            self.loc.update(d_trans, d_rot, on_map=on_free_cell(self.occ, truth),
+                            fixed=obstacle_ahead_or_behind(self.occ, truth, self.loc.config.feature_range))
+        if publish or self._map_to_odom is None:
+            self._map_to_odom = LocalizationStandin.map_to_odom(self.loc.estimate(truth)[0], odom)
+        return self._map_to_odom
+

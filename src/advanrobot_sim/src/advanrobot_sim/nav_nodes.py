@@ -33,7 +33,13 @@ from advanrobot_common.subscriptions import SubscriptionRepair
 from advanrobot_sim import nav_conversions as conv
 from advanrobot_sim.costmap import CostmapConfig
 from advanrobot_sim.follower import FollowerConfig
-from advanrobot_sim.localization_standin import AmclUpdateRule, LocalizationConfig, LocalizationStandin
+from advanrobot_sim.localization_standin import (
+    AmclUpdateRule,
+    LocalizationConfig,
+    LocalizationStandin,
+    obstacle_ahead_or_behind,
+    on_free_cell,
+)
 from advanrobot_sim.map_io import MapError, load_map, read_frame_record, save_map, write_frame_record
 from advanrobot_sim.mapping_standin import GmappingFrame, MapperConfig, OccupancyMapper, beam_angles
 from advanrobot_sim.move_base_standin import ABORTED, SUCCEEDED, MoveBaseConfig, MoveBaseCore
@@ -299,25 +305,11 @@ class AmclNode:
 
     def _on_truth_free(self, truth):
         """Whether the true pose lies on a free cell of the map amcl holds."""
-        occ = self._map
-        r, c = occ.world_to_cell(truth[0], truth[1])
-        r, c = int(r), int(c)
-        return 0 <= r < occ.height and 0 <= c < occ.width and 0 <= int(occ.grid[r][c]) < 50
+        return on_free_cell(self._map, truth)
 
     def _fixed_along(self, truth):
         """Whether an occupied cell of amcl's map lies straight ahead or behind within feature_range."""
-        occ = self._map
-        reach = self.loc.config.feature_range
-        t = np.arange(0.3, reach, occ.resolution * 0.7)
-        for direction in (0.0, math.pi):
-            xs = truth[0] + np.cos(truth[2] + direction) * t
-            ys = truth[1] + np.sin(truth[2] + direction) * t
-            r, c = occ.world_to_cell(xs, ys)
-            inside = (r >= 0) & (r < occ.height) & (c >= 0) & (c < occ.width)
-            grid = np.asarray(occ.grid)
-            if (grid[r[inside], c[inside]] >= 50).any():
-                return True
-        return False
+        return obstacle_ahead_or_behind(self._map, truth, self.loc.config.feature_range)
 
     # ------------------------------------------------------------------ inputs
     def _on_truth(self, msg):
