@@ -52,6 +52,7 @@ class MapTruthNode:
         self._records = {}       # /map stamp (s) -> the served map frame's recorded pose in the world, or None
         self._recorded = False   # the current frame is the simulator's record (exact: no search, no hints)
         self._waiting = None     # (map, stamp) still waiting for its record
+        self._map_stamp = None   # stamp (s) of the map being served
 
     def setup(self, wait_s=60.0):
         self._guard = ShutdownGuard.for_node(rospy)
@@ -69,7 +70,7 @@ class MapTruthNode:
         except WorldError as e:
             raise ValueError(f"parameter '~world': {e}") from e
         self.aligner = MapAligner(world)
-        self.record_wait_s = float(rospy.get_param("~record_wait", 2.0))   # before any callback can run
+        self.record_wait_s = float(rospy.get_param("~record_wait", 5.0))   # before any callback can run
         if self.record_wait_s < 0:
             raise ValueError("parameter '~record_wait' must not be negative [s]")
         self.pub = rospy.Publisher(rospy.get_param("~output", "/sim/ground_truth_map"), Odometry, queue_size=5)
@@ -88,8 +89,8 @@ class MapTruthNode:
                 if frame is not None:
                     break
             with self._lock:
-                if occ is not self._map:
-                    return   # a newer map came meanwhile: its own alignment has the hints
+                if occ is not self._map or self._recorded:
+                    return   # a newer map came meanwhile (its own alignment has the hints), or its record came
                 if frame is not None:
                     self._frame = self._last_frame = frame
         if frame is None:
@@ -105,9 +106,10 @@ class MapTruthNode:
             self._records[stamp] = conv.map_frame_from_msg(msg)
             while len(self._records) > 8:
                 del self._records[min(self._records)]
-            waiting = self._waiting
-        if waiting is not None and waiting[1] == stamp:
-            self._use_record(*waiting)
+            current = (self._map, self._map_stamp)
+        if current[0] is not None and current[1] == stamp:
+            # also when it comes after the wait (a loaded machine): the record is exact, a search may not be
+            self._use_record(*current)
 
     def _use_record(self, occ, stamp):
         """The served map's recorded frame, when map_server sent one for this map: True when it was used."""
@@ -128,7 +130,7 @@ class MapTruthNode:
         occ = conv.occupancy_map_from_msg(msg)
         stamp = msg.header.stamp.to_sec()
         with self._lock:
-            self._map = occ
+            self._map, self._map_stamp = occ, stamp
             self._recorded = False
             self._waiting = (occ, stamp)
         # map_server's stand-in publishes the record just before the map; a map from elsewhere has none
