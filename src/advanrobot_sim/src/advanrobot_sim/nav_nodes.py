@@ -182,7 +182,31 @@ def map_server_main():
 
 
 # ====================================================================== amcl
-class AmclNode:
+class _TruthFollower:
+    """The ground truth a stand-in estimates from: the latest pose and stamp, and a history looked up at a scan's
+    stamp. Subclasses set `_lock`, `_truth`, `_truth_stamp` and `_history` (se2.PoseHistory) in __init__."""
+
+    TRUTH_WAIT_S = 0.2   # [s, wall] how long a scan waits for a truth that lags it
+
+    def _on_truth(self, msg):
+        with self._lock:
+            self._truth = conv.pose_to_tuple(msg.pose.pose)
+            self._truth_stamp = msg.header.stamp
+            self._history.add(msg.header.stamp.to_sec(), self._truth)
+
+    def _truth_at(self, stamp_s):
+        """The true pose at a scan's stamp (interpolated), waiting briefly when the truth lags the scan."""
+        deadline = time.monotonic() + self.TRUTH_WAIT_S
+        while True:
+            with self._lock:
+                pose = self._history.at(stamp_s)
+                latest = self._history.latest_time
+            if pose is not None or latest is None or latest > stamp_s or time.monotonic() > deadline:
+                return pose
+            time.sleep(0.005)
+
+
+class AmclNode(_TruthFollower):
     """amcl stand-in: map→odom at every scan and /amcl_pose after filter updates, from /sim/ground_truth.
 
     As amcl_node.cpp: the map comes once from the `static_map` service (`use_map_topic: false`, amcl's
@@ -312,23 +336,6 @@ class AmclNode:
         return obstacle_ahead_or_behind(self._map, truth, self.loc.config.feature_range)
 
     # ------------------------------------------------------------------ inputs
-    def _on_truth(self, msg):
-        with self._lock:
-            self._truth = conv.pose_to_tuple(msg.pose.pose)
-            self._truth_stamp = msg.header.stamp
-            self._history.add(msg.header.stamp.to_sec(), self._truth)
-
-    def _truth_at(self, stamp_s):
-        """The true pose at a scan's stamp, waiting briefly when the truth lags the scan."""
-        deadline = time.monotonic() + 0.2
-        while True:
-            with self._lock:
-                pose = self._history.at(stamp_s)
-                latest = self._history.latest_time
-            if pose is not None or latest is None or latest > stamp_s or time.monotonic() > deadline:
-                return pose
-            time.sleep(0.005)
-
     def _on_scan(self, msg):
         stamp = msg.header.stamp
         if self._map is None:
@@ -704,10 +711,11 @@ def move_base_main():
 
 
 # ====================================================================== slam_gmapping
-class SlamGmappingNode:
+class SlamGmappingNode(_TruthFollower):
     """gmapping stand-in: /map from /scan at the true pose, in gmapping's map frame (the odom frame at the first used
     scan); map→odom (identity until then), dynamic_map. The rules are mapping_standin's."""
 
+    TRUTH_WAIT_S = 0.5
     # gmapping's parameter names for the snake_case fields of MapperConfig
     PARAM_NAMES = (("max_range", "maxRange"), ("max_urange", "maxUrange"), ("linear_update", "linearUpdate"),
                    ("angular_update", "angularUpdate"), ("temporal_update", "temporalUpdate"))
@@ -750,23 +758,6 @@ class SlamGmappingNode:
         rospy.Service("dynamic_map", GetMap, self._guard(self._on_dynamic_map))
         if tf_period > 0:   # slam_gmapping publishes map→odom from the start (the identity before the first scan)
             rospy.Timer(rospy.Duration(tf_period), self._guard(self._publish_tf))
-
-    def _on_truth(self, msg):
-        with self._lock:
-            self._truth = conv.pose_to_tuple(msg.pose.pose)
-            self._truth_stamp = msg.header.stamp
-            self._history.add(msg.header.stamp.to_sec(), self._truth)
-
-    def _truth_at(self, stamp_s):
-        """The true pose at a scan's stamp (interpolated), waiting briefly when the truth lags the scan."""
-        deadline = time.monotonic() + 0.5
-        while True:
-            with self._lock:
-                pose = self._history.at(stamp_s)
-                latest = self._history.latest_time
-            if pose is not None or latest is None or latest > stamp_s or time.monotonic() > deadline:
-                return pose
-            time.sleep(0.005)
 
     def _lookup(self, target, source, stamp):
         try:
