@@ -13,24 +13,10 @@ import bisect
 import csv
 import math
 
+from advanrobot_sim.se2 import compose, inverse
+from advanrobot_sim.se2 import wrap_angle as wrap
+
 TRACE_FIELDS = ("t", "amcl_x", "amcl_y", "amcl_yaw", "truth_x", "truth_y", "truth_yaw")
-
-
-def wrap(angle):
-    """An angle in [-pi, pi)."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def compose(a, b):
-    """Pose b (given in frame a) in a's parent frame; poses are (x, y, yaw)."""
-    c, s = math.cos(a[2]), math.sin(a[2])
-    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], wrap(a[2] + b[2]))
-
-
-def inverse(a):
-    """The inverse of pose a: compose(a, inverse(a)) is the identity."""
-    c, s = math.cos(a[2]), math.sin(a[2])
-    return (-c * a[0] - s * a[1], s * a[0] - c * a[1], wrap(-a[2]))
 
 
 def map_in_world(truth, map_base):
