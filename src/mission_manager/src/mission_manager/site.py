@@ -349,6 +349,15 @@ def load_zone_poses(path, zone_name):
     return _pose(data.get("start"), path, "start"), _pose(data.get("end"), path, "end")
 
 
+def _map_image(map_yaml):
+    """(metadata, its `image:`) of a map_server YAML; raises OSError or yaml.YAMLError when it cannot be read, and
+    gives image None when the key is missing or not a non-empty string."""
+    with open(map_yaml) as f:
+        meta = yaml.safe_load(f)
+    image = meta.get("image") if isinstance(meta, dict) else None
+    return meta, (image if isinstance(image, str) and image else None)
+
+
 def map_file_error(map_yaml, zone_name):
     """Why a zone's map_server YAML cannot be served (missing, unreadable, or its image missing), or ''.
 
@@ -357,12 +366,10 @@ def map_file_error(map_yaml, zone_name):
     if not os.path.isfile(map_yaml):
         return f"{map_yaml}: no map; run the recognition of {zone_name}"
     try:
-        with open(map_yaml) as f:
-            meta = yaml.safe_load(f)
+        _meta, image = _map_image(map_yaml)
     except (OSError, yaml.YAMLError) as err:
         return f"{map_yaml}: not a readable map_server YAML file ({err}); re-run the recognition of {zone_name}"
-    image = meta.get("image") if isinstance(meta, dict) else None
-    if not isinstance(image, str) or not image:
+    if image is None:
         return f"{map_yaml}: key 'image' must name the map's image file; re-run the recognition of {zone_name}"
     folder = os.path.dirname(os.path.abspath(map_yaml))
     path = image if os.path.isabs(image) else os.path.join(folder, image)
@@ -380,12 +387,10 @@ def relative_map_image(map_yaml):
     """Rewrite a saved map's `image:` to a path relative to its YAML's folder (map_saver writes the absolute path it
     was given), so that the site folder can be moved or copied to another robot. Returns '' or why it could not."""
     try:
-        with open(map_yaml) as f:
-            meta = yaml.safe_load(f)
+        meta, image = _map_image(map_yaml)
     except (OSError, yaml.YAMLError) as err:
         return f"{map_yaml}: cannot be read ({err})"
-    image = meta.get("image") if isinstance(meta, dict) else None
-    if not isinstance(image, str) or not image:
+    if image is None:
         return f"{map_yaml}: key 'image' is missing"
     folder = os.path.dirname(os.path.abspath(map_yaml))
     if not os.path.isabs(image):
