@@ -57,11 +57,6 @@ def _drive(stack, route, name, timeout_s=240):
 
 
 @pytest.mark.slow
-@pytest.mark.quarantine(reason="issue 21 follow-up, a bug to fix: 3 of 5 runs on 2026-12-20 (also with "
-                               "amcl_noise_scale 0) the zone_2 crossing aborted within 8 s of sim time after the map "
-                               "switch ('could not reach the zone end: Failed to get a plan'); the static maps plan "
-                               "fine offline, and skipping the mission's /initialpose did not help (2 of 5): what "
-                               "the map switch does to the amcl and move_base stand-ins is to be looked at")
 def test_demo_store_recognition_then_mission_with_zone_2_crossed(ros_client, stack, tmp_path):
     import actionlib
     import rosbag

@@ -203,3 +203,64 @@ def test_amcl_reads_the_map_as_amcl_does_and_publishes_after_updates(ros_client,
         assert len(poses) == 2, "use_map_topic false: the map changed on map_server never reaches amcl"
     sub.unregister()
     tf_sub.unregister()
+
+
+def test_amcl_takes_the_map_and_the_initial_pose_in_the_order_they_were_sent(ros_client, spawn):
+    """amcl handles /map and /initialpose in the order they come, which is the order they were sent: an initial pose
+    given before the first map or sent after a map stays; a map sent after it re-initialises at the saved pose. The
+    stand-in's threads handled a big /map after the mission's /initialpose that followed it, and re-initialised at a
+    pose saved mid-turn (issue 21: test_demo_store's zone crossing then found no plan)."""
+    import numpy as np
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from nav_msgs.msg import OccupancyGrid
+
+    from advanrobot_sim import nav_conversions as conv
+    from advanrobot_sim.map_io import OccupancyMap
+
+    saved = (0.5, 0.5, 0.0)
+    spawn(["rosrun", "advanrobot_sim", "amcl", "_use_map_topic:=true", "_noise_scale:=0.0", "_resample_interval:=1",
+           "_save_pose_rate:=0.0", *(f"_initial_pose_{k}:={v}" for k, v in zip("xya", saved))], name="amcl")
+    robot = _FakeRobot(ros_client)
+    poses = []
+    sub = ros_client.Subscriber("/amcl_pose", PoseWithCovarianceStamped, lambda m: poses.append(
+        conv.pose_to_tuple(m.pose.pose)))
+    map_pub = ros_client.Publisher("/map", OccupancyGrid, queue_size=5, latch=True)
+    pose_pub = ros_client.Publisher("/initialpose", PoseWithCovarianceStamped, queue_size=5)
+    wait_for(lambda: pose_pub.get_num_connections() > 0 and map_pub.get_num_connections() > 0, 30,
+             what="the amcl stand-in subscribed to /initialpose and /map")
+    grid = OccupancyMap(np.zeros((60, 100), dtype=np.int8), 0.05, (0.0, 0.0, 0.0))
+    clock = {"t": ros_client.Time.now()}
+
+    def later(dt=0.05):
+        clock["t"] += ros_client.Duration(dt)
+        return clock["t"]
+
+    def send_map(stamp):
+        map_pub.publish(conv.occupancy_grid_msg(grid, "map", stamp))
+
+    def send_initial(pose, stamp):
+        msg = PoseWithCovarianceStamped()
+        msg.header.frame_id, msg.header.stamp = "map", stamp
+        msg.pose.pose = conv.tuple_to_pose(pose)
+        pose_pub.publish(msg)
+
+    def next_pose(what):
+        n = len(poses)
+        wait_for(lambda: robot.send(later()) or len(poses) > n, 15, what=what)
+        return poses[-1]
+
+    first_initial = (1.6, 2.1, 0.3)
+    send_initial(first_initial, later())
+    robot.send(later())   # no map yet: amcl publishes nothing, keeps the pose
+    send_map(later())
+    assert next_pose("the first /amcl_pose") == pytest.approx(first_initial, abs=1e-6), "given before the first map"
+    send_map(later())
+    assert next_pose("/amcl_pose after a new map") == pytest.approx(saved, abs=1e-6), "a map sent after the pose"
+    sent_before = later()
+    second_initial = (1.4, 2.3, -0.2)
+    send_initial(second_initial, later())
+    assert next_pose("/amcl_pose after /initialpose") == pytest.approx(second_initial, abs=1e-6)
+    send_map(sent_before)   # a map sent before that pose, handled after it
+    assert next_pose("/amcl_pose after the late map") == pytest.approx(second_initial, abs=1e-6), \
+        "a map sent before the initial pose must not undo it"
+    sub.unregister()

@@ -206,13 +206,19 @@ class _TruthFollower:
             time.sleep(0.005)
 
 
+def _sent_s(stamp):
+    """A message's stamp [s], or now when it has none (sent just before it was received)."""
+    return stamp.to_sec() if not stamp.is_zero() else rospy.Time.now().to_sec()
+
+
 class AmclNode(_TruthFollower):
     """amcl stand-in: map→odom at every scan and /amcl_pose after filter updates, from /sim/ground_truth.
 
     As amcl_node.cpp: the map comes once from the `static_map` service (`use_map_topic: false`, amcl's
     default) or from every /map message (`use_map_topic: true`; `first_map_only` keeps the first); nothing
     is published before a map. A new map re-initialises the filter at the pose saved on the parameter
-    server (`~initial_pose_*`, written every 1/save_pose_rate s), so the next scan publishes. Scans drive
+    server (`~initial_pose_*`, written every 1/save_pose_rate s), so the next scan publishes; an /initialpose
+    sent after that map (or before the first map) stays in force (`_initial_pose_wins`). Scans drive
     everything: the filter updates after update_min_d / update_min_a of odometry or when forced, a
     resampling update publishes /amcl_pose (the scan's stamp) and a new map→odom, and every scan sends
     the last map→odom stamped scan + transform_tolerance.
@@ -226,6 +232,7 @@ class AmclNode(_TruthFollower):
         self._last_m2o = None   # the last map→odom computed (x, y, yaw)
         self._last_pose = None  # the last /amcl_pose published (pose, cov)
         self._pending_initial = None
+        self._initial_sent_s = None  # [s] when the last /initialpose was sent (its stamp)
         self._map = None        # OccupancyMap amcl holds
         self._maps_received = 0
         self._base_to_laser = {}
@@ -312,14 +319,32 @@ class AmclNode(_TruthFollower):
             first = self._maps_received == 0
             self._map = occ
             self._maps_received += 1
-            # the filter starts again at the pose on the parameter server (the start pose, or the last saved)
-            if saved is not None:
+            if self._initial_pose_wins(first, _sent_s(msg.header.stamp)):
+                pass  # the initial pose given stays: it is (or will be, at the next scan) the filter's start
+            elif saved is not None:
+                # the filter starts again at the pose on the parameter server (the start pose, or the last saved)
                 self._pending_initial = (saved, not first)  # the start pose keeps a localization_jump fault
             elif self._truth is not None and not first:
                 self._pending_initial = (self._truth, True)
             self.rule.reinitialise()
             if self.force_after_set_map:
                 self.rule.force_update = True
+
+    def _initial_pose_wins(self, first, map_sent_s):
+        """Whether an /initialpose overrides the re-initialisation at the saved pose for this map.
+
+        amcl handles /map and /initialpose on one callback queue, in the order they arrive, and that is
+        the order they were sent (a mission's change_map returns after map_server published the map,
+        then it sends the pose). An /initialpose applied before a map re-initialises at the saved pose
+        is lost, and one given before the first map is applied when the map comes (applyInitialPose).
+        rospy runs each subscription on its own thread, so here a big /map can be handled after an
+        /initialpose sent later: the stamps give the order they were sent in. Without this the stand-in
+        re-initialised at a pose saved up to 1/save_pose_rate s earlier, mid-turn at a zone's end, and
+        its wrong heading drew the racks into the aisle (move_base then found no plan: issue 21).
+        """
+        if self._initial_sent_s is None:
+            return False
+        return first or self._initial_sent_s >= map_sent_s
 
     def _saved_pose(self):
         """~initial_pose_x/y/a (set at start, or saved by this node), None when none is set."""
@@ -420,6 +445,7 @@ class AmclNode(_TruthFollower):
             return
         believed = conv.pose_to_tuple(msg.pose.pose)
         with self._lock:
+            self._initial_sent_s = _sent_s(msg.header.stamp)
             self._pending_initial = (believed, True)  # applied at the next scan, at its true pose
             self.rule.reinitialise()
             if self.force_after_initialpose:
