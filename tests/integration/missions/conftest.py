@@ -41,6 +41,27 @@ class Stack:
         self.rospy.wait_for_service("detect_zone", timeout=30)
         wait_for(lambda: _subscribes("/mission_manager", "/odom"), 30, what="mission_manager subscribed to /odom")
 
+    def simulated_recognition(self, sim_args):
+        """What a recognition in the simulator needs: sim.launch (nav:=none in `sim_args`), the mapping stand-ins,
+        goal_profiler and the mission manager saving maps with the stand-in map_saver. Returns the mapping launch,
+        which a test stops before it starts navigation."""
+        sim = self.spawn(["roslaunch", "advanrobot_sim", "sim.launch", *sim_args], name="sim_demo_store")
+        wait_for(lambda: self.rospy.has_param("/use_sim_time") or not sim.running(), 60, what="sim.launch up")
+        mapping = self.spawn(["roslaunch", "advanrobot_sim", "mapping.launch"], name="mapping")
+        self.spawn(["rosrun", "goal_profiler", "goal_profiler", "_sample_rate_hz:=5.0"], name="goal_profiler")
+        self.mission_manager("_map_saver_cmd:=rosrun advanrobot_sim map_saver -f", "_recognition_poll_s:=0.5",
+                             "_settle_s:=1.0")
+        self.rospy.wait_for_service("/goal_profiler/recording", timeout=60)
+        return mapping
+
+    def drive(self, route, name, timeout_s=240):
+        """The scripted operator along `route` (world-frame steps, tests.integration.waypoints.scripted_operator);
+        the test fails when it does not finish the route."""
+        proc = self.spawn([sys.executable, "-m", "tests.integration.waypoints.scripted_operator", f"_route:={route!r}",
+                           "_step_timeout_s:=200.0"], name=name)
+        wait_for(lambda: not proc.running(), timeout_s, what=f"{name} drive")
+        assert proc.returncode() == 0, f"{name} failed:\n{proc.log_tail(20)}"
+
     def task_manager(self, name="task_manager", *extra, wait=True):
         proc = self.spawn([*TASK_MANAGER, f"_db_path:={self.db_path}", f"_bag_dir:={self.bag_dir}", "_sim:=true",
                            "_low_battery_fraction:=0.2", *extra], name=name)

@@ -9,7 +9,6 @@ make way for navigation.launch on zone 1's map, and an INVENTORY task of zones 1
 """
 import json
 import math
-import sys
 import threading
 
 import pytest
@@ -45,17 +44,6 @@ class Recorder:
         self._sub.unregister()
 
 
-def _operator(stack, route, name):
-    return stack.spawn([sys.executable, "-m", "tests.integration.waypoints.scripted_operator", f"_route:={route!r}",
-                        "_step_timeout_s:=200.0"], name=name)
-
-
-def _drive(stack, route, name, timeout_s=240):
-    proc = _operator(stack, route, name)
-    wait_for(lambda: not proc.running(), timeout_s, what=f"{name} drive")
-    assert proc.returncode() == 0, f"{name} failed:\n{proc.log_tail(20)}"
-
-
 @pytest.mark.slow
 def test_demo_store_recognition_then_mission_with_zone_2_crossed(ros_client, stack, tmp_path):
     import actionlib
@@ -80,14 +68,8 @@ def test_demo_store_recognition_then_mission_with_zone_2_crossed(ros_client, sta
             zone["tune_thresholds"] = True
     (site / "site.yaml").write_text(yaml.safe_dump(site_data, sort_keys=False))
     stack.site_dir = site
-    sim = stack.spawn(["roslaunch", "advanrobot_sim", "sim.launch", *SIM_ARGS], name="sim_demo_store")
-    wait_for(lambda: ros_client.has_param("/use_sim_time") or not sim.running(), 60, what="sim.launch up")
-    mapping = stack.spawn(["roslaunch", "advanrobot_sim", "mapping.launch"], name="mapping")
-    stack.spawn(["rosrun", "goal_profiler", "goal_profiler", "_sample_rate_hz:=5.0"], name="goal_profiler")
-    stack.mission_manager("_map_saver_cmd:=rosrun advanrobot_sim map_saver -f", "_recognition_poll_s:=0.5",
-                          "_settle_s:=1.0")
+    mapping = stack.simulated_recognition(SIM_ARGS)
     stack.task_manager()
-    ros_client.wait_for_service("/goal_profiler/recording", timeout=60)
     client = task_client(ros_client)
 
     # ---- recognition, one task per zone
@@ -97,7 +79,7 @@ def test_demo_store_recognition_then_mission_with_zone_2_crossed(ros_client, sta
         wait_for(lambda: any(f.feedback.stage == "MAPPING" for f in stages.msgs), 60,  # noqa: B023
                  what=f"recognition of {zone} mapping")
         stages.close()
-        _drive(stack, route, f"operator_{zone}")
+        stack.drive(route, f"operator_{zone}")
         if zone == "zone_3":   # closed by no code in this site: the operator finishes it
             client.cancel_goal()
         assert client.wait_for_result(ros_client.Duration(120)), f"recognition of {zone} did not end"
@@ -110,7 +92,7 @@ def test_demo_store_recognition_then_mission_with_zone_2_crossed(ros_client, sta
         saved = yaml.safe_load((site / "zones" / zone / "waypoints.yaml").read_text())
         assert saved["zone"] == zone and len(saved["waypoints"]) >= 2
         assert state["zones"][zone]["mapped_at"]
-    _drive(stack, BACK_TO_ZONE_1, "operator_back")
+    stack.drive(BACK_TO_ZONE_1, "operator_back")
     mapping.stop()
 
     # ---- the mission: zone 1 and zone 3 inventoried, zone 2 crossed

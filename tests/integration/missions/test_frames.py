@@ -7,7 +7,6 @@ sees: the simulator's truth) records the zone's start and end from tf in the map
 move_base stand-ins serve that map, and a mission of zone 1 must reach its waypoints and end and read its items.
 """
 import math
-import sys
 
 import pytest
 
@@ -19,13 +18,6 @@ SIM_ARGS = ["world:=demo_store", "nav:=none", "rtf:=10", "laser_rate:=10", "came
             f"start_pose:=[{START[0]}, {START[1]}, {START[2]}]"]
 ZONE_1_ROUTE = [[4.35, 1.1], [8.1, 1.1], [8.1, 2.7, math.pi]]   # ends facing zone 2's code (world frame)
 BACK = [[0.6, 2.7], [0.6, 1.1, 0.5]]
-
-
-def _drive(stack, route, name, timeout_s=240):
-    proc = stack.spawn([sys.executable, "-m", "tests.integration.waypoints.scripted_operator", f"_route:={route!r}",
-                        "_step_timeout_s:=200.0"], name=name)
-    wait_for(lambda: not proc.running(), timeout_s, what=f"{name} drive")
-    assert proc.returncode() == 0, f"{name} failed:\n{proc.log_tail(20)}"
 
 
 @pytest.mark.slow
@@ -44,13 +36,7 @@ def test_recognition_in_gmappings_frame_then_a_mission_in_that_map(ros_client, s
             zone.pop(key)
     (site / "site.yaml").write_text(yaml.safe_dump(written, sort_keys=False))
     stack.site_dir = site
-    sim = stack.spawn(["roslaunch", "advanrobot_sim", "sim.launch", *SIM_ARGS], name="sim_demo_store")
-    wait_for(lambda: ros_client.has_param("/use_sim_time") or not sim.running(), 60, what="sim.launch up")
-    mapping = stack.spawn(["roslaunch", "advanrobot_sim", "mapping.launch"], name="mapping")
-    stack.spawn(["rosrun", "goal_profiler", "goal_profiler", "_sample_rate_hz:=5.0"], name="goal_profiler")
-    stack.mission_manager("_map_saver_cmd:=rosrun advanrobot_sim map_saver -f", "_recognition_poll_s:=0.5",
-                          "_settle_s:=1.0")
-    ros_client.wait_for_service("/goal_profiler/recording", timeout=60)
+    mapping = stack.simulated_recognition(SIM_ARGS)
 
     recognition = actionlib.SimpleActionClient("recognition", RecognitionAction)
     assert recognition.wait_for_server(ros_client.Duration(30))
@@ -58,7 +44,7 @@ def test_recognition_in_gmappings_frame_then_a_mission_in_that_map(ros_client, s
     recognition.send_goal(RecognitionGoal(zone="zone_1"), feedback_cb=lambda fb: stages.append(fb.stage))
     # the operator drives once the page says the zone is being mapped (its start pose is recorded by then)
     wait_for(lambda: "MAPPING" in stages, 30, what="the recognition mapping")
-    _drive(stack, ZONE_1_ROUTE, "operator_zone_1")
+    stack.drive(ZONE_1_ROUTE, "operator_zone_1")
     assert recognition.wait_for_result(ros_client.Duration(120)), "the recognition did not end at zone 2's code"
     result = recognition.get_result()
     assert recognition.get_state() == actionlib.GoalStatus.SUCCEEDED and result.success, result.message
@@ -73,7 +59,7 @@ def test_recognition_in_gmappings_frame_then_a_mission_in_that_map(ros_client, s
     assert abs(math.remainder(poses["end"][2] - end_in_map[2], 2 * math.pi)) < 0.2
     waypoints = yaml.safe_load((zone_dir / "waypoints.yaml").read_text())["waypoints"]
     assert math.dist((waypoints[0]["x"], waypoints[0]["y"]), (0.0, 0.0)) < 0.2   # the profiler, in the same frame
-    _drive(stack, BACK, "operator_back")
+    stack.drive(BACK, "operator_back")
     mapping.stop()
 
     stack.spawn(["roslaunch", "advanrobot_sim", "navigation.launch", f"map_file:={zone_dir / 'map.yaml'}"],
