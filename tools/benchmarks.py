@@ -97,8 +97,9 @@ def location_section():
             result = (f"{r['tags']} tags, {r['coefficient']}/{r['method']}/{r['bin_width_s']} s: relaxed-3D F1 "
                       f"{sc['f1']:.3f}, purity {sc['purity']:.3f} (thesis 0.93, 0.95)")
         else:
-            em = r.get("error_mean", {})
-            result = (f"{r.get('tags')} tags: mean error {em.get('mean_m', 0):.2f} m, p95 {em.get('p95_m', 0):.2f} m "
+            em, ep = r.get("error_mean", {}), r.get("error_map", {})
+            result = (f"{r.get('tags')} tags: posterior mean {em.get('mean_m', 0):.2f} m mean error, p95 "
+                      f"{em.get('p95_m', 0):.2f} m; MAP {ep.get('mean_m', 0):.2f} / {ep.get('p95_m', 0):.2f} m "
                       "(thesis 0.68, 1.32)")
         rows.append([r.get("task"), r.get("wall_s"), r.get("cpu_s"), r.get("peak_rss_mb"), result])
     return "Item location (library_full)", f"`make bench-location` ({when})\n\n" + _table(
@@ -132,14 +133,32 @@ def demo_section():
     d, when = _load("demo.json")
     if d is None:
         return None
-    rows = [[z, f"{100 * a:.2f} %"] for z, a in d.get("accuracy", {}).items()]
     em = (d.get("location") or {}).get("error_mean") or {}
-    return "make demo", (f"`make demo` on {d.get('world')} ({when}): {d.get('items')} items in "
-                         f"{d.get('duration_sim_s', 0):.0f} s of simulated time, {d.get('distance_m', 0):.1f} m, "
-                         f"effective speed {d.get('effective_speed_mps', 0):.3f} m/s, whole demo "
-                         f"{d.get('wall_s', 0):.0f} s of wall time; location of {d.get('location', {}).get('tags')} "
-                         f"items: mean error {em.get('mean_m', 0):.2f} m, p95 {em.get('p95_m', 0):.2f} m.\n\n"
-                         + _table(["zone", "accuracy vs ground truth"], rows))
+    detail = d.get("zone_items") or {}
+    rows = []
+    for z, a in (d.get("accuracy") or {}).items():
+        n = detail.get(z) or {}
+        acc = "no filter" if a is None else f"{100 * a:.2f}"
+        if n:
+            rows.append([z, n["identified"] + n["other_zones"], f"{n['identified']} of {n['ground_truth']}",
+                         n["other_zones"], acc])
+        else:   # an older summary: the accuracy only
+            rows.append([z, "", "", "", acc])
+    loc = d.get("localization_error") or {}
+    text = (f"`make bench-demo` on {d.get('world')} ({when}, navigation {d.get('nav', 'standins')}): "
+            f"{d.get('items')} items in {d.get('duration_sim_s', 0):.0f} s of simulated time, "
+            f"{d.get('distance_m', 0):.1f} m, effective speed {d.get('effective_speed_mps', 0):.3f} m/s, whole demo "
+            f"{d.get('wall_s', 0):.0f} s of wall time; location of {d.get('location', {}).get('tags')} items "
+            f"(posterior mean): mean error {em.get('mean_m', 0):.2f} m, p95 {em.get('p95_m', 0):.2f} m")
+    if loc.get("n"):
+        text += (f"; amcl against the truth over {loc['n']} poses: mean {loc['mean_m']:.3f} m, p95 "
+                 f"{loc['p95_m']:.3f} m")
+    text += (". Per zone by `inventory_assessment.zone_result` (the rule of the mission's result, the interface and "
+             "`inventory-assessment zones`): a zone's own items, read while the robot was in it and of its products "
+             "in site.yaml, against its true items; the other zones' items read from the zone through the racks "
+             "are counted apart.\n\n")
+    return "make demo", text + _table(["zone", "read there", "own items found", "other zones' items",
+                                       "accuracy vs ground truth [%]"], rows)
 
 
 def sim_rfid_section():

@@ -731,6 +731,9 @@ def assess_and_report(args, world, out, result, selected, t_start, recognition_w
     summary = {"world": world.name, "zones": selected, "task_id": result.task_id, "items": result.items,
                "duration_sim_s": result.duration, "distance_m": result.distance, "effective_speed_mps": v_eff,
                "accuracy": {z: a.accuracy for z, a in accuracy.items()}, "accuracy_total": acc_total,
+               # per zone (zone_result): its own items found of its true items, other zones' items read there
+               "zone_items": {z: {"ground_truth": a.ground_truth, "identified": a.identified,
+                                  "other_zones": a.out_of_scope} for z, a in accuracy.items()},
                "location": {k: location.get(k) for k in ("tags", "error_mean", "error_map")},
                "wall_s": durations["total_wall_s"], "nav": args.nav,
                "localization_error": (nav or {}).get("localization_error")}
