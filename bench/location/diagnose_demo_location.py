@@ -237,6 +237,35 @@ def resimulate(run, world_name, frame, overrides, seed, out_bag):
     return n
 
 
+def aisle_profile(sim, mounts, frame, path, tags, cols, fi, names, aisle_m):
+    """Per face: the forward-power margin of its tags from the antenna facing them at the height nearest theirs,
+    the base on the aisle's centre line (the median y of the path's poses in the face's aisle) with its yaw along
+    the aisle, `off` metres before the tag: how far along the aisle a tag of each face can be powered."""
+    from advanrobot_sim.rfid_scenarios import antenna_poses
+
+    sens = sim.config.tag_sensitivity_dbm
+    print(f"  aisle centre line, antenna facing the tag: median margin over {sens:g} dBm [dB] / share powered, "
+          f"by distance along the aisle [m]")
+    for i, f in enumerate(names):
+        sel = np.flatnonzero(fi == i)
+        near = np.abs(path[:, 1] - np.median(tags[sel, 1])) < aisle_m
+        if not near.any():
+            continue
+        y = float(np.median(path[near, 1]))
+        side = 1.0 if np.median(tags[sel, 1]) > y else -1.0  # the tags to the robot's left (+y) at yaw 0
+        cells = []
+        for off in (0.0, 1.0, 2.0, 3.0, 4.0):
+            m = []
+            for j in sel:
+                facing = [k for k, a in mounts.items() if a[1, 0] * side > 0.5]
+                ant = min(facing, key=lambda k, z=tags[j, 2]: abs(mounts[k][2, 3] - z))
+                pose = antenna_poses(mounts, *to_world((tags[j, 0] - off, y, 0.0), frame))[ant]
+                m.append(sim.forward_power_dbm(pose)[cols[j]] - sens)
+            m = np.array(m)
+            cells.append(f"{off:g}: {np.median(np.where(np.isfinite(m), m, -99.0)):+.1f} {np.mean(m >= 0):.2f}")
+        print(f"  face {f}: " + " | ".join(cells))
+
+
 def reach(run, truth, world_name, frame, aisle_m, every_s=1.0):
     """Per face and |dx| bin (own aisle): the share of (pose, antenna facing the tag, tag) samples the model powers,
     their median margin over the mean tag sensitivity, and the share of the bag's own-aisle reads of the face in
@@ -271,6 +300,7 @@ def reach(run, truth, world_name, frame, aisle_m, every_s=1.0):
             np.add.at(powered, (fi[own][on], b[on]), 1)
             margins.append(np.column_stack([fi[own][on], b[on], margin[on]]))
     margins = np.concatenate(margins) if margins else np.zeros((0, 3))
+    aisle_profile(sim, mounts, frame, path, tags, cols, fi, names, aisle_m)
     reads = run.reads
     known = np.isin(reads.epc, epcs)
     rt = np.array([truth[e][0] for e in reads.epc[known]]).reshape(-1, 3)
