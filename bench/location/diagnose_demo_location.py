@@ -348,11 +348,19 @@ def main(argv=None):
         p.error("--reach and --resimulate need --world-truth (the world-frame ground truth)")
     if args.set and not args.resimulate:
         p.error("--set applies to --resimulate only")
+    overrides = rfid_overrides(args.set)
+    if args.resimulate:
+        from advanrobot_sim.rfid_model import RfidConfig
+
+        try:  # a bad override is refused before the bag is read
+            RfidConfig.from_dict(overrides).validate()
+        except ValueError as e:
+            p.error(f"--set: {e}")
     truth = load_truth(args.ground_truth)
     run = read_run(args.bag, progress=False)
     frame = map_in_world(truth, args.world_truth) if args.world_truth else None
     if args.resimulate:
-        n = resimulate(run, args.world, frame, rfid_overrides(args.set), args.seed, args.resimulate)
+        n = resimulate(run, args.world, frame, overrides, args.seed, args.resimulate)
         print(f"{args.bag}: {len(run.reads)} reads; re-simulated ({', '.join(args.set) or 'defaults'}, seed "
               f"{args.seed}): {n} reads -> {args.resimulate}")
         run = read_run(args.resimulate, progress=False)
