@@ -17,7 +17,7 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from . import bayes, clustering, references, shelves, tuning
+from . import bayes, clustering, readpoints, references, shelves, tuning
 from .bag import POSE_SOURCES, read_run
 from .data import LocationError, load_ground_truth, require_moving_antenna, write_csv, write_json
 from .similarity import COEFFICIENTS, condensed_distances
@@ -128,7 +128,7 @@ def _check_out_file(path, option):
 
 _POSITIVE = ("max_gap", "bin_width", "resolution", "slot", "phase_max_dt", "candidate_radius")
 _NOT_NEGATIVE = ("k", "max_blocks", "strongest", "max_tags", "phase_kappa", "candidate_resolution", "sku_prefix_digits",
-                 "top", "d_max", "seed")
+                 "top", "d_max", "seed", "read_point_sigma_z", "read_point_sigma_xy")
 
 
 def check_options(args):
@@ -144,6 +144,8 @@ def check_options(args):
         if (positive and v <= 0) or (not positive and v < 0):
             bound = "> 0" if positive else ">= 0"
             raise LocationError(f"--{name.replace('_', '-')} {v}: must be {bound}")
+    if opts.get("read_point_offset") is not None and not np.isfinite(opts["read_point_offset"]):
+        raise LocationError(f"--read-point-offset {opts['read_point_offset']}: expected a finite number")
     for name in ("k_min", "phase_subdivision"):
         if opts.get(name) is not None and opts[name] < 1:
             raise LocationError(f"--{name.replace('_', '-')} {opts[name]}: must be >= 1")
@@ -273,7 +275,7 @@ CLUSTER_MODES = ("auto", "dendrogram", "direct", "nearest_reference", "strongest
 
 def _cluster_candidate(args, refs, n_blocks):
     """The candidate the options name, or None for `auto` (which then chooses from the references)."""
-    fixed = any(v is not None for v in (args.coefficient, args.bin_width, args.method)) or args.k
+    fixed = any(v is not None for v in (args.coefficient, args.bin_width, args.method)) or args.k or _points(args)
     mode = args.mode if args.mode != "auto" or not fixed else "dendrogram"  # the thesis' options: its dendrogram
     if mode == "auto":
         return None
@@ -283,7 +285,30 @@ def _cluster_candidate(args, refs, n_blocks):
                             f"{', '.join(COEFFICIENTS)}")
     bw = args.bin_width if args.bin_width is not None else (0.5 if mode == "nearest_reference" else 9.0)
     k = args.k or (n_blocks if mode == "dendrogram" else 0)  # the thesis cuts at the ground truth's blocks
-    return references.Candidate(mode, coef, bw, clustering.method_name(args.method or "average"), k)
+    if _points(args) and mode != "dendrogram":
+        raise LocationError("--read-point-sigma-z/-xy weight a dendrogram's distances; give --mode dendrogram (or no "
+                            f"--mode), not --mode {mode}")
+    return references.Candidate(mode, coef, bw, clustering.method_name(args.method or "average"), k,
+                                sigma_z=args.read_point_sigma_z, sigma_xy=args.read_point_sigma_xy,
+                                offset_m=args.read_point_offset)
+
+
+def _points(args):
+    """Whether the read-point kernel is asked for (either sigma > 0)."""
+    return bool(args.read_point_sigma_z or args.read_point_sigma_xy)
+
+
+def _read_point_kernel(args, run, epcs, refs):
+    """The read-point kernel of `sweep` (None when off) and the boresight distance it used [m]."""
+    if not _points(args):
+        return None, None
+    offset = args.read_point_offset if args.read_point_offset is not None else \
+        readpoints.boresight_offset(run.reads, refs.epc, refs.position)
+    pts = readpoints.read_points(run.reads, epcs, offset)
+    if not np.isfinite(pts).all(axis=1).any():
+        raise LocationError(f"{args.bag}: no read has an antenna pose, so there are no read points; leave out "
+                            "--read-point-sigma-z/-xy on a recording without poses")
+    return readpoints.kernel(pts, args.read_point_sigma_z, args.read_point_sigma_xy), offset
 
 
 def _assignment_summary(epcs, labels, blocks_given, pos, gt):
@@ -334,6 +359,10 @@ def cmd_cluster(args):
                             f"{'auto needs 2' if cand is None else 'locating needs 1'} or more (set reference=1 on "
                             "tags of known block and position) or give --mode dendrogram with --coefficient, "
                             "--bin-width and --method")
+    if cand is not None and (cand.sigma_z or cand.sigma_xy) and \
+            not np.all(np.isfinite(run.reads.position), axis=1).any():
+        raise LocationError(f"{args.bag}: no read has an antenna pose, so there are no read points; leave out "
+                            "--read-point-sigma-z/-xy on a recording without poses")
     t = time.time()
     choice = None
     if cand is None:
@@ -396,8 +425,8 @@ def _cluster_dendrogram(args, run, epcs, blocks, cand, choice):
     if dend is None:
         print("no dendrogram: the result is a direct assignment and no dendrogram was scored")
         return
-    d = condensed_distances(bin_streams(run.reads, dend.bin_width_s, epcs=epcs).counts, dend.coefficient)
-    _, Z = clustering.cluster(d, dend.k, dend.method)
+    refs = references.ReferenceSet.from_ground_truth(load_ground_truth(args.ground_truth), epcs)
+    _, Z = clustering.cluster(references.dendrogram_distances(dend, run.reads, epcs, refs), dend.k, dend.method)
     plots.dendrogram(Z, epcs, blocks, dend.k, os.path.join(args.out_dir, "dendrogram.png"), dend.name())
 
 
@@ -412,15 +441,17 @@ def cmd_sweep(args):
     methods = _words(args.methods)
     refs = references.ReferenceSet.from_ground_truth(gt, epcs)
     miss = references.miss_distance(refs)
+    kern, offset = _read_point_kernel(args, run, epcs, refs)
+    suffix = f"_points_z{args.read_point_sigma_z:g}_xy{args.read_point_sigma_xy:g}" if kern is not None else ""
     rows, label_columns, names = [], [], []
     bar = tqdm(total=len(combos) * len(methods), desc="sweep", disable=args.quiet)
     for bw, coef in combos:
         st = bin_streams(run.reads, bw, epcs=epcs)
-        d = condensed_distances(st.counts, coef)
+        d = readpoints.combine(condensed_distances(st.counts, coef), kern)
         for m in methods:
             labels, _ = clustering.cluster(d, k, m)
             loro = references.loro_labels(labels, epcs, refs, miss)  # the reference-based accuracy
-            names.append(f"{coef}_{bw:g}s_{clustering.method_name(m)}")
+            names.append(f"{coef}_{bw:g}s_{clustering.method_name(m)}{suffix}")
             label_columns.append(labels)
             for mem, s in clustering.evaluate_memberships(blocks, labels).items():
                 rows.append([coef, bw, clustering.method_name(m), mem, round(s["precision"], 4),
@@ -448,7 +479,11 @@ def cmd_sweep(args):
         print(f"best by the {len(refs)} references alone (leave-one-reference-out distance; no other ground truth):")
         for x in by_refs:
             print(f"  {x[0]:6s} bin {x[1]:5g} s  {x[2]:8s}  LORO {x[8]:.3f} m  (3D F1 {x[6]:.3f})")
-    write_json({"bag": args.bag, "k": k, "tags": len(epcs), "references": len(refs), "best": best,
+    write_json({"bag": args.bag, "k": k, "tags": len(epcs), "references": len(refs),
+                "read_points": None if kern is None else {"sigma_z_m": args.read_point_sigma_z,
+                                                           "sigma_xy_m": args.read_point_sigma_xy,
+                                                           "offset_m": round(offset, 4)},
+                "best": best,
                 "best_by_references": [dict(zip(header, x)) for x in by_refs]},
                os.path.join(args.out_dir, "sweep.json"))
     return 0
@@ -850,6 +885,14 @@ def build_parser():
         p.add_argument("--k", type=int, default=0, help="clusters to cut at (default: the number of blocks)")
         p.add_argument("--max-blocks", type=int, default=0, help="cluster only N random blocks (0: all)")
         p.add_argument("--seed", type=int, default=0, help="seed of the random block choice")
+        p.add_argument("--read-point-sigma-z", type=float, default=0.0,
+                       help="dendrograms: multiply the read-time similarity by a Gaussian of the tags' read points' "
+                            "height difference, this sigma [m] (0: off; module readpoints)")
+        p.add_argument("--read-point-sigma-xy", type=float, default=0.0,
+                       help="the same for the horizontal distance of the read points [m] (0: off)")
+        p.add_argument("--read-point-offset", type=float, default=None,
+                       help="read point = antenna position + this distance along its x axis [m] (default: "
+                            "learned from the reference tags)")
 
     p = sub.add_parser("cluster", help="cluster identification streams (§6.2), evaluate and locate from references")
     _bag_args(p)

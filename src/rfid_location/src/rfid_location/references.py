@@ -32,7 +32,7 @@ import numpy as np
 from scipy import sparse
 from scipy.cluster import hierarchy
 
-from . import clustering
+from . import clustering, readpoints
 from .similarity import COEFFICIENTS, condensed_distances
 from .streams import bin_streams
 
@@ -369,6 +369,9 @@ class Candidate:
     k: int = 0
     extra_bin_widths: tuple = ()  # direct: the similarity summed over these widths too
     fallback: bool = False        # direct: a tag sharing no bin with a reference takes the strongest-read rule's
+    sigma_z: float = 0.0          # dendrogram: read-point kernel, vertical [m] (0: off; module readpoints)
+    sigma_xy: float = 0.0         # dendrogram: read-point kernel, horizontal [m] (0: off)
+    offset_m: float = None        # read points' boresight distance [m]; None: learned from the references
 
     def name(self):
         if self.mode == "strongest_read":
@@ -378,12 +381,18 @@ class Candidate:
         if self.mode == "direct":
             widths = "+".join(f"{w:g}" for w in (self.bin_width_s, *self.extra_bin_widths))
             return f"direct {self.coefficient} {widths} s" + (" (fallback strongest_read)" if self.fallback else "")
-        return f"dendrogram {self.coefficient} {self.bin_width_s:g} s {self.method} k={self.k}"
+        return f"dendrogram {self.coefficient} {self.bin_width_s:g} s {self.method} k={self.k}" + self._points()
+
+    def _points(self):
+        if not self.sigma_z and not self.sigma_xy:
+            return ""
+        return f" x read points (sigma z {self.sigma_z:g} m, xy {self.sigma_xy:g} m)"
 
     def as_dict(self):
         return {"mode": self.mode, "coefficient": self.coefficient, "bin_width_s": self.bin_width_s,
                 "method": self.method, "k": self.k, "extra_bin_widths": list(self.extra_bin_widths),
-                "fallback": self.fallback, "name": self.name()}
+                "fallback": self.fallback, "sigma_z": self.sigma_z, "sigma_xy": self.sigma_xy,
+                "offset_m": self.offset_m, "name": self.name()}
 
 
 @dataclass
@@ -509,12 +518,24 @@ def pick(table, miss, confidence=AUTO_CONFIDENCE):
     return AutoChoice(best, table, why, naive, conf)
 
 
+def dendrogram_distances(candidate, reads, epcs, refs):
+    """Condensed distances of a dendrogram candidate: its coefficient on the binned streams, times the read-point
+    kernel when the candidate has one (the boresight distance from `refs` unless the candidate gives it)."""
+    d = condensed_distances(bin_streams(reads, candidate.bin_width_s, epcs=epcs).counts, candidate.coefficient)
+    if not candidate.sigma_z and not candidate.sigma_xy:
+        return d
+    offset = candidate.offset_m if candidate.offset_m is not None else \
+        readpoints.boresight_offset(reads, refs.epc, refs.position)
+    pts = readpoints.read_points(reads, epcs, offset)
+    return readpoints.combine(d, readpoints.kernel(pts, candidate.sigma_z, candidate.sigma_xy))
+
+
 def apply(candidate, reads, epcs, refs):
     """Labels (1..m), positions (n, 3) and blocks of `epcs` under a candidate."""
     epcs = np.asarray(epcs)
     if candidate.mode == "dendrogram":
-        X = bin_streams(reads, candidate.bin_width_s, epcs=epcs).counts
-        labels, _ = clustering.cluster(condensed_distances(X, candidate.coefficient), candidate.k, candidate.method)
+        labels, _ = clustering.cluster(dendrogram_distances(candidate, reads, epcs, refs), candidate.k,
+                                       candidate.method)
         pos, blk = cluster_locations(labels, epcs, refs)
         return labels, pos, blk
     if candidate.mode == "strongest_read":
