@@ -72,6 +72,22 @@ def test_cluster_and_sweep_with_read_points(synthetic, tmp_path, capsys):
     capsys.readouterr()
 
 
+SAMPLES = os.path.join(os.path.dirname(__file__), "..", "samples")
+
+
+def test_read_points_are_refused_on_a_recording_without_poses(tmp_path, capsys):
+    bag, gt = str(tmp_path / "h.bag"), str(tmp_path / "gt.csv")
+    assert main(["import-log", os.path.join(SAMPLES, "sllurp_log_handheld.csv"), "--preset", "llrp", "--items",
+                 os.path.join(SAMPLES, "handheld_items.csv"), "--ground-truth", gt, "--bag", bag]) == 0
+    capsys.readouterr()
+    out = ["--quiet", "--out-dir", str(tmp_path / "o")]
+    assert main(["cluster", bag, "--ground-truth", gt, "--bin-width", "1", *out]) == 0  # without them it works
+    capsys.readouterr()
+    assert main(["cluster", bag, "--ground-truth", gt, "--bin-width", "1", "--read-point-sigma-z", "0.2", *out]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no read has an antenna pose" in err[0]
+
+
 @pytest.mark.parametrize("extra, message", [
     (["--read-point-sigma-z", "-0.1"], "--read-point-sigma-z -0.1: must be >= 0"),
     (["--read-point-sigma-z", "0.2", "--mode", "direct"], "give --mode dendrogram"),
