@@ -13,7 +13,8 @@ addition alone and together:
 - antennas pooled: one read-time stream per book instead of one per antenna (the per-antenna streams of eq. 6.7
   are the baseline's; this is their removal);
 - k from the references: the cut among 0.67 to 1.33 times the blocks with the lowest leave-one-reference-out
-  distance (references.loro_labels; only the reference rows of the ground truth);
+  distance (references.loro_labels; only the reference rows of the ground truth); a tie goes to the cut nearest
+  the number of blocks, which is the ground truth's (on these rounds LORO is flat, so the tie decides);
 - bin width 12 s with the read points.
 
 A second pass does not exist in these rounds (one inventory round per seed), so it is not a row.
