@@ -210,12 +210,10 @@ def test_amcl_takes_the_map_and_the_initial_pose_in_the_order_they_were_sent(ros
     given before the first map or sent after a map stays; a map sent after it re-initialises at the saved pose. The
     stand-in's threads handled a big /map after the mission's /initialpose that followed it, and re-initialised at a
     pose saved mid-turn (issue 21: test_demo_store's zone crossing then found no plan)."""
-    import numpy as np
     from geometry_msgs.msg import PoseWithCovarianceStamped
     from nav_msgs.msg import OccupancyGrid
 
     from advanrobot_sim import nav_conversions as conv
-    from advanrobot_sim.map_io import OccupancyMap
 
     saved = (0.5, 0.5, 0.0)
     spawn(["rosrun", "advanrobot_sim", "amcl", "_use_map_topic:=true", "_noise_scale:=0.0", "_resample_interval:=1",
@@ -224,8 +222,24 @@ def test_amcl_takes_the_map_and_the_initial_pose_in_the_order_they_were_sent(ros
     poses = []
     sub = ros_client.Subscriber("/amcl_pose", PoseWithCovarianceStamped, lambda m: poses.append(
         conv.pose_to_tuple(m.pose.pose)))
+    # the harness's client and master serve the whole session: a latched /map left behind would be every later
+    # test's map, so both publishers go at the end, pass or fail
     map_pub = ros_client.Publisher("/map", OccupancyGrid, queue_size=5, latch=True)
     pose_pub = ros_client.Publisher("/initialpose", PoseWithCovarianceStamped, queue_size=5)
+    try:
+        _check_map_and_initial_pose_order(ros_client, robot, poses, map_pub, pose_pub, saved)
+    finally:
+        for topic in (map_pub, pose_pub, sub):
+            topic.unregister()
+
+
+def _check_map_and_initial_pose_order(ros_client, robot, poses, map_pub, pose_pub, saved):
+    import numpy as np
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+
+    from advanrobot_sim import nav_conversions as conv
+    from advanrobot_sim.map_io import OccupancyMap
+
     wait_for(lambda: pose_pub.get_num_connections() > 0 and map_pub.get_num_connections() > 0, 30,
              what="the amcl stand-in subscribed to /initialpose and /map")
     grid = OccupancyMap(np.zeros((60, 100), dtype=np.int8), 0.05, (0.0, 0.0, 0.0))
@@ -263,4 +277,3 @@ def test_amcl_takes_the_map_and_the_initial_pose_in_the_order_they_were_sent(ros
     send_map(sent_before)   # a map sent before that pose, handled after it
     assert next_pose("/amcl_pose after the late map") == pytest.approx(second_initial, abs=1e-6), \
         "a map sent before the initial pose must not undo it"
-    sub.unregister()
